@@ -66,6 +66,20 @@ def _scene_with(args):
     return scene
 
 
+def _form(text: str) -> str:
+    from .kernel import FORMS
+
+    if text not in FORMS:
+        raise InputError(f"--form: unknown kernel form {text!r} (known: {', '.join(FORMS)})")
+    return text
+
+
+def _add_form(p) -> None:
+    p.add_argument("--form", type=_form, default="auto",
+                   help="kernel form: unrolled (straight-line code, fastest per call), tables (coefficient tables, "
+                        "builds in seconds at any mode count), or auto (default: tables above 16 coordinates)")
+
+
 # ------------------------------------------------------------------------------------------- simulate
 def _add_simulate(sub):
     p = sub.add_parser("simulate", help="integrate a scene and write t,u1,u2 as CSV")
@@ -84,6 +98,7 @@ def _add_simulate(sub):
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument("--max-deflection", type=_positive_float("--max-deflection"), default=None,
                    help="deflection (m) beyond which the run counts as diverged (default: the beam length)")
+    _add_form(p)
     p.set_defaults(run=_simulate)
 
 
@@ -107,7 +122,7 @@ def _simulate(args) -> int:
         raise InputError(f"--out: directory {str(out_path.parent)!r} does not exist")
     result = run(scene, args.method, scene.counts.as_tuple(), args.backend, args.integrator, args.rtol, args.atol,
                  args.dt_out, t_end, args.energy, not args.no_specialize, progress=not args.quiet,
-                 max_deflection=args.max_deflection)
+                 max_deflection=args.max_deflection, form=args.form)
     if out_path is None:
         write_csv(result, sys.stdout)
     else:
@@ -130,6 +145,7 @@ def _add_generate(sub):
     p.add_argument("--method", type=_method, action="append", help="method (repeatable; default all four)")
     p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2", help="mode counts (default: the scene's)")
     p.add_argument("--no-specialize", action="store_true", help="only the general kernel")
+    _add_form(p)
     p.set_defaults(run=_generate)
 
 
@@ -153,7 +169,7 @@ def _generate(args) -> int:
 
         if args.modes:
             scene = with_counts(scene, _counts(scene, args.modes))
-        files = generate_for(scene, args.method or None, not args.no_specialize)
+        files = generate_for(scene, args.method or None, not args.no_specialize, args.form)
     write_all(out, files)
     print(f"wrote {len(files)} files to {out}", file=sys.stderr)
     return EXIT_OK
@@ -191,6 +207,7 @@ def _add_inspect(sub):
     p.add_argument("--format", choices=("text", "latex"), default="text")
     p.add_argument("--ops", action="store_true", help="only 'ops NAME N' per emitted function")
     p.add_argument("--no-specialize", action="store_true", help="the general kernel instead of the specialised one")
+    _add_form(p)
     p.set_defaults(run=_inspect)
 
 
@@ -198,7 +215,8 @@ def _inspect(args) -> int:
     from .inspect_equations import inspect
 
     scene = _scene_with(args)
-    print(inspect(scene, args.method, scene.counts.as_tuple(), args.format, args.ops, not args.no_specialize))
+    print(inspect(scene, args.method, scene.counts.as_tuple(), args.format, args.ops, not args.no_specialize,
+                  args.form))
     return EXIT_OK
 
 

@@ -16,7 +16,7 @@ import sympy as sp
 from . import __version__
 from . import integrals as ig
 from .derive import DerivedSystem, derive
-from .kernel import kernel_name, scene_tag
+from .kernel import kernel_name, resolve_form, scene_tag
 from .optimize import Program, first_order_program
 from .printing import KernelCPrinter, KernelNumpyPrinter
 from .symbols import INPUTS
@@ -71,26 +71,39 @@ def _derived(method: str, counts: tuple) -> DerivedSystem:
     return derive(method, counts)
 
 
-def build_kernel(system: DerivedSystem, scene=None) -> Kernel:
-    """The kernel of a system; with a ``scene``, specialised to it (``specialize``), else general."""
+def build_kernel(system: DerivedSystem, scene=None, form: str = "unrolled") -> Kernel:
+    """The kernel of a system; with a ``scene``, specialised to it (``specialize``), else general.
+
+    ``form`` is ``unrolled`` (one CSE program, ``optimize``) or ``tables`` (coefficient tables, ``tables``).
+    """
     dropped: list[str] = []
     if scene is not None:
         from .specialize import specialize
 
         system, dropped = specialize(system, scene)
     scene_name = None if scene is None else scene_tag(scene)
-    program = first_order_program(system)
-    used = _used_symbols(program)
-    local = {s for s, _ in program.assignments}
-    y = set(system.coords.y)
-    params = sorted((s for s in used if s not in local and s not in y and s not in INPUTS), key=lambda s: s.name)
+    if form == "tables":
+        from .tables import build_tables
+
+        program = build_tables(system)
+        params = program.parameters
+        used = set(params) | {s for s in INPUTS if _table_uses(program, s)}
+        structure, ops = program.jac_structure, program.ops
+    else:
+        program = first_order_program(system)
+        used = _used_symbols(program)
+        local = {s for s, _ in program.assignments}
+        y = set(system.coords.y)
+        params = sorted((s for s in used if s not in local and s not in y and s not in INPUTS), key=lambda s: s.name)
+        structure, ops = program.jac_structure, None
     # The mass layout binds M^-1 at run time; a specialised kernel has M^-1 folded in and needs none.
     mass = [] if system.minv_values is not None else [
         [_spec(system.M[i, j], system) if system.M[i, j] != 0 else None for j in range(system.n)] for i in range(system.n)
     ]
     meta = {
         "generator": __version__,
-        "kernel": kernel_name(system.method, system.counts, scene_name),
+        "kernel": kernel_name(system.method, system.counts, scene_name, form),
+        "form": form,
         "method": system.method,
         "counts": list(system.counts),
         "n": system.n,
@@ -99,11 +112,17 @@ def build_kernel(system: DerivedSystem, scene=None) -> Kernel:
         "inputs": [s.name for s in INPUTS if s in used],
         "parameters": [[s.name, _spec(s, system)] for s in params],
         "mass": mass,
-        "jac_structure": [list(rc) for rc in program.jac_structure],
+        "jac_structure": [list(rc) for rc in structure],
         "dropped": dropped,
     }
-    meta["ops"] = {name: ops for name, ops in operation_counts(program).items()}
+    meta["ops"] = dict(ops) if ops is not None else operation_counts(program)
     return Kernel(meta["kernel"], meta, program)
+
+
+def _table_uses(program, sym: sp.Symbol) -> bool:
+    """Whether a tables program reads the input ``sym`` (its workspace slot appears in a term)."""
+    slot = program.layout.index(sym.name)
+    return any(slot in tab.var for tab in (program.dyn, program.out, program.energy))
 
 
 def _needed(program: Program, exprs) -> list[tuple[sp.Symbol, sp.Expr]]:
@@ -227,13 +246,28 @@ def meta_json(kernel: Kernel) -> str:
     return json.dumps(kernel.meta, sort_keys=True, indent=1) + "\n"
 
 
-def generate(method: str, counts, scene=None) -> tuple[Kernel, dict[str, str]]:
+def generate(method: str, counts, scene=None, form: str = "auto") -> tuple[Kernel, dict[str, str]]:
     """Derive and emit one kernel: returns the kernel and its files {file name: text}.
 
     With a ``scene`` the kernel is specialised to it (see ``specialize``); without, it is general.
+    ``form`` is ``unrolled``, ``tables`` or ``auto`` (``kernel.resolve_form``).
     """
-    system = _derived(method, tuple(int(c) for c in counts))
-    kernel = build_kernel(system, scene)
+    counts = tuple(int(c) for c in counts)
+    form = resolve_form(method, counts, form)
+    system = _derived(method, counts)
+    kernel = build_kernel(system, scene, form)
+    if form == "tables":
+        from . import emit_tables
+
+        templates = _templates()
+        files = {
+            f"{kernel.name}.c": emit_tables.render_c(kernel.program, c_prefix(kernel), _header(kernel), FUNCTIONS,
+                                                     templates),
+            f"{kernel.name}.py": emit_tables.render_numpy(kernel.program, _header(kernel), kernel.meta, FUNCTIONS,
+                                                          templates),
+            f"{kernel.name}.json": meta_json(kernel),
+        }
+        return kernel, files
     ysyms = system.coords.y
     files = {
         f"{kernel.name}.c": render_c(kernel, ysyms),

@@ -27,15 +27,15 @@ def _specialization_available() -> bool:
     return getattr(emit, "SPECIALIZATION", False)
 
 
-def generate_for(scene, methods=None, specialize: bool = True) -> dict[str, str]:
+def generate_for(scene, methods=None, specialize: bool = True, form: str = "auto") -> dict[str, str]:
     from .emit import generate
 
     files: dict[str, str] = {}
     for method, counts, sc in kernels_for(scene, methods, specialize):
-        name = kernel_name(method, counts, None if sc is None else scene_tag(sc))
+        name = kernel_name(method, counts, None if sc is None else scene_tag(sc), form)
         if f"{name}.json" in files:
             continue
-        files.update(with_hashes(generate(method, counts, scene=sc)[1]))
+        files.update(with_hashes(generate(method, counts, scene=sc, form=form)[1]))
     return files
 
 

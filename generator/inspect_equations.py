@@ -61,13 +61,18 @@ def equations_text(system, fmt: str = "text") -> str:
     return "\n".join(lines)
 
 
-def inspect(scene, method: str, counts, fmt: str = "text", ops_only: bool = False, specialize: bool = True) -> str:
+def inspect(scene, method: str, counts, fmt: str = "text", ops_only: bool = False, specialize: bool = True,
+            form: str = "auto") -> str:
     from .emit import build_kernel
+    from .kernel import resolve_form
 
+    form = resolve_form(method, counts, form)
     system = derive(method, counts)
-    kernel = build_kernel(system, scene if specialize else None)
+    kernel = build_kernel(system, scene if specialize else None, form)
     ops = kernel.meta["ops"]
     op_lines = [f"ops {name} {n}" for name, n in sorted(ops.items())]
     if ops_only:
         return "\n".join(op_lines)
-    return equations_text(system, fmt) + "\n\n# operation counts of the emitted code after CSE\n" + "\n".join(op_lines)
+    title = ("operation counts of the emitted code after CSE" if form == "unrolled"
+             else "floating-point operations per call of the tables form")
+    return equations_text(system, fmt) + f"\n\n# {title}\n" + "\n".join(op_lines)

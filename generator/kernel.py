@@ -36,10 +36,31 @@ def source_cache_dir() -> Path:
     return build.cache_dir() / "source"
 
 
-def kernel_name(method: str, counts, scene: str | None = None) -> str:
-    """e.g. mixed_5_5_5_5; the strain counts nu1, nu2 exist only for the mixed method (nnc_5_5)."""
+#: Kernel forms: ``unrolled`` prints every term as straight-line code after CSE (fastest per call while the
+#: compiler copes); ``tables`` keeps the equations as coefficient tables walked by loops (``tables``), which
+#: generates and compiles in seconds at any mode count. ``auto`` picks tables above TABLES_ABOVE coordinates.
+FORMS = ("auto", "unrolled", "tables")
+TABLES_ABOVE = 16
+
+
+def resolve_form(method: str, counts, form: str = "auto") -> str:
+    """The form a kernel is emitted in: ``auto`` becomes tables when mu1 + mu2 > TABLES_ABOVE."""
+    if form not in FORMS:
+        raise ValueError(f"unknown kernel form {form!r} (known: {', '.join(FORMS)})")
+    if form != "auto":
+        return form
+    mu1, mu2 = (int(c) for c in list(counts)[:2])
+    return "tables" if mu1 + mu2 > TABLES_ABOVE else "unrolled"
+
+
+def kernel_name(method: str, counts, scene: str | None = None, form: str = "unrolled") -> str:
+    """e.g. mixed_5_5_5_5; the strain counts nu1, nu2 exist only for the mixed method (nnc_5_5).
+
+    Tables-form kernels carry the suffix ``_tables`` (mixed_20_20_20_20_tables).
+    """
     counts = [int(c) for c in counts]
     base = f"{method}_" + "_".join(str(c) for c in (counts if method == "mixed" else counts[:2]))
+    base += "_tables" if resolve_form(method, counts, form) == "tables" else ""
     return base if scene is None else f"{base}__{scene.replace('-', '_').replace('.', '_')}"
 
 
@@ -95,9 +116,11 @@ def write_atomic(directory: Path, files: dict[str, str]) -> None:
             raise
 
 
-def kernel_sources(method: str, counts, scene=None, specialize: bool = False) -> tuple[dict, dict[str, str], str]:
+def kernel_sources(method: str, counts, scene=None, specialize: bool = False,
+                   form: str = "auto") -> tuple[dict, dict[str, str], str]:
     """(meta, {"c": text, "py": text}, where) for a kernel, generating it only when no valid copy exists."""
-    name = kernel_name(method, counts, scene_tag(scene) if (specialize and scene is not None) else None)
+    form = resolve_form(method, counts, form)
+    name = kernel_name(method, counts, scene_tag(scene) if (specialize and scene is not None) else None, form)
     for where, directory in (("generated", generated_dir()), ("cache", source_cache_dir())):
         found = _read_valid(directory, name)
         if found is not None:
@@ -108,7 +131,7 @@ def kernel_sources(method: str, counts, scene=None, specialize: bool = False) ->
         from .emit import generate  # the slow path: SymPy and jinja2 load only here
 
         # Kept for this process: with an unwritable cache the numpy fallback must not generate again.
-        _FRESH[name] = with_hashes(generate(method, counts, scene=scene if specialize else None)[1])
+        _FRESH[name] = with_hashes(generate(method, counts, scene=scene if specialize else None, form=form)[1])
     files = _FRESH[name]
     try:
         write_atomic(source_cache_dir(), files)  # also repairs a damaged cached copy
@@ -177,9 +200,10 @@ def _load_c(meta: dict, source: str, name: str) -> RuntimeKernel:
     return RuntimeKernel(meta, "c", *(wrap(f) for f in ("rhs", "jac", "out", "energy")), library=lib, prefix=prefix)
 
 
-def load_kernel(method: str, counts, backend: str = "c", scene=None, specialize: bool = False) -> RuntimeKernel:
+def load_kernel(method: str, counts, backend: str = "c", scene=None, specialize: bool = False,
+                form: str = "auto") -> RuntimeKernel:
     """A ready-to-call kernel; ``backend`` 'c' raises build.BuildError when no compiler works."""
-    meta, sources, _ = kernel_sources(method, counts, scene, specialize)
+    meta, sources, _ = kernel_sources(method, counts, scene, specialize, form)
     name = meta["kernel"]
     if backend == "numpy":
         return _load_numpy(meta, sources["py"], name)

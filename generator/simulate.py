@@ -43,17 +43,21 @@ class _NonFinite(Exception):
         self.t = t
 
 
-def select_kernel(scene, method: str, counts, backend: str, specialize: bool = True, warn=print) -> RuntimeKernel:
-    """The kernel for a run; the C backend falls back to numpy with a warning where no compiler works."""
+def select_kernel(scene, method: str, counts, backend: str, specialize: bool = True, warn=print,
+                  form: str = "auto") -> RuntimeKernel:
+    """The kernel for a run; the C backend falls back to numpy with a warning where no compiler works.
+
+    ``form``: ``auto``, ``unrolled`` or ``tables`` (``kernel.resolve_form``).
+    """
     if backend not in BACKENDS:
         raise InputError(f"--backend: unknown backend {backend!r} (known: {', '.join(BACKENDS)})")
     if backend == "c":
         try:
-            return load_kernel(method, counts, "c", scene, specialize)
+            return load_kernel(method, counts, "c", scene, specialize, form)
         except build.BuildError as exc:
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             warn(f"warning: C backend unavailable ({first}); falling back to numpy", file=sys.stderr)
-    return load_kernel(method, counts, "numpy", scene, specialize)
+    return load_kernel(method, counts, "numpy", scene, specialize, form)
 
 
 def output_times(t_end: float, dt_out: float) -> np.ndarray:
@@ -140,7 +144,7 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
 def run(scene, method: str = "mixed", counts=None, backend: str = "c", integrator: str | None = None,
         rtol: float = 1e-6, atol: float = 1e-9, dt_out: float = 0.01, t_end: float | None = None,
         energy: bool = False, specialize: bool = True, progress: bool = False, kernel: RuntimeKernel | None = None,
-        warn=print, max_deflection: float | None = None) -> SimResult:
+        warn=print, max_deflection: float | None = None, form: str = "auto") -> SimResult:
     """Simulate ``scene`` and return the sampled outputs (t, u1, u2 [, T, V, h]).
 
     A run whose deflection at the output point exceeds ``max_deflection`` (default: the beam length L) has
@@ -149,7 +153,7 @@ def run(scene, method: str = "mixed", counts=None, backend: str = "c", integrato
     """
     counts = tuple(scene.counts.as_tuple() if counts is None else counts)
     t_end = scene.t_end if t_end is None else t_end
-    kernel = kernel or select_kernel(scene, method, counts, backend, specialize, warn)
+    kernel = kernel or select_kernel(scene, method, counts, backend, specialize, warn, form)
     if integrator is None:
         integrator = "native" if kernel.backend == "c" else "radau"
     par = parameter_values(kernel.meta, scene)

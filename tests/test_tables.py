@@ -1,0 +1,123 @@
+"""The tables form: the same equations as the unrolled form and the hand form, at any mode count."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from generator.hand import HandModel
+from generator.kernel import kernel_name, load_kernel, resolve_form
+from generator.params import parameter_values
+from generator.scene import Counts, builtin, with_counts
+from generator.symbols import METHODS
+
+ROOT = Path(__file__).resolve().parent.parent
+COUNTS = [(1, 1, 1, 1), (3, 3, 3, 3), (2, 4, 3, 3)]
+FUNCTIONS = ("rhs", "jac", "out", "energy")
+
+
+def _states(rng, counts, k, size=4):
+    mu1, mu2 = counts[:2]
+    scale = np.r_[np.full(mu1, 1e-3), np.full(mu2, 0.5), np.full(mu1, 1e-2), np.full(mu2, 5.0)]
+    return [rng.normal(size=k) * scale for _ in range(size)]
+
+
+def _rel(a, b):
+    return np.max(np.abs(a - b)) / np.max(np.abs(b))
+
+
+@pytest.mark.parametrize("counts", COUNTS)
+@pytest.mark.parametrize("method", METHODS)
+def test_tables_and_unrolled_forms_agree(method, counts):
+    scene = with_counts(builtin("cantilever"), Counts(*counts))
+    ref = load_kernel(method, counts, "c", form="unrolled")
+    tables = [load_kernel(method, counts, backend, form="tables") for backend in ("c", "numpy")]
+    # both forms take the same parameter array
+    assert [p[0] for p in tables[0].meta["parameters"]] == [p[0] for p in ref.meta["parameters"]]
+    assert sorted(map(tuple, tables[0].meta["jac_structure"])) == sorted(map(tuple, ref.meta["jac_structure"]))
+    par = parameter_values(ref.meta, scene)
+    rng = np.random.default_rng(sum(counts))
+    for y in _states(rng, counts, ref.states):
+        u = rng.normal(size=6)
+        for k in tables:
+            for f in FUNCTIONS:
+                assert _rel(getattr(k, f)(y, u, par), getattr(ref, f)(y, u, par)) <= 1e-12, (k.backend, f)
+
+
+@pytest.mark.parametrize("scene_name", ["cantilever", "simply-supported"])
+@pytest.mark.parametrize("method", METHODS)
+def test_specialised_tables_agree_with_specialised_unrolled(scene_name, method):
+    counts = (2, 4, 3, 3)
+    scene = with_counts(builtin(scene_name), Counts(*counts))
+    ref = load_kernel(method, counts, "c", scene, specialize=True, form="unrolled")
+    tab = load_kernel(method, counts, "c", scene, specialize=True, form="tables")
+    assert tab.meta["parameters"] == [] and tab.meta["form"] == "tables"
+    assert tab.meta["inputs"] == ref.meta["inputs"]  # the inputs the scene lacks are dropped in both forms
+    par = np.zeros(0)
+    rng = np.random.default_rng(3)
+    for y in _states(rng, counts, ref.states, 2):
+        u = rng.normal(size=6)
+        for f in FUNCTIONS:
+            assert _rel(getattr(tab, f)(y, u, par), getattr(ref, f)(y, u, par)) <= 1e-12, f
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_tables_jacobian_matches_central_differences_and_its_sparsity(method):
+    counts = (2, 4, 3, 3)
+    scene = with_counts(builtin("simply-supported"), Counts(*counts))
+    k = load_kernel(method, counts, "c", form="tables")
+    par = parameter_values(k.meta, scene)
+    n2 = k.states
+    rng = np.random.default_rng(11)
+    for y in _states(rng, counts, n2, 2):
+        u = rng.normal(size=6)
+        J = k.jac(y, u, par).reshape(n2, n2)
+        fd = np.empty_like(J)
+        for j in range(n2):
+            h = 1e-6 * max(1.0, abs(y[j]))
+            e = np.zeros(n2)
+            e[j] = h
+            fd[:, j] = (k.rhs(y + e, u, par) - k.rhs(y - e, u, par)) / (2 * h)
+        assert np.max(np.abs(J - fd)) <= 1e-6 * np.max(np.abs(J))
+        mask = np.zeros((n2, n2), bool)
+        for r, c in k.meta["jac_structure"]:
+            mask[r, c] = True
+        assert np.all(J[~mask] == 0.0)
+
+
+def test_many_mode_tables_kernel_matches_the_hand_form():
+    """mu2 = nu2 = 30, mu1 = nu1 = 10 (80 states): the hand form of Eqs. 27-28 and the tables kernel agree."""
+    counts = (10, 30, 10, 30)
+    assert resolve_form("mixed", counts) == "tables"
+    scene = with_counts(builtin("cantilever"), Counts(*counts))
+    k = load_kernel("mixed", counts, "c")
+    assert k.meta["kernel"] == kernel_name("mixed", counts, form="tables") == "mixed_10_30_10_30_tables"
+    par = parameter_values(k.meta, scene)
+    hand = HandModel(scene, "mixed", counts)
+    rng = np.random.default_rng(5)
+    for y in _states(rng, counts, k.states, 3):
+        u = rng.normal(size=6)
+        assert _rel(k.rhs(y, u, par), hand.rhs(y, u)) <= 1e-12
+
+
+def test_auto_form_switches_to_tables_above_the_threshold():
+    assert resolve_form("mixed", (8, 8, 8, 8)) == "unrolled"
+    assert resolve_form("mixed", (8, 9, 8, 9)) == "tables"
+    assert resolve_form("nnc", (5, 5, 0, 0), "tables") == "tables"
+    with pytest.raises(ValueError, match="unknown kernel form"):
+        resolve_form("mixed", (1, 1, 1, 1), "fast")
+
+
+def test_tables_generation_is_identical_across_hash_seeds(tmp_path):
+    code = ("import sys; from generator.emit import generate; "
+            "files = generate('mixed', (2, 3, 3, 2), form='tables')[1]; "
+            "sys.stdout.write(''.join(files[k] for k in sorted(files)))")
+    outs = []
+    for seed in ("1", "2"):
+        env = dict(os.environ, PYTHONHASHSEED=seed, BEAMGEN_CACHE_DIR=str(tmp_path / seed))
+        res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT,
+                             check=True)
+        outs.append(res.stdout)
+    assert outs[0] == outs[1] and "form: tables" in outs[0]

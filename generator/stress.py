@@ -2,7 +2,8 @@
 ill-conditioned strain bases, tolerance sweeps). Writes ``stress.md`` and ``stress.csv`` into ``--out``.
 
 Every case is one row: case, setting, outcome, the figure measured, wall time. A run either completes or
-fails with a message; none may hang (native runs are capped in steps, scipy runs in wall time) and none may
+fails with a message; none may hang (native runs are capped in steps, scipy runs in wall time,
+many-modes kernel builds run in a child process with a wall limit) and none may
 return non-finite rows as a success (that outcome is reported as ``SILENT-NAN``).
 
 Only the standard library is imported at module top (cli imports this module on every command).
@@ -28,7 +29,7 @@ from .errors import InputError
 #: Step cap of the native integrator (about 20-60 s of wall on this problem) and wall cap of scipy runs.
 NATIVE_MAX_STEPS = 1_000_000
 SCIPY_WALL_S = 60.0
-#: Wall limit of the subprocess that tries to generate and build a very large kernel.
+#: Wall limit of the child process that generates and compiles a many-modes kernel (seconds in tables form).
 BIG_KERNEL_WALL_S = 120.0
 #: Slope |u2,x| (rad) beyond which the von Karman strain of Eq. 9 stops being a fair model.
 VON_KARMAN_SLOPE = 0.3
@@ -64,11 +65,11 @@ def _scene(base: str = "cantilever", **changes):
     return dataclasses.replace(builtin(base), **changes)
 
 
-def _kernel(scene, counts):
+def _kernel(scene, counts, form: str = "auto"):
     """The general (not specialised) C kernel: one kernel serves every motion and strain basis."""
     from .simulate import select_kernel
 
-    return select_kernel(scene, "mixed", tuple(counts), "c", specialize=False)
+    return select_kernel(scene, "mixed", tuple(counts), "c", specialize=False, form=form)
 
 
 def run_case(kernel, scene, t_end: float, dt_out: float, integrator: str = "native", rtol: float = 1e-6,
@@ -180,7 +181,7 @@ def conditions(scene, counts, meta=None) -> tuple[dict, str]:
         for name in ("GS", "GB"):
             try:
                 binder.inverse(name)
-            except ValueError as exc:  # stable_inverse: not positive definite in floating point
+            except (InputError, ValueError) as exc:  # stable_inverse: not positive definite in floating point
                 binder.conditions[name] = math.inf
                 print(f"error: {exc}", file=sys.stderr)
         if meta is not None:
@@ -193,61 +194,138 @@ def _fmt_cond(c: dict) -> str:
 
 
 # -------------------------------------------------------------------------------------------------- cases
-def many_modes(quick: bool) -> list[Row]:
-    """Cantilever, mixed: mode quality and conditioning up to mu2 = nu2 = 30; spin-up and convergence."""
-    import numpy as np
-
-    rows = []
-    scene = _scene()
-    checked = [(5, 5, 5, 5), (5, 20, 5, 20)] if quick else [(5, 5, 5, 5), (5, 10, 5, 10), (10, 20, 10, 20),
-                                                            (10, 30, 10, 30)]
-    for counts in checked:
-        q = mode_quality(scene, counts)
-        c, warn = conditions(scene, counts)
-        rows.append(Row("many modes", f"modes {counts}", "warn" if warn else "ok",
-                        f"max|G-I| phi1={q['ortho_phi1']:.1e} phi2={q['ortho_phi2']:.1e}; "
-                        f"boundary residual={q['boundary']:.1e}; {_fmt_cond(c)}"))
-    simulated = [(5, 5, 5, 5)] if quick else [(5, 5, 5, 5), (5, 10, 5, 10)]
-    previous = None
-    for counts in simulated:
-        start = time.perf_counter()
-        kernel = _kernel(scene, counts)
-        build_s = time.perf_counter() - start
-        c, _ = conditions(scene, counts, kernel.meta)
-        run = run_case(kernel, scene, 30.0, 0.01)
-        u2 = run.table[:, 2]
-        fig = (f"peak u2={u2.min():.6f} m at t={run.t[np.argmin(u2)]:.2f} s; finite={bool(np.isfinite(run.y).all())}; "
-               f"cond(M)={c['M']:.3g}; kernel load {build_s:.1f} s")
-        if previous is not None and run.ok and len(previous) == len(u2):
-            fig += f"; max|u2 - u2(previous counts)|={np.abs(u2 - previous).max():.2e} m"
-        rows.append(Row("many modes", f"30 s spin-up {counts}", _outcome(run), fig, run.wall_s + build_s))
-        previous = u2 if run.ok else None
-    if not quick:
-        rows += [_big_kernel(counts) for counts in ((10, 20, 10, 20), (10, 30, 10, 30))]
-    return rows
+# The many-modes ladder: each rung is compared with the rung named beside it. mu2 = nu2 grows to 30 at
+# mu1 = 10; the mu1 steps beyond 10 show the (slower) axial convergence that mu1 = 10 leaves.
+MODES_LADDER = (((5, 5, 5, 5), None), ((5, 10, 5, 10), (5, 5, 5, 5)), ((10, 10, 10, 10), (5, 10, 5, 10)),
+                ((15, 10, 15, 10), (10, 10, 10, 10)), ((20, 10, 20, 10), (15, 10, 15, 10)),
+                ((10, 20, 10, 20), (10, 10, 10, 10)), ((10, 25, 10, 25), (10, 20, 10, 20)),
+                ((10, 30, 10, 30), (10, 25, 10, 25)))
+MODES_LADDER_QUICK = (((5, 5, 5, 5), None), ((5, 10, 5, 10), (5, 5, 5, 5)), ((5, 15, 5, 15), (5, 10, 5, 10)))
+#: Tolerances of the ladder: tight, so that the count differences stand well above the integration error
+#: (about 4e-11 m at rtol 1e-8, see the tolerance sweep).
+MODES_RTOL, MODES_ATOL = 1e-8, 1e-11
 
 
-def _big_kernel(counts) -> Row:
-    """Try to generate, build and run a large kernel in a subprocess with a wall limit (it may not fit)."""
-    cmd = [sys.executable, "-m", "generator", "simulate", "cantilever", "--modes", ",".join(map(str, counts)),
-           "--no-specialize", "--quiet", "--dt-out", "0.1", "--out", "-"]
-    start = time.perf_counter()
+@contextlib.contextmanager
+def _fresh_cache():
+    """A temporary, empty kernel cache, so that a build time is generate + compile, never a cache hit."""
+    import tempfile
+
+    saved = os.environ.get("BEAMGEN_CACHE_DIR")
+    with tempfile.TemporaryDirectory(prefix="beamgen-stress-") as fresh:
+        os.environ["BEAMGEN_CACHE_DIR"] = fresh
+        try:
+            yield fresh
+        finally:
+            if saved is None:
+                os.environ.pop("BEAMGEN_CACHE_DIR", None)
+            else:
+                os.environ["BEAMGEN_CACHE_DIR"] = saved
+
+
+# Run in a child process: generate and compile one general kernel into the cache, print the seconds it took.
+_BUILD_SNIPPET = ("import sys, time\nfrom generator.kernel import load_kernel\nstart = time.perf_counter()\n"
+                  "load_kernel('mixed', tuple(int(c) for c in sys.argv[1].split(',')), 'c', None, False, sys.argv[2])\n"
+                  "print(time.perf_counter() - start)\n")
+
+
+def build_kernel_guarded(counts, form: str = "tables", wall_s: float = BIG_KERNEL_WALL_S) -> tuple[float | None, str]:
+    """Generate and compile the general mixed kernel in a child process killed after ``wall_s`` (the hang guard:
+    SymPy generation has no time limit of its own). Returns (generate + compile seconds, measured in the child,
+    or None on failure; a message). The kernel lands in $BEAMGEN_CACHE_DIR, where the caller then loads it."""
+    env = dict(os.environ)
+    root = str(Path(__file__).resolve().parents[1])  # the child imports this package wherever it is run from
+    env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    cmd = [sys.executable, "-c", _BUILD_SNIPPET, ",".join(map(str, counts)), form]
     # own process group: on timeout the compiler (a grandchild) must die too, not run on as an orphan
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            start_new_session=True)
     try:
-        stdout, stderr = proc.communicate(timeout=BIG_KERNEL_WALL_S)
+        stdout, stderr = proc.communicate(timeout=wall_s)
     except subprocess.TimeoutExpired:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.communicate()
-        wall = time.perf_counter() - start
-        return Row("many modes", f"30 s spin-up {tuple(counts)}", f"too slow: not done in {BIG_KERNEL_WALL_S:g} s",
-                   "kernel generation + cc -O2 did not finish (see docs/stress.md)", wall)
-    wall = time.perf_counter() - start
+        return None, f"too slow: generate + compile not done in {wall_s:g} s"
     if proc.returncode != 0:
         last = (stderr.strip().splitlines() or ["?"])[-1]
-        return Row("many modes", f"30 s spin-up {tuple(counts)}", f"exit {proc.returncode}", last[:200], wall)
-    u2 = [float(line.split(",")[2]) for line in stdout.splitlines()[1:]]
-    return Row("many modes", f"30 s spin-up {tuple(counts)}", "ok", f"peak u2={min(u2):.6f} m", wall)
+        return None, f"build failed (exit {proc.returncode}): {last[:200]}"
+    return float(stdout.split()[-1]), ""
+
+
+@dataclass
+class Rung:
+    """One count setting of the many-modes ladder, compared with ``reference`` (an earlier rung)."""
+    counts: tuple
+    reference: tuple | None
+    build_s: float | None  # generate + compile in the child process; None if that failed
+    failure: str  # why there is no run ("" if there is one)
+    quality: dict  # mode_quality
+    cond: dict  # conditions: GS, GB and (with a kernel) M
+    warning: str
+    run: Run | None = None
+    diff: float = math.nan  # max over the run of |u2 - u2(reference counts)|
+
+
+def spin_up_ladder(scene, ladder, rtol: float = MODES_RTOL, atol: float = MODES_ATOL,
+                   wall_s: float = BIG_KERNEL_WALL_S) -> list[Rung]:
+    """The 30 s spin-up for each (counts, reference) of ``ladder`` with tables-form kernels, each built in a
+    fresh cache (guarded by ``wall_s``), plus the conditioning and mode quality at those counts."""
+    import numpy as np
+
+    rungs: list[Rung] = []
+    u2_of = {}
+    with _fresh_cache():
+        for counts, reference in ladder:
+            build_s, failure = build_kernel_guarded(counts, "tables", wall_s)
+            quality = mode_quality(scene, counts)
+            if failure:
+                rungs.append(Rung(counts, reference, None, failure, quality, *conditions(scene, counts)))
+                continue
+            kernel = _kernel(scene, counts, form="tables")  # a cache hit: built just now
+            rung = Rung(counts, reference, build_s, "", quality, *conditions(scene, counts, kernel.meta))
+            rung.run = run_case(kernel, scene, 30.0, 0.01, rtol=rtol, atol=atol)
+            if rung.run.ok:
+                u2_of[counts] = rung.run.table[:, 2]
+                if reference in u2_of:
+                    rung.diff = float(np.abs(u2_of[counts] - u2_of[reference]).max())
+            rungs.append(rung)
+    return rungs
+
+
+def many_modes(quick: bool) -> list[Row]:
+    """Cantilever, mixed, 30 s spin-up for a ladder of counts up to mu2 = nu2 = 30 (tables-form kernels, each
+    built fresh): build and run time, peak u2, max|u2 - u2(reference counts)| over the run, finiteness, cond(M),
+    cond(K^S) (Eq. 40), cond(K^B) (Eq. 41), and the orthogonality and boundary residuals of the modes."""
+    import numpy as np
+
+    scene = _scene()
+    rows = []
+    rungs = spin_up_ladder(scene, MODES_LADDER_QUICK if quick else MODES_LADDER)
+    for r in rungs:
+        q = r.quality
+        quality = (f"max|G-I| phi1={q['ortho_phi1']:.1e} phi2={q['ortho_phi2']:.1e}; "
+                   f"boundary residual={q['boundary']:.1e}")
+        setting = f"30 s spin-up {r.counts}" + (f" vs {r.reference}" if r.reference else "") + f", rtol={MODES_RTOL:g}"
+        if r.failure:
+            rows.append(Row("many modes", setting, r.failure, f"{quality}; {_fmt_cond(r.cond)}"))
+            continue
+        run, u2 = r.run, r.run.table[:, 2]
+        fig = (f"build {r.build_s:.1f} s, run {run.wall_s:.2f} s; "
+               f"peak u2={u2.min():.7f} m at t={run.t[np.argmin(u2)]:.2f} s")
+        if math.isfinite(r.diff):
+            fig += f"; max|u2 - u2{r.reference}|={r.diff:.2e} m"
+        fig += f"; finite={bool(np.isfinite(run.y).all())}; {_fmt_cond(r.cond)}; {quality}"
+        rows.append(Row("many modes", setting, "warn" if r.warning and run.ok else _outcome(run), fig,
+                        r.build_s + run.wall_s))
+    # the two kernel forms are the same equations: the unrolled kernel of generated/ against the tables one
+    first = rungs[0]
+    if first.run is not None and first.run.ok:
+        run = run_case(_kernel(scene, first.counts, form="unrolled"), scene, 30.0, 0.01, rtol=MODES_RTOL,
+                       atol=MODES_ATOL)
+        diff = np.abs(run.table[:, 2] - first.run.table[:, 2]).max() if run.ok else math.nan
+        rows.append(Row("many modes", f"30 s spin-up {first.counts}: unrolled vs tables form, rtol={MODES_RTOL:g}",
+                        _outcome(run), f"max|u2(unrolled) - u2(tables)|={diff:.2e} m", run.wall_s))
+    return rows
 
 
 def harsh_motion(quick: bool) -> list[Row]:
@@ -316,8 +394,8 @@ def ill_conditioned(quick: bool) -> list[Row]:
             c, warn = conditions(dataclasses.replace(base, strain_basis1=basis), counts)
             cs[basis] = (c["GS"], warn)
         msg = cs["monomial"][1]
-        rows.append(Row("ill-conditioned", f"nu1={nu1}: psi1 monomial vs legendre",
-                        ("not positive definite (ValueError)" if "error:" in msg else "warned") if msg else "no warning",
+        verdict = ("not positive definite (InputError)" if "error:" in msg else "warned") if msg else "no warning"
+        rows.append(Row("ill-conditioned", f"nu1={nu1}: psi1 monomial vs legendre", verdict,
                         f"cond(K^S) monomial={cs['monomial'][0]:.3g}, legendre={cs['legendre'][0]:.3g}"))
     # Same span, so the mixed results must agree; the rounding noise of the large (K^S)^-1 entries shows
     # as extra steps at tight tolerances (the error estimate cannot go below the noise of f).

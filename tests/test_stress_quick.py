@@ -1,6 +1,7 @@
 """A quick subset of the stress cases of ``python -m generator stress`` (docs/stress.md), as facts.
 
-Kernels used: the general mixed 5,5,5,5 and 5,5,6,5 kernels that generated/ holds, so nothing is derived.
+Kernels used: the general mixed 5,5,5,5 and 5,5,6,5 kernels that generated/ holds, and three small tables-form
+kernels (5,5,5,5), (5,10,5,10), (5,15,5,15) that the many-modes ladder generates (about 2 s each).
 """
 from __future__ import annotations
 
@@ -39,6 +40,31 @@ def test_twenty_clamped_free_modes_stay_orthonormal_and_well_conditioned(scene):
     cond, warning = stress.conditions(scene, (5, 20, 5, 20))
     # psi2 = phi2'' are orthogonal too (clamped-free modes are self-adjoint eigenfunctions), psi1 = phi1'
     assert cond["GB"] < 1 + 1e-8 and cond["GS"] < 1 + 1e-8 and warning == ""
+
+
+def test_spin_up_converges_with_the_bending_mode_count(scene, kernel):
+    """mu2 = nu2 = 5 -> 10 -> 15 at mu1 = nu1 = 5: the change of the tip deflection over the 30 s spin-up must
+    shrink (measured 3.4e-5 m, then 2.3e-6 m), every run finite, M, K^S, K^B as well conditioned as at n = 10."""
+    rungs = stress.spin_up_ladder(scene, stress.MODES_LADDER_QUICK)
+    assert [r.failure for r in rungs] == ["", "", ""]
+    assert all(r.run.ok and np.isfinite(r.run.y).all() for r in rungs)
+    first, second = rungs[1].diff, rungs[2].diff
+    assert second < first / 4, (first, second)
+    # the differences stand far above the integration error at rtol 1e-8 (about 4e-11 m, tolerance sweep)
+    assert second > 1e3 * 4e-11
+    for r in rungs:
+        assert r.cond["M"] == pytest.approx(2.0, rel=1e-9)
+        assert r.cond["GS"] < 1 + 1e-8 and r.cond["GB"] < 1 + 1e-8 and r.warning == ""
+    # tables form (generated here) and unrolled form (generated/) are the same equations
+    unrolled = stress.run_case(kernel, scene, 30.0, 0.01, rtol=stress.MODES_RTOL, atol=stress.MODES_ATOL)
+    assert np.abs(unrolled.table[:, 2] - rungs[0].run.table[:, 2]).max() < 1e-9
+
+
+def test_kernel_build_guard_stops_a_build_that_overruns():
+    """The hang guard of the many-modes case: a child that is not done within its wall limit is killed and
+    reported, not waited for (0.05 s is less than the interpreter needs to start)."""
+    build_s, message = stress.build_kernel_guarded((5, 5, 5, 5), "tables", wall_s=0.05)
+    assert build_s is None and message.startswith("too slow")
 
 
 def test_mass_matrix_condition_is_the_ratio_of_the_mode_norms(scene, kernel):
@@ -97,6 +123,9 @@ def test_monomial_strain_basis_is_detected_and_warned(scene, capsys):
         assert (cond["GS"] > 1e10) == warned and ("condition number" in warning) == warned
         legendre, _ = stress.conditions(dataclasses.replace(scene, strain_basis1="legendre"), (5, 5, nu1, 5))
         assert legendre["GS"] < 1 + 1e-8
+    # nu1 = 14: K^S is not positive definite in floating point; reported as cond = inf, not raised
+    cond, warning = stress.conditions(dataclasses.replace(scene, strain_basis1="monomial"), (5, 5, 14, 5))
+    assert cond["GS"] == np.inf and "not positive definite" in warning
 
 
 def test_monomial_and_legendre_bases_give_the_same_mixed_result(scene):

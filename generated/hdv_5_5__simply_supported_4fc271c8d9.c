@@ -309,11 +309,25 @@ static int radau5_all_finite(const double *x, int m)
 static double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
 {
     double s = 0.0;
-    for (int i = 0; i < m; ++i) {
-        double v = x[i] / scale[i % n];
-        s += v * v;
-    }
+    for (int b = 0; b < m; b += n) /* block by block: no index modulo in the loop */
+        for (int i = 0; i < n && b + i < m; ++i) {
+            double v = x[b + i] / scale[i];
+            s += v * v;
+        }
     return sqrt(s / (double)m);
+}
+
+/* 1 / z without the C99 library division (__divdc3, which dominated the complex solves): Smith's scaling
+   keeps it safe from overflow; the factors and right-hand sides here are finite. */
+static inline double complex radau5_cinv(double complex z)
+{
+    const double a = creal(z), b = cimag(z);
+    if (fabs(a) >= fabs(b)) {
+        const double r = b / a, d = 1.0 / (a + b * r);
+        return d - I * (r * d);
+    }
+    const double r = a / b, d = 1.0 / (a * r + b);
+    return r * d - I * d;
 }
 
 /* Dense LU with partial pivoting (row interchanges, as LAPACK dgetrf), in place, row-major a[i*n+j].
@@ -335,6 +349,7 @@ static int radau5_lu_real(int n, double *a, int *piv)
             for (int j = 0; j < n; ++j) { double t = rk[j]; rk[j] = rp[j]; rp[j] = t; }
         }
         const double inv = 1.0 / a[k * n + k];
+        a[k * n + k] = inv; /* reciprocal pivots on the diagonal, as in the complex factors */
         for (int i = k + 1; i < n; ++i) {
             double *ri = a + (size_t)i * n;
             const double *rk = a + (size_t)k * n;
@@ -364,7 +379,7 @@ static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double
         const double *ri = lu + (size_t)i * n;
         double s = b[i];
         for (int j = i + 1; j < n; ++j) s -= ri[j] * b[j];
-        b[i] = s / ri[i];
+        b[i] = s * ri[i];
     }
 }
 
@@ -388,7 +403,8 @@ static int radau5_lu_complex(int n, double complex *a, int *piv)
             double complex *rk = a + (size_t)k * n, *rp = a + (size_t)p * n;
             for (int j = 0; j < n; ++j) { double complex t = rk[j]; rk[j] = rp[j]; rp[j] = t; }
         }
-        const double complex inv = 1.0 / a[k * n + k];
+        const double complex inv = radau5_cinv(a[k * n + k]);
+        a[k * n + k] = inv; /* the diagonal holds reciprocal pivots: the solves multiply */
         for (int i = k + 1; i < n; ++i) {
             double complex *ri = a + (size_t)i * n;
             const double complex *rk = a + (size_t)k * n;
@@ -417,7 +433,7 @@ static void radau5_lu_solve_complex(int n, const double complex *lu, const int *
         const double complex *ri = lu + (size_t)i * n;
         double complex s = b[i];
         for (int j = i + 1; j < n; ++j) s -= ri[j] * b[j];
-        b[i] = s / ri[i];
+        b[i] = s * ri[i]; /* ri[i] = 1 / pivot */
     }
 }
 
@@ -468,9 +484,10 @@ static int radau5_factor_complex(int n, const double *J, double complex c, doubl
         return radau5_lu_complex(n, lu, piv);
     }
     const int m = n / 2;
+    const double complex cinv = radau5_cinv(c);
     for (int i = 0; i < m; ++i)
         for (int j = 0; j < m; ++j)
-            lu[(size_t)i * m + j] = -J[(size_t)(m + i) * n + m + j] - J[(size_t)(m + i) * n + j] / c + (i == j ? c : 0.0);
+            lu[(size_t)i * m + j] = -J[(size_t)(m + i) * n + m + j] - J[(size_t)(m + i) * n + j] * cinv + (i == j ? c : 0.0);
     return radau5_lu_complex(m, lu, piv);
 }
 
@@ -478,13 +495,14 @@ static void radau5_solve_real(int n, double c, const double *lu, const int *piv,
 {
     if (!reduced) { radau5_lu_solve_real(n, lu, piv, b); return; }
     const int m = n / 2;
+    const double cinv = 1.0 / c;
     for (int i = 0; i < m; ++i) {
         double s = 0.0;
         for (int j = 0; j < m; ++j) s += A[(size_t)i * m + j] * b[j];
-        b[m + i] += s / c;
+        b[m + i] += s * cinv;
     }
     radau5_lu_solve_real(m, lu, piv, b + m);
-    for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) / c;
+    for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
 static void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
@@ -492,13 +510,14 @@ static void radau5_solve_complex(int n, double complex c, const double complex *
 {
     if (!reduced) { radau5_lu_solve_complex(n, lu, piv, b); return; }
     const int m = n / 2;
+    const double complex cinv = radau5_cinv(c);
     for (int i = 0; i < m; ++i) {
         double complex s = 0.0;
         for (int j = 0; j < m; ++j) s += A[(size_t)i * m + j] * b[j];
-        b[m + i] += s / c;
+        b[m + i] += s * cinv;
     }
     radau5_lu_solve_complex(m, lu, piv, b + m);
-    for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) / c;
+    for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
 /* scipy predict_factor; h_abs_old <= 0 or error_norm_old < 0 stand for None. */
@@ -709,6 +728,7 @@ int bg_hdv_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, c
     const double newton_tol = fmax(10.0 * RADAU5_EPS / rtol, fmin(0.03, sqrt(rtol)));
 
     bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_jacobian(t, y, motion_kind, motion_par, par, J);
+    reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
     ++njev;
     int current_jac = 1;
     int lu_valid = 0;  /* LU_real / LU_complex not None */
@@ -761,7 +781,6 @@ int bg_hdv_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, c
                 if (!lu_valid) {
                     lu_mr = MU_REAL / h;
                     lu_mc = MU_COMPLEX / h;
-                    reduced = radau5_second_order(n, J);
                     int rc = radau5_factor_real(n, J, lu_mr, LUr, piv_r, reduced, A_fact);
                     ++nlu;
                     if (rc == 0) { rc = radau5_factor_complex(n, J, lu_mc, LUc, piv_c, reduced); ++nlu; }
@@ -834,6 +853,7 @@ int bg_hdv_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, c
                     if (newton_nonfinite) nonfinite_seen = 1;
                     if (current_jac) break;
                     bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_jacobian(t, y, motion_kind, motion_par, par, J);
+                    reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
                     ++njev;
                     current_jac = 1;
                     lu_valid = 0;
@@ -904,6 +924,7 @@ int bg_hdv_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, c
         ++nfev;
         if (recompute_jac) {
             bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_jacobian(t_new, y_new, motion_kind, motion_par, par, J);
+            reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
             ++njev;
             current_jac = 1;
         } else {

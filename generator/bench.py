@@ -81,6 +81,10 @@ def add_arguments(parser) -> None:
                         help="instead: per-call costs, generation/compile time and wall time against n, start-up")
     parser.add_argument("--timeout", type=float, default=None, help=f"CPU-time cap per scipy run in s (default {TIMEOUT_S:g})")
     parser.add_argument("--sizes", default="2,3,5,8,10,20", help="with --kernels: the n of counts n,n,n,n")
+    parser.add_argument("--forms", default="unrolled,tables",
+                        help="with --kernels: kernel forms to measure (unrolled runs only up to --unrolled-max)")
+    parser.add_argument("--unrolled-max", type=int, default=10,
+                        help="with --kernels: largest n for the unrolled form (n = 20 takes ~4 min to build)")
     parser.add_argument("--from-json", nargs="+", default=None, metavar="FILE",
                         help="re-render the table and figures of earlier runs' JSON (merged) without running anything")
     parser.add_argument("--cases", default=None, metavar="SCENE:MU1,MU2,NU1,NU2;...",
@@ -99,7 +103,12 @@ def main(args) -> int:
             sizes = sorted({int(s) for s in args.sizes.split(",")})
         except ValueError:
             raise InputError(f"--sizes: expected integers like 2,3,5, got {args.sizes!r}") from None
-        result = kernel_study(sizes, args.repeats, partial=out / "kernels.partial.json")
+        forms = [f.strip() for f in args.forms.split(",") if f.strip()]
+        bad = [f for f in forms if f not in ("unrolled", "tables")]
+        if bad or not forms:
+            raise InputError(f"--forms: expected unrolled and/or tables, got {args.forms!r}")
+        result = kernel_study(sizes, args.repeats, partial=out / "kernels.partial.json", forms=forms,
+                              unrolled_max=args.unrolled_max)
         _write(out, args.json or out / "kernels.json", result, kernel_tables(result))
         return 0
     if args.from_json:
@@ -538,8 +547,11 @@ def _state(n_states: int, seed: int = 1):
     return 0.01 * np.random.default_rng(seed).standard_normal(n_states)
 
 
-def kernel_study(sizes, repeats: int = 3, partial=None) -> dict:
-    """Generation + compile time, per-call costs and the native path's wall time against n (counts n,n,n,n)."""
+def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tables"), unrolled_max: int = 10) -> dict:
+    """Generation + compile time, per-call costs and the native path's wall time against n (counts n,n,n,n).
+
+    Each kernel form is measured side by side at each n (the unrolled form only up to ``unrolled_max``).
+    """
     import os
     import tempfile
 
@@ -561,77 +573,87 @@ def kernel_study(sizes, repeats: int = 3, partial=None) -> dict:
 
         for n in sizes:
             counts = (n, n, n, n)
-            _log(f"n = {n}: generate")
-            start = time.perf_counter()
-            kernel, files = generate("mixed", counts)
-            gen_s = time.perf_counter() - start
-            files = with_hashes(files)
-            write_atomic(source_cache_dir(), files)
-            start = time.perf_counter()
-            build.build_library(files[f"{kernel.name}.c"], kernel.name)
-            compile_s = time.perf_counter() - start
-            generation.append({"n": n, "states": 4 * n, "generate_s": gen_s, "compile_s": compile_s,
-                               "ops": kernel.meta["ops"], "c_bytes": len(files[f"{kernel.name}.c"])})
-            _log(f"  generate {gen_s:.2f} s, compile {compile_s:.2f} s, ops {kernel.meta['ops']}")
-
             scene = with_counts(builtin("cantilever"), Counts(*counts))
-            kc = load_kernel("mixed", counts, "c")
-            par = parameter_values(kc.meta, scene)
-            y, u = _state(kc.states), scene.motion.inputs(7.0)
-            source = kernel_sources("mixed", counts)[1]["c"]
-            cost = {"n": n, "states": kc.states, **{f"c_from_c_{k}": v for k, v in c_from_c(source, kc.prefix, y, u, par).items()}}
-            if n in (3, 5, 10, 20):
-                kn = load_kernel("mixed", counts, "numpy")
-                hand = HandModel(scene, "mixed", counts)
-                rhs_out, jac_out = np.empty(kc.states), np.empty(kc.states ** 2)
-                cost["c_from_python_rhs_ns"] = _per_call_python(lambda: kc.rhs(y, u, par, rhs_out))
-                cost["c_from_python_jac_ns"] = _per_call_python(lambda: kc.jac(y, u, par, jac_out))
-                cost["numpy_rhs_ns"] = _per_call_python(lambda: kn.rhs(y, u, par, rhs_out))
-                cost["numpy_jac_ns"] = _per_call_python(lambda: kn.jac(y, u, par, jac_out))
-                cost["hand_rhs_ns"] = _per_call_python(lambda: hand.rhs(y, u))
-                # the hand form has no Jacobian: forward differences cost 1 + 2n right-hand sides (scipy's num_jac)
-                cost["hand_fd_jac_ns"] = (1 + kc.states) * cost["hand_rhs_ns"]
-                err = float(np.max(np.abs(hand.rhs(y, u) - kc.rhs(y, u, par))))
-                cost["hand_vs_c_rhs_maxdiff"] = err
-            per_call.append(cost)
-            _log("  per call: " + ", ".join(f"{k} {v:.4g}" for k, v in cost.items() if k.endswith("_ns")))
+            hand = HandModel(scene, "mixed", counts) if n in (3, 5, 10, 20) else None
+            for form in forms:
+                if form == "unrolled" and n > unrolled_max:
+                    continue
+                _log(f"n = {n} ({form}): generate")
+                start = time.perf_counter()
+                kernel, files = generate("mixed", counts, form=form)
+                gen_s = time.perf_counter() - start
+                files = with_hashes(files)
+                write_atomic(source_cache_dir(), files)
+                start = time.perf_counter()
+                build.build_library(files[f"{kernel.name}.c"], kernel.name)
+                compile_s = time.perf_counter() - start
+                generation.append({"n": n, "form": form, "states": 4 * n, "generate_s": gen_s, "compile_s": compile_s,
+                                   "ops": kernel.meta["ops"], "c_bytes": len(files[f"{kernel.name}.c"])})
+                _log(f"  generate {gen_s:.2f} s, compile {compile_s:.2f} s, ops {kernel.meta['ops']}")
 
-            t_out = output_times(scene.t_end, 0.01)
-            walls, cpus, res = [], [], None
-            for _ in range(max(repeats, 3)):
-                start, cpu = time.perf_counter(), time.thread_time()
-                res = integrate(kc, scene, par, t_out, "native", 1e-6, 1e-9)
-                walls.append(time.perf_counter() - start)
-                cpus.append(time.thread_time() - cpu)
-            stats = res[4]
-            wall = statistics.median(walls)
-            cpu = statistics.median(cpus)
-            row = {"n": n, "states": kc.states, "wall_s": wall, "cpu_s": cpu, "ok": res[0],
-                   **{k: stats[k] for k in ("n_accepted", "n_rejected", "nfev", "njev", "nlu")}}
-            row["rhs_share"] = stats["nfev"] * cost["c_from_c_rhs_ns"] * 1e-9 / cpu  # both CPU times
-            row["jac_share"] = stats["njev"] * cost["c_from_c_jac_ns"] * 1e-9 / cpu
-            scaling.append(row)
-            _log(f"  native rtol 1e-6: {wall:.4f} s, {stats}")
-            if partial is not None:  # keep what is measured (n = 20 takes minutes to generate and compile)
-                Path(partial).write_text(json.dumps({"per_call": per_call, "generation": generation,
-                                                     "scaling": scaling}, indent=1) + "\n")
+                kc = load_kernel("mixed", counts, "c", form=form)
+                par = parameter_values(kc.meta, scene)
+                y, u = _state(kc.states), scene.motion.inputs(7.0)
+                source = kernel_sources("mixed", counts, form=form)[1]["c"]
+                cost = {"n": n, "form": form, "states": kc.states,
+                        **{f"c_from_c_{k}": v for k, v in c_from_c(source, kc.prefix, y, u, par).items()}}
+                if hand is not None:
+                    kn = load_kernel("mixed", counts, "numpy", form=form)
+                    rhs_out, jac_out = np.empty(kc.states), np.empty(kc.states ** 2)
+                    cost["c_from_python_rhs_ns"] = _per_call_python(lambda: kc.rhs(y, u, par, rhs_out))
+                    cost["c_from_python_jac_ns"] = _per_call_python(lambda: kc.jac(y, u, par, jac_out))
+                    cost["numpy_rhs_ns"] = _per_call_python(lambda: kn.rhs(y, u, par, rhs_out))
+                    cost["numpy_jac_ns"] = _per_call_python(lambda: kn.jac(y, u, par, jac_out))
+                    cost["hand_rhs_ns"] = _per_call_python(lambda: hand.rhs(y, u))
+                    # the hand form has no Jacobian: forward differences cost 1 + 2n right-hand sides (scipy's num_jac)
+                    cost["hand_fd_jac_ns"] = (1 + kc.states) * cost["hand_rhs_ns"]
+                    cost["hand_vs_c_rhs_maxdiff"] = float(np.max(np.abs(hand.rhs(y, u) - kc.rhs(y, u, par))))
+                per_call.append(cost)
+                _log("  per call: " + ", ".join(f"{k} {v:.4g}" for k, v in cost.items() if k.endswith("_ns")))
+
+                t_out = output_times(scene.t_end, 0.01)
+                walls, cpus, res = [], [], None
+                for _ in range(max(repeats, 3)):
+                    start, cpu = time.perf_counter(), time.thread_time()
+                    res = integrate(kc, scene, par, t_out, "native", 1e-6, 1e-9)
+                    walls.append(time.perf_counter() - start)
+                    cpus.append(time.thread_time() - cpu)
+                stats = res[4]
+                wall = statistics.median(walls)
+                cpu = statistics.median(cpus)
+                row = {"n": n, "form": form, "states": kc.states, "wall_s": wall, "cpu_s": cpu, "ok": res[0],
+                       "peak_u2": float(min(kc.out(yk, scene.motion.inputs(tk), par)[1] for tk, yk in zip(t_out, res[3]))),
+                       **{k: stats[k] for k in ("n_accepted", "n_rejected", "nfev", "njev", "nlu")}}
+                row["rhs_share"] = stats["nfev"] * cost["c_from_c_rhs_ns"] * 1e-9 / cpu  # both CPU times
+                row["jac_share"] = stats["njev"] * cost["c_from_c_jac_ns"] * 1e-9 / cpu
+                scaling.append(row)
+                _log(f"  native rtol 1e-6: {wall:.4f} s, {stats}")
+                if partial is not None:  # keep what is measured
+                    Path(partial).write_text(json.dumps({"per_call": per_call, "generation": generation,
+                                                         "scaling": scaling}, indent=1) + "\n")
     finally:
         if user_cache is None:
             os.environ.pop("BEAMGEN_CACHE_DIR", None)
         else:
             os.environ["BEAMGEN_CACHE_DIR"] = user_cache
     fit = {}
-    if len(scaling) >= 2:
-        ns = np.array([r["n"] for r in scaling], dtype=float)
-        for key, values in (("wall_s", [r["wall_s"] for r in scaling]), ("cpu_s", [r["cpu_s"] for r in scaling]),
-                            ("per_step_cpu_s", [r["cpu_s"] / max(r["n_accepted"] + r["n_rejected"], 1) for r in scaling]),
-                            ("steps", [r["n_accepted"] + r["n_rejected"] for r in scaling]),
-                            ("generate_s", [g["generate_s"] for g in generation]),
-                            ("c_rhs_ns", [c["c_from_c_rhs_ns"] for c in per_call]),
-                            ("c_jac_ns", [c["c_from_c_jac_ns"] for c in per_call])):
-            fit[key] = float(np.polyfit(np.log(ns), np.log(np.array(values, dtype=float)), 1)[0])
+    for form in forms:
+        rows = [r for r in scaling if r["form"] == form]
+        gens = [g for g in generation if g["form"] == form]
+        costs = [c for c in per_call if c["form"] == form]
+        if len(rows) < 2:
+            continue
+        ns = np.array([r["n"] for r in rows], dtype=float)
+        for key, values in (("wall_s", [r["wall_s"] for r in rows]), ("cpu_s", [r["cpu_s"] for r in rows]),
+                            ("per_step_cpu_s", [r["cpu_s"] / max(r["n_accepted"] + r["n_rejected"], 1) for r in rows]),
+                            ("steps", [r["n_accepted"] + r["n_rejected"] for r in rows]),
+                            ("generate_s", [g["generate_s"] for g in gens]),
+                            ("compile_s", [g["compile_s"] for g in gens]),
+                            ("c_rhs_ns", [c["c_from_c_rhs_ns"] for c in costs]),
+                            ("c_jac_ns", [c["c_from_c_jac_ns"] for c in costs])):
+            fit[f"{form}:{key}"] = float(np.polyfit(np.log(ns), np.log(np.array(values, dtype=float)), 1)[0])
     return {"per_call": per_call, "generation": generation, "scaling": scaling, "exponents": fit,
-            "startup": startup_study(), "sizes": list(sizes)}
+            "startup": startup_study(), "sizes": list(sizes), "forms": list(forms)}
 
 
 def startup_study(runs: int = 5) -> dict:
@@ -672,25 +694,27 @@ def startup_study(runs: int = 5) -> dict:
 
 def kernel_tables(result: dict) -> str:
     lines = ["# Kernel costs", "", "## Per call (CPU ns), mixed counts n,n,n,n, cantilever parameters", "",
-             "| n | states | C from C rhs | C from C jac | C from Python rhs | C from Python jac | numpy rhs | numpy jac | "
-             "hand rhs | hand FD jac | hand / C-from-C (rhs) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| n | form | states | C from C rhs | C from C jac | C from Python rhs | C from Python jac | numpy rhs | "
+             "numpy jac | hand rhs | hand FD jac | hand / C-from-C (rhs) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in result["per_call"]:
         g = lambda k: _fmt(c.get(k), ".4g")
         ratio = c["hand_rhs_ns"] / c["c_from_c_rhs_ns"] if "hand_rhs_ns" in c else None
-        lines.append(f"| {c['n']} | {c['states']} | {g('c_from_c_rhs_ns')} | {g('c_from_c_jac_ns')} | "
+        lines.append(f"| {c['n']} | {c.get('form', 'unrolled')} | {c['states']} | {g('c_from_c_rhs_ns')} | {g('c_from_c_jac_ns')} | "
                      f"{g('c_from_python_rhs_ns')} | {g('c_from_python_jac_ns')} | {g('numpy_rhs_ns')} | "
                      f"{g('numpy_jac_ns')} | {g('hand_rhs_ns')} | {g('hand_fd_jac_ns')} | {_fmt(ratio, '.0f')} |")
     lines += ["", "## Generation and compilation (fresh cache)", "",
-              "| n | states | generate (s) | compile (s) | ops rhs | ops jac | C source (kB) |", "|---|---|---|---|---|---|---|"]
+              "| n | form | states | generate (s) | compile (s) | ops rhs | ops jac | C source (kB) |",
+              "|---|---|---|---|---|---|---|---|"]
     for g in result["generation"]:
-        lines.append(f"| {g['n']} | {g['states']} | {g['generate_s']:.3g} | {g['compile_s']:.3g} | {g['ops']['rhs']} | "
+        lines.append(f"| {g['n']} | {g.get('form', 'unrolled')} | {g['states']} | {g['generate_s']:.3g} | {g['compile_s']:.3g} | {g['ops']['rhs']} | "
                      f"{g['ops']['jac']} | {g['c_bytes'] / 1e3:.0f} |")
     lines += ["", "## Native Radau, 0-30 s cantilever, rtol 1e-6, atol 1e-9", "",
-              "| n | states | wall (s) | CPU (s) | steps | rejected | nfev | njev | nlu | rhs share | jac share |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| n | form | states | wall (s) | CPU (s) | steps | rejected | nfev | njev | nlu | rhs share | jac share | peak u2 (m) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["scaling"]:
-        lines.append(f"| {r['n']} | {r['states']} | {r['wall_s']:.4g} | {r['cpu_s']:.4g} | {r['n_accepted']} | {r['n_rejected']} | "
-                     f"{r['nfev']} | {r['njev']} | {r['nlu']} | {r['rhs_share']:.0%} | {r['jac_share']:.0%} |")
+        lines.append(f"| {r['n']} | {r.get('form', 'unrolled')} | {r['states']} | {r['wall_s']:.4g} | {r['cpu_s']:.4g} | {r['n_accepted']} | {r['n_rejected']} | "
+                     f"{r['nfev']} | {r['njev']} | {r['nlu']} | {r['rhs_share']:.0%} | {r['jac_share']:.0%} | "
+                     f"{_fmt(r.get('peak_u2'), '.6f')} |")
     lines += ["", "Fitted exponents p (quantity ~ n^p): " +
               ", ".join(f"{k} {v:.2f}" for k, v in result["exponents"].items()), "", "## Start-up", ""]
     s = result["startup"]

@@ -6,19 +6,21 @@ serves any beam data and basis family. Each kernel comes with ``meta``: its para
 """
 from __future__ import annotations
 
+import inspect
 import json
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import sympy as sp
+from sympy.core.parameters import distribute
 
 from . import __version__
 from . import integrals as ig
 from .derive import DerivedSystem, derive
 from .kernel import kernel_name, resolve_form, scene_tag
-from .optimize import Program, first_order_program
-from .printing import KernelCPrinter, KernelNumpyPrinter
+from .optimize import FULL_CSE_LIMIT, Program, first_order_program
+from .printing import KernelCPrinter, KernelNumpyPrinter, lambdify_cse
 from .symbols import INPUTS
 
 FUNCTIONS = {
@@ -233,12 +235,60 @@ def render_c(kernel: Kernel, ysyms) -> str:
     )
 
 
+def _inlined(program: Program, exprs) -> list[sp.Expr]:
+    """A block's expressions in y, u and par alone: the program's assignments substituted back (as a DAG)."""
+    full: dict[sp.Symbol, sp.Expr] = {}
+    for s, e in _needed(program, exprs):
+        full[s] = e.xreplace(full)
+    return [sp.sympify(e).xreplace(full) for e in exprs]
+
+
+def _lambdified(name: str, args: list[sp.Symbol], exprs: list[sp.Expr]) -> tuple[str, set[str]]:
+    """``sympy.lambdify`` source of one function, renamed ``_<name>``, and the modules it needs.
+
+    The arguments are plain symbols, so lambdify needs no dummies and the source is the same in every session.
+    CSE is lambdify's own hook (``lambdify_cse``, ``order='none'``), one pass over this function's outputs.
+    """
+    full = len(exprs) <= FULL_CSE_LIMIT
+    printer = KernelNumpyPrinter()
+    fn = sp.lambdify(args, exprs, modules="numpy", printer=printer, use_imps=False, docstring_limit=0,
+                     cse=lambda e: lambdify_cse(e, full=full))
+    source = inspect.getsource(fn)
+    if "Dummy" in source or not source.startswith("def _lambdifygenerated("):
+        raise AssertionError(f"lambdify renamed an argument of {name}: the source would not be reproducible")
+    imports = {mod for mod, names in printer.module_imports.items() if names}
+    if imports - {"numpy"}:
+        raise AssertionError(f"{name} needs {sorted(imports)}: a ready kernel may import numpy only")
+    return source.replace("def _lambdifygenerated(", f"def _{name}(", 1), imports
+
+
 def render_numpy(kernel: Kernel, ysyms) -> str:
-    printer = KernelNumpyPrinter(_symbol_map(kernel, ysyms, "py"))
+    """The numpy kernel: per function, ``sympy.lambdify`` of its non-zero outputs, called by a contract wrapper.
+
+    ``_<name>(*y, *u, *par)`` returns the non-zero entries; ``<name>(y, u, par, out=None)`` writes them into the
+    flat output array (the rest are structural zeros).
+    """
+    args = [*ysyms, *INPUTS, *(sp.Symbol(name, real=True) for name, _ in kernel.meta["parameters"])]
+    functions, imports = [], set()
+    for name, exprs in kernel.program.blocks.items():
+        # Rebuilt expressions would distribute numbers over sums (2.0*(a + b) -> 2.0*a + 2.0*b) and lose the
+        # factored M^-1 and chain-rule products: measured, 1.8x the operations in a specialised Jacobian.
+        with distribute(False):
+            inlined = _inlined(kernel.program, exprs)
+            nonzero = [k for k, e in enumerate(inlined) if e != 0]
+            source, mods = _lambdified(name, args, [inlined[k] for k in nonzero])
+        imports |= mods
+        functions.append({
+            "name": name, "doc": FUNCTIONS[name], "size": len(exprs), "source": source,
+            "index": None if len(nonzero) == len(exprs) else repr(nonzero),
+        })
     return _templates().get_template("numpy/kernel.py.j2").render(
         header=_header(kernel),
+        import_numpy=bool(imports),
+        # a kernel without parameters (specialised) takes par but has nothing to unpack from it
+        call="*y.tolist(), *u.tolist()" + (", *par.tolist()" if kernel.meta["parameters"] else ""),
         meta="json.loads(" + repr(json.dumps(kernel.meta, sort_keys=True)) + ")",
-        functions=_functions(kernel, printer),
+        functions=functions,
     )
 
 

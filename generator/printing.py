@@ -203,7 +203,8 @@ class KernelNumpyPrinter(_KernelPrinterRules, NumPyPrinter):
     Emits scalar Python expressions that also work elementwise on arrays (functions print as ``numpy.sin``
     etc.; ``module_imports`` lists what they need). Usable as ``sympy.lambdify(args, exprs, modules="numpy",
     printer=KernelNumpyPrinter, cse=lambdify_cse)``; lambdify instantiates the class without arguments, so the
-    symbol map is then empty and lambdify's own argument names are used.
+    symbol map is then empty and lambdify's own argument names are used. ``emit.render_numpy`` makes the numpy
+    kernels this way, one function at a time, passing an instance to read ``module_imports`` afterwards.
     """
 
     def __init__(self, symbol_map: Mapping[sympy.Symbol, str] | None = None, settings: dict | None = None):
@@ -242,9 +243,18 @@ def cse_assignments(
     return list(replacements), list(reduced)
 
 
-def lambdify_cse(exprs, symbol_prefix: str = "t"):
-    """The ``cse=`` callable for ``sympy.lambdify``: same pass as ``cse_assignments``, output shaped like input."""
-    return sympy.cse(exprs, symbols=sympy.numbered_symbols(symbol_prefix), order="none", list=False)
+def lambdify_cse(exprs, symbol_prefix: str = "t", full: bool = True):
+    """The ``cse=`` callable for ``sympy.lambdify``: same pass as ``cse_assignments``, output shaped like input.
+
+    ``full=False`` matches identical subtrees only (sympy's ``tree_cse``): the full pass also factors common
+    sub-sums and sub-products, but grows quadratically with the number of expressions (``optimize``).
+    """
+    symbols = sympy.numbered_symbols(symbol_prefix)
+    if full:
+        return sympy.cse(exprs, symbols=symbols, order="none", list=False)
+    from sympy.simplify.cse_main import tree_cse
+
+    return tree_cse(list(exprs), symbols, opt_subs={}, order="none")  # (replacements, reduced list)
 
 
 def count_ops(assignments: Iterable[tuple[sympy.Basic, sympy.Expr]]) -> int:

@@ -95,3 +95,17 @@ def test_generation_is_identical_across_hash_seeds(method, counts):
         r = subprocess.run([sys.executable, "-c", _GEN.format(m=method, c=counts)], capture_output=True, text=True, env=env, cwd=ROOT, check=True)
         outs.append(r.stdout)
     assert outs[0] == outs[1] and len(outs[0]) > 1000
+
+
+def test_generated_numpy_kernels_import_only_json_and_numpy():
+    """The numpy kernels (lambdify output) run on the ready path: no SymPy, nothing but json and numpy."""
+    import ast
+
+    for path in sorted(REPO_GENERATED.glob("*.py")):
+        if path.name == "__init__.py":
+            continue
+        tree = ast.parse(path.read_text())
+        modules = {a.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import) for a in node.names}
+        modules |= {node.module.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
+        assert modules <= {"json", "numpy"}, (path.name, modules)
+        assert "def _rhs(" in path.read_text() and "def _jac(" in path.read_text()  # lambdify's functions

@@ -87,10 +87,11 @@ class _Progress:
 
 
 def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, integrator: str,
-              rtol: float, atol: float, progress: bool = False, max_steps: int = 10_000_000):
-    """(ok, message, t_failed, y rows at t_out reached, stats)."""
+              rtol: float, atol: float, progress: bool = False, max_steps: int = 10_000_000,
+              y0: np.ndarray | None = None):
+    """(ok, message, t_failed, y rows at t_out reached, stats); the state starts at rest unless ``y0``."""
     n = kernel.states
-    y0 = np.zeros(n)
+    y0 = np.zeros(n) if y0 is None else np.array(y0, dtype=float)
     motion = scene.motion
     if integrator == "native":
         if kernel.backend != "c" or kernel.library is None:

@@ -74,8 +74,8 @@ def _kernel(scene, counts, form: str = "auto"):
 
 def run_case(kernel, scene, t_end: float, dt_out: float, integrator: str = "native", rtol: float = 1e-6,
              atol: float = 1e-9, energy: bool = False, wall_s: float = SCIPY_WALL_S,
-             max_steps: int = NATIVE_MAX_STEPS) -> Run:
-    """Integrate from y0 = 0 with a step cap (native) or a wall cap (scipy); outputs as simulate.run."""
+             max_steps: int = NATIVE_MAX_STEPS, y0=None) -> Run:
+    """Integrate from rest (or ``y0``) with a step cap (native) or a wall cap (scipy); outputs as simulate.run."""
     import numpy as np
 
     from .params import parameter_values
@@ -96,7 +96,7 @@ def run_case(kernel, scene, t_end: float, dt_out: float, integrator: str = "nati
         k = dataclasses.replace(kernel, rhs=capped)
     try:
         ok, message, _t_failed, rows, _stats = integrate(k, scene, par, t_out, integrator, rtol, atol,
-                                                         max_steps=max_steps)
+                                                         max_steps=max_steps, y0=y0)
     except _WallCap:  # solve_ivp returns nothing when interrupted: no rows, time reached unknown
         ok, message, rows = False, f"wall cap {wall_s:g} s reached (no rows kept)", np.empty((0, kernel.states))
     wall = time.perf_counter() - start
@@ -352,32 +352,82 @@ def harsh_motion(quick: bool) -> list[Row]:
     return rows
 
 
-def long_runs(quick: bool) -> list[Row]:
-    """Constant omega from y0 = 0: the relative drift of the Jacobi integral h = T2 - T0 + V."""
+#: Long runs about the steady state: the stretched straight state at this spin rate, plus this much of the
+#: first bending coordinate (m). Started there, the axial modes are barely excited and every integrator can
+#: cover 1000 s; started from rest, the sudden centrifugal load rings every axial mode (the rows "from rest").
+STEADY_OMEGA, STEADY_BUMP = 6.0, 0.05
+
+
+def steady_start(scene, counts, Omega: float = STEADY_OMEGA, bump: float = STEADY_BUMP):
+    """y0 = y* + Re(v): y* the stretched straight state at constant Omega (``frequencies.straight_state``),
+    v the eigenvector of the lowest bending frequency of the linearisation there, scaled so that its q2_1 is
+    ``bump``. Nearly a single-mode free vibration: the stiff axial modes and the higher bending modes stay
+    quiet, so every integrator can take long steps."""
     import numpy as np
 
+    from .frequencies import kernel_dynamics, newton, straight_state
+
+    dyn = kernel_dynamics(scene, "mixed", counts)
+    q = straight_state(dyn, Omega)
+    ev, V = np.linalg.eig(dyn.A(q, Omega))
+    mu1 = counts[0]
+    bending = [k for k in range(len(ev)) if ev[k].imag > 0
+               and np.sum(np.abs(V[mu1:dyn.n, k]) ** 2) > np.sum(np.abs(V[:mu1, k]) ** 2)]
+    k = min(bending, key=lambda j: ev[j].imag)
+    v = (V[:, k] / V[mu1, k] * bump).real  # phase and size: q2_1 is exactly ``bump``, at zero velocity
+    # The axial coordinates in equilibrium with that bending shape (the second-order foreshortening load)
+    q1, ok = newton(dyn, Omega, q + v[:dyn.n], free=np.arange(mu1))
+    if not ok:
+        raise RuntimeError(f"no axial equilibrium for the bending shape at Omega = {Omega:g} rad/s")
+    return dyn.full_state(q1, v[dyn.n:])
+
+
+def _drift_row(run: Run, label: str) -> Row:
+    import numpy as np
+
+    if len(run.t):
+        h = run.table[:, 5]
+        drift = np.abs(h - h[0]).max() / abs(h[0])
+        fig = f"max|h - h(0)|/|h(0)|={drift:.2e} (h(0)={h[0]:.6g} J); max|u2|={np.abs(run.table[:, 2]).max():.3e} m"
+    else:
+        fig = "no rows"
+    return Row("long run", label, _outcome(run), fig, run.wall_s)
+
+
+def long_runs(quick: bool) -> list[Row]:
+    """Constant omega: the relative drift of the Jacobi integral h = T2 - T0 + V, from rest and about the
+    steady state, for each integrator."""
     from .motion import Motion
 
     scene = _scene()
-    scene = dataclasses.replace(scene, motion=Motion("constant", 6.0, scene.motion.T_s))
-    # mu1 = 1: the sudden start excites every axial mode, which the solver must then resolve; with mu1 = 5
-    # the fifth (6.8e3 rad/s) costs ~0.3 s of wall per simulated second even at rtol 1e-3.
+    scene = dataclasses.replace(scene, motion=Motion("constant", STEADY_OMEGA, scene.motion.T_s))
+    rows = []
+    # From rest. mu1 = 1: the sudden start excites every axial mode, which the solver must then resolve; with
+    # mu1 = 5 the fifth (6.8e3 rad/s) costs ~0.3 s of wall per simulated second even at rtol 1e-3.
     counts = (5, 5, 5, 5) if quick else (1, 5, 1, 5)
     kernel = _kernel(scene, counts)
     plan = [("native", 5.0, 1e-4), ("native", 5.0, 1e-7)] if quick else [
         ("native", 1000.0, 1e-4), ("native", 1000.0, 1e-5), ("radau", 5.0, 1e-6), ("bdf", 5.0, 1e-6),
         ("lsoda", 5.0, 1e-6), ("native", 20.0, 1e-6)]
-    rows = []
     for integrator, t_end, rtol in plan:
         run = run_case(kernel, scene, t_end, 0.1, integrator, rtol, rtol * 1e-3, energy=True, max_steps=8_000_000)
-        if len(run.t):
-            h = run.table[:, 5]
-            drift = np.abs(h - h[0]).max() / abs(h[0])
-            fig = f"max|h - h(0)|/|h(0)|={drift:.2e} (h(0)={h[0]:.6g} J); max|u2|={np.abs(run.table[:, 2]).max():.3e} m"
-        else:
-            fig = "no rows"
-        rows.append(Row("long run", f"{integrator}, {t_end:g} s, omega=6 const, modes {counts}, rtol={rtol:g}",
-                        _outcome(run), fig, run.wall_s))
+        rows.append(_drift_row(run, f"{integrator}, {t_end:g} s from rest, omega={STEADY_OMEGA:g} const, "
+                                    f"modes {counts}, rtol={rtol:g}"))
+    # About the steady state, at the default counts: 1000 s for every integrator (BDF and LSODA crawl on this
+    # undamped oscillation and hit the wall cap, so they also run 100 s). Tolerances 1e-4 and 1e-5: at rtol 1e-6
+    # Radau's step control meets the quiet stiff axial modes and the step count jumps ~45x (174k steps per
+    # 100 s, measured), which the scipy paths cannot afford.
+    counts = (5, 5, 5, 5)
+    kernel = _kernel(scene, counts)
+    y0 = steady_start(scene, counts)
+    plan = [("native", 100.0, 1e-4), ("native", 100.0, 1e-5)] if quick else [
+        ("native", 1000.0, 1e-4), ("native", 1000.0, 1e-5), ("radau", 1000.0, 1e-4), ("radau", 1000.0, 1e-5),
+        ("bdf", 1000.0, 1e-4), ("lsoda", 1000.0, 1e-4), ("bdf", 100.0, 1e-4), ("lsoda", 100.0, 1e-4)]
+    for integrator, t_end, rtol in plan:
+        run = run_case(kernel, scene, t_end, 0.1, integrator, rtol, rtol * 1e-3, energy=True, y0=y0,
+                       max_steps=8_000_000)
+        rows.append(_drift_row(run, f"{integrator}, {t_end:g} s about the steady state (q2_1 + {STEADY_BUMP:g} m), "
+                                    f"omega={STEADY_OMEGA:g} const, modes {counts}, rtol={rtol:g}"))
     return rows
 
 

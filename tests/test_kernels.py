@@ -49,11 +49,12 @@ def test_c_numpy_and_hand_agree(scene_name, method, counts):
         assert _rel(kc.out(y, u, par), kn.out(y, u, par)) <= 1e-12
 
 
+@pytest.mark.parametrize("form", ["unrolled", "tables"])
 @pytest.mark.parametrize("counts", [(3, 3, 3, 3), (2, 4, 3, 3)])
 @pytest.mark.parametrize("method", METHODS)
-def test_analytic_jacobian_matches_central_differences(method, counts):
+def test_analytic_jacobian_matches_central_differences(method, counts, form):
     scene = with_counts(builtin("simply-supported"), Counts(*counts))
-    k = load_kernel(method, counts, "c")
+    k = load_kernel(method, counts, "c", form=form)
     par = parameter_values(k.meta, scene)
     n2 = k.states
     rng = np.random.default_rng(7)

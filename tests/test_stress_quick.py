@@ -117,6 +117,23 @@ def test_jacobi_integral_drift_shrinks_with_the_tolerance(scene, kernel):
     assert drift[1] < 1e-2 * drift[0] and drift[1] < 1e-10
 
 
+def test_long_run_about_the_steady_state_conserves_the_jacobi_integral(scene, kernel):
+    """A single-mode vibration about the stretched state at constant omega: 100 s, native and scipy Radau.
+
+    The same Radau IIA method drifts alike in both; the drift is far below the tolerance and falls with it."""
+    s = dataclasses.replace(scene, motion=Motion("constant", stress.STEADY_OMEGA, 15.0))
+    y0 = stress.steady_start(s, (5, 5, 5, 5))
+    assert abs(y0[5] - stress.STEADY_BUMP) < 1e-15 and np.all(y0[:5] > -1e-3)  # q2_1 bump, axial stretched
+    drift = {}
+    for integrator, rtol in (("native", 1e-4), ("native", 1e-5), ("radau", 1e-4)):
+        run = stress.run_case(kernel, s, 100.0, 0.1, integrator, rtol, rtol * 1e-3, energy=True, y0=y0)
+        assert run.ok, run.message
+        h = run.table[:, 5]
+        drift[integrator, rtol] = np.abs(h - h[0]).max() / abs(h[0])
+    assert drift["native", 1e-5] < 0.2 * drift["native", 1e-4] < 1e-8
+    assert 0.5 < drift["radau", 1e-4] / drift["native", 1e-4] < 2.0
+
+
 def test_monomial_strain_basis_is_detected_and_warned(scene, capsys):
     for nu1, warned in ((8, False), (12, True)):
         cond, warning = stress.conditions(dataclasses.replace(scene, strain_basis1="monomial"), (5, 5, nu1, 5))

@@ -1,4 +1,7 @@
-"""The tables form: the same equations as the unrolled form and the hand form, at any mode count."""
+"""The tables form: the same equations as the unrolled form and the hand form, at any mode count.
+
+(Its analytic Jacobian against central differences: tests/test_kernels.py, parametrised over both forms.)
+"""
 import os
 import subprocess
 import sys
@@ -61,30 +64,6 @@ def test_specialised_tables_agree_with_specialised_unrolled(scene_name, method):
         u = rng.normal(size=6)
         for f in FUNCTIONS:
             assert _rel(getattr(tab, f)(y, u, par), getattr(ref, f)(y, u, par)) <= 1e-12, f
-
-
-@pytest.mark.parametrize("method", METHODS)
-def test_tables_jacobian_matches_central_differences_and_its_sparsity(method):
-    counts = (2, 4, 3, 3)
-    scene = with_counts(builtin("simply-supported"), Counts(*counts))
-    k = load_kernel(method, counts, "c", form="tables")
-    par = parameter_values(k.meta, scene)
-    n2 = k.states
-    rng = np.random.default_rng(11)
-    for y in _states(rng, counts, n2, 2):
-        u = rng.normal(size=6)
-        J = k.jac(y, u, par).reshape(n2, n2)
-        fd = np.empty_like(J)
-        for j in range(n2):
-            h = 1e-6 * max(1.0, abs(y[j]))
-            e = np.zeros(n2)
-            e[j] = h
-            fd[:, j] = (k.rhs(y + e, u, par) - k.rhs(y - e, u, par)) / (2 * h)
-        assert np.max(np.abs(J - fd)) <= 1e-6 * np.max(np.abs(J))
-        mask = np.zeros((n2, n2), bool)
-        for r, c in k.meta["jac_structure"]:
-            mask[r, c] = True
-        assert np.all(J[~mask] == 0.0)
 
 
 def test_many_mode_tables_kernel_matches_the_hand_form():

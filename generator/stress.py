@@ -414,7 +414,7 @@ def long_runs(quick: bool) -> list[Row]:
         rows.append(_drift_row(run, f"{integrator}, {t_end:g} s from rest, omega={STEADY_OMEGA:g} const, "
                                     f"modes {counts}, rtol={rtol:g}"))
     # About the steady state, at the default counts: 1000 s for every integrator (BDF and LSODA crawl on this
-    # undamped oscillation and hit the wall cap, so they also run 100 s). Tolerances 1e-4 and 1e-5: at rtol 1e-6
+    # undamped oscillation and hit the wall cap, so they also run shorter: LSODA 100 s, BDF 10 s). Tolerances 1e-4 and 1e-5: at rtol 1e-6
     # Radau's step control meets the quiet stiff axial modes and the step count jumps ~45x (174k steps per
     # 100 s, measured), which the scipy paths cannot afford.
     counts = (5, 5, 5, 5)
@@ -422,7 +422,7 @@ def long_runs(quick: bool) -> list[Row]:
     y0 = steady_start(scene, counts)
     plan = [("native", 100.0, 1e-4), ("native", 100.0, 1e-5)] if quick else [
         ("native", 1000.0, 1e-4), ("native", 1000.0, 1e-5), ("radau", 1000.0, 1e-4), ("radau", 1000.0, 1e-5),
-        ("bdf", 1000.0, 1e-4), ("lsoda", 1000.0, 1e-4), ("bdf", 100.0, 1e-4), ("lsoda", 100.0, 1e-4)]
+        ("bdf", 1000.0, 1e-4), ("lsoda", 1000.0, 1e-4), ("lsoda", 100.0, 1e-4), ("bdf", 10.0, 1e-4)]
     for integrator, t_end, rtol in plan:
         run = run_case(kernel, scene, t_end, 0.1, integrator, rtol, rtol * 1e-3, energy=True, y0=y0,
                        max_steps=8_000_000)

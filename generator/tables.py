@@ -25,6 +25,7 @@ from fractions import Fraction
 import sympy as sp
 
 from .derive import DerivedSystem
+from .optimize import minv_symbols
 from .spoly import SPoly, register
 from .symbols import INPUTS
 
@@ -185,8 +186,6 @@ def build_tables(system: DerivedSystem) -> TablesProgram:
     energy = table(energy_defs, [extra_slots[k] for k, _ in energy_defs])
 
     # M^-1 rows: parameters (general) or folded values (specialised).
-    from .optimize import minv_symbols
-
     minv_start, minv_col, minv_param, minv_value = [0], [], [], []
     entries = minv_symbols(system) if general else system.minv_values
     for i in range(n):

@@ -162,6 +162,8 @@ def _generate(args) -> int:
     else:
         raise InputError("generate: give --out DIR (or --update to rewrite generated/)")
     if args.all:
+        if args.form != "auto":
+            raise InputError("--form: generated/ holds each kernel in its automatic form; drop --form with --all/--update")
         files = generate_all()
     else:
         scene = _load_scene(args.scene or "cantilever")

@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import build
+from . import __version__, build
 
 REPO_GENERATED = Path(__file__).resolve().parent.parent / "generated"
 
@@ -53,7 +53,7 @@ def resolve_form(method: str, counts, form: str = "auto") -> str:
     return "tables" if mu1 + mu2 > TABLES_ABOVE else "unrolled"
 
 
-def kernel_name(method: str, counts, scene: str | None = None, form: str = "unrolled") -> str:
+def kernel_name(method: str, counts, scene: str | None = None, form: str = "auto") -> str:
     """e.g. mixed_5_5_5_5; the strain counts nu1, nu2 exist only for the mixed method (nnc_5_5).
 
     Tables-form kernels carry the suffix ``_tables`` (mixed_20_20_20_20_tables).
@@ -96,6 +96,8 @@ def _read_valid(directory: Path, name: str) -> tuple[dict, dict[str, str]] | Non
     hashes = meta.get("sha256", {}) if isinstance(meta, dict) else {}
     if any(hashes.get(ext) != _sha(text) for ext, text in sources.items()):
         return None
+    if meta.get("generator") != __version__:  # made by another generator: its runtime may differ (tables_numpy)
+        return None
     return meta, sources
 
 
@@ -129,6 +131,10 @@ def kernel_sources(method: str, counts, scene=None, specialize: bool = False,
             print(f"warning: generated/{name} is damaged (hash mismatch); regenerating into the cache", file=sys.stderr)
     if name not in _FRESH:
         from .emit import generate  # the slow path: SymPy and jinja2 load only here
+
+        if form == "unrolled" and resolve_form(method, counts) == "tables":
+            print(f"note: generating the unrolled form of {name}; above {TABLES_ABOVE} coordinates this takes "
+                  "minutes (--form tables builds in seconds)", file=sys.stderr)
 
         # Kept for this process: with an unwritable cache the numpy fallback must not generate again.
         _FRESH[name] = with_hashes(generate(method, counts, scene=scene if specialize else None, form=form)[1])

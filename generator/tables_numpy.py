@@ -25,8 +25,9 @@ class _Table:
         coef = self.coef[lo:hi]
         if not self.general:
             return coef
-        p = par[self.param[lo:hi]] if len(par) else np.zeros(len(coef))
-        return coef * np.where(self.unit[lo:hi], 1.0, p)
+        if len(self.param) and len(par) <= int(self.param.max()):
+            raise ValueError(f"parameter array too short: {len(par)} values, the kernel reads index {self.param.max()}")
+        return coef * np.where(self.unit[lo:hi], 1.0, par[self.param[lo:hi]])
 
     def evaluate(self, x: np.ndarray, par: np.ndarray, r0: int = 0, r1: int | None = None) -> None:
         r1 = len(self.slots) if r1 is None else r1

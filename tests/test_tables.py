@@ -100,3 +100,17 @@ def test_tables_generation_is_identical_across_hash_seeds(tmp_path):
                              check=True)
         outs.append(res.stdout)
     assert outs[0] == outs[1] and "form: tables" in outs[0]
+
+
+def test_numpy_tables_kernel_refuses_a_short_parameter_array():
+    k = load_kernel("mixed", (1, 1, 1, 1), "numpy", form="tables")
+    y, u = np.zeros(k.states), np.zeros(6)
+    with pytest.raises(ValueError, match="parameter array too short"):
+        k.rhs(y, u, np.zeros(0))
+
+
+def test_generate_all_with_a_form_is_bad_input(tmp_path, capsys):
+    from generator.cli import main
+
+    assert main(["generate", "--all", "--form", "tables", "--out", str(tmp_path)]) == 2
+    assert "--form" in capsys.readouterr().err and not any(tmp_path.iterdir())

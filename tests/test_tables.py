@@ -114,3 +114,19 @@ def test_generate_all_with_a_form_is_bad_input(tmp_path, capsys):
 
     assert main(["generate", "--all", "--form", "tables", "--out", str(tmp_path)]) == 2
     assert "--form" in capsys.readouterr().err and not any(tmp_path.iterdir())
+
+
+def test_a_kernel_made_by_another_generator_version_is_stale(tmp_path):
+    """Its sources may rely on a runtime (tables_numpy) of that version: such an entry is regenerated."""
+    import json
+
+    from generator import kernel as kmod
+
+    name = "mixed_5_5_5_5"
+    for ext in ("c", "py", "json"):
+        (tmp_path / f"{name}.{ext}").write_text((kmod.REPO_GENERATED / f"{name}.{ext}").read_text())
+    assert kmod._read_valid(tmp_path, name) is not None
+    meta = json.loads((tmp_path / f"{name}.json").read_text())
+    meta["generator"] = "0.0.0"
+    (tmp_path / f"{name}.json").write_text(json.dumps(meta))
+    assert kmod._read_valid(tmp_path, name) is None

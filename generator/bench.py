@@ -559,7 +559,7 @@ def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tabl
 
     from . import build
     from .hand import HandModel
-    from .kernel import kernel_sources, load_kernel, source_cache_dir, with_hashes, write_atomic
+    from .kernel import load_kernel, source_cache_dir, with_hashes, write_atomic
     from .params import parameter_values
     from .scene import Counts, builtin, with_counts
     from .simulate import integrate, output_times
@@ -594,7 +594,7 @@ def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tabl
                 kc = load_kernel("mixed", counts, "c", form=form)
                 par = parameter_values(kc.meta, scene)
                 y, u = _state(kc.states), scene.motion.inputs(7.0)
-                source = kernel_sources("mixed", counts, form=form)[1]["c"]
+                source = files[f"{kernel.name}.c"]
                 cost = {"n": n, "form": form, "states": kc.states,
                         **{f"c_from_c_{k}": v for k, v in c_from_c(source, kc.prefix, y, u, par).items()}}
                 if hand is not None:

@@ -19,7 +19,7 @@ from . import __version__
 from . import integrals as ig
 from .derive import DerivedSystem, derive
 from .kernel import kernel_name, resolve_form, scene_tag
-from .optimize import FULL_CSE_LIMIT, Program, first_order_program
+from .optimize import Program, first_order_program
 from .printing import KernelCPrinter, KernelNumpyPrinter, lambdify_cse
 from .symbols import INPUTS
 
@@ -149,7 +149,7 @@ def operation_counts(program: Program) -> dict[str, int]:
     return counts
 
 
-def _symbol_map(kernel: Kernel, system_y, index_style: str) -> dict[sp.Symbol, str]:
+def _symbol_map(kernel: Kernel, system_y) -> dict[sp.Symbol, str]:
     m: dict[sp.Symbol, str] = {}
     for k, s in enumerate(system_y):
         m[s] = f"y[{k}]"
@@ -224,7 +224,7 @@ def c_prefix(kernel: Kernel) -> str:
 
 
 def render_c(kernel: Kernel, ysyms) -> str:
-    symbols = _symbol_map(kernel, ysyms, "c")
+    symbols = _symbol_map(kernel, ysyms)
     # In split functions every assigned quantity lives in the workspace w[], indexed by program position.
     workspace = dict(symbols)
     workspace.update({s: f"w[{k}]" for k, (s, _) in enumerate(kernel.program.assignments)})
@@ -249,10 +249,9 @@ def _lambdified(name: str, args: list[sp.Symbol], exprs: list[sp.Expr]) -> tuple
     The arguments are plain symbols, so lambdify needs no dummies and the source is the same in every session.
     CSE is lambdify's own hook (``lambdify_cse``, ``order='none'``), one pass over this function's outputs.
     """
-    full = len(exprs) <= FULL_CSE_LIMIT
     printer = KernelNumpyPrinter()
     fn = sp.lambdify(args, exprs, modules="numpy", printer=printer, use_imps=False, docstring_limit=0,
-                     cse=lambda e: lambdify_cse(e, full=full))
+                     cse=lambdify_cse)
     source = inspect.getsource(fn)
     if "Dummy" in source or not source.startswith("def _lambdifygenerated("):
         raise AssertionError(f"lambdify renamed an argument of {name}: the source would not be reproducible")

@@ -64,15 +64,12 @@ def _arrays(prog: TablesProgram) -> list[dict]:
 
 
 def _table_call(prefix: str, name: str, tab: Table, general: bool) -> dict:
-    param = f"{prefix}_{name}_param" if general else "NULL"
-    if not general:
-        coef_par = ""
-    elif tab.unit_terms:
-        coef_par = f" * ({param}[t] < 0 ? 1.0 : par[{param}[t]])"
-    else:
-        coef_par = f" * par[{param}[t]]"
-    return {"name": name, "degree": tab.degree, "param": param, "unit": int(tab.unit_terms),
-            "coef_par": coef_par, "rows": len(tab.slots), "terms": tab.terms}
+    """What the template needs to walk one table, with the C expression of term t's coefficient."""
+    coef = f"{prefix}_{name}_coef[t]"
+    if general:
+        param = f"{prefix}_{name}_param[t]"
+        coef += f" * ({param} < 0 ? 1.0 : par[{param}])" if tab.unit_terms else f" * par[{param}]"
+    return {"name": name, "degree": tab.degree, "coef": coef, "rows": len(tab.slots), "terms": tab.terms}
 
 
 def render_c(prog: TablesProgram, prefix: str, header: dict, docs: dict[str, str], templates) -> str:
@@ -81,12 +78,12 @@ def render_c(prog: TablesProgram, prefix: str, header: dict, docs: dict[str, str
         call = _table_call(prefix, name, tab, prog.general)
         call.update(doc=docs[name], needs_aux=needs)
         small.append(call)
+    dyn = _table_call(prefix, "dyn", prog.dyn, prog.general)
     minv = f"par[{prefix}_minv_param[e]]" if prog.general else f"{prefix}_minv_value[e]"
     return templates.get_template("c/kernel_tables.c.j2").render(
         header=header, prefix=prefix, n=prog.n, nx=len(prog.layout), one=prog.one, aux_rows=prog.aux_rows,
         dyn_rows=len(prog.dyn.slots), npairs=len(prog.pair_row), npartials=prog.partials_size,
-        arrays=_arrays(prog), dyn=_table_call(prefix, "dyn", prog.dyn, prog.general), minv=minv, small=small,
-        doc=docs,
+        arrays=_arrays(prog), dyn=dyn, tables=[dyn] + small, minv=minv, small=small, doc=docs,
     )
 
 

@@ -11,9 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import sympy as sp
-from sympy.simplify.cse_main import tree_cse
 
 from .derive import DerivedSystem
+from .printing import lambdify_cse
 from .spoly import SPoly, register
 from .symbols import INPUTS
 
@@ -120,22 +120,12 @@ def first_order_program(system: DerivedSystem, jacobian: bool = True) -> Program
     return Program(*_cse(defs, blocks), jac_structure=structure)
 
 
-#: Above this many expressions the CSE pass matches identical subtrees only (sympy's tree_cse): the full
-#: pass also factors common sub-sums and sub-products, which saves ~12 % of the operations but grows
-#: quadratically in time (measured: n = 10 in 7 s full vs 4 s tree; n = 20 only tree stays under a minute).
-FULL_CSE_LIMIT = 1500
-
-
 def _cse(defs, blocks):
     """One CSE pass over every definition and output; results in a stable dependency order."""
     names = list(blocks)
     sizes = [len(blocks[k]) for k in names]
     exprs = [e for _, e in defs] + [e for k in names for e in blocks[k]]
-    symbols = sp.numbered_symbols("t", real=True)
-    if len(exprs) <= FULL_CSE_LIMIT:
-        replacements, reduced = sp.cse(exprs, symbols=symbols, order="none")
-    else:
-        replacements, reduced = tree_cse(exprs, symbols, opt_subs={}, order="none")
+    replacements, reduced = lambdify_cse(exprs, real=True)
     defined = [(s, r) for (s, _), r in zip(defs, reduced[: len(defs)])]
     rest = reduced[len(defs):]
     out, pos = {}, 0

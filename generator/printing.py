@@ -243,13 +243,22 @@ def cse_assignments(
     return list(replacements), list(reduced)
 
 
-def lambdify_cse(exprs, symbol_prefix: str = "t", full: bool = True):
-    """The ``cse=`` callable for ``sympy.lambdify``: same pass as ``cse_assignments``, output shaped like input.
+#: Above this many expressions the CSE pass matches identical subtrees only (sympy's tree_cse): the full
+#: pass also factors common sub-sums and sub-products, which saves ~12 % of the operations but grows
+#: quadratically in time (measured: n = 10 in 7 s full vs 4 s tree; n = 20 only tree stays under a minute).
+FULL_CSE_LIMIT = 1500
 
-    ``full=False`` matches identical subtrees only (sympy's ``tree_cse``): the full pass also factors common
-    sub-sums and sub-products, but grows quadratically with the number of expressions (``optimize``).
+
+def lambdify_cse(exprs, symbol_prefix: str = "t", full: bool | None = None, **assumptions):
+    """The project's one CSE pass (``order='none'``): the ``cse=`` callable of ``sympy.lambdify`` and the pass of
+    ``optimize``. Returns (replacements, reduced), the reduced expressions shaped like ``exprs``.
+
+    ``full=None`` chooses by size: the full ``sympy.cse`` up to FULL_CSE_LIMIT expressions, identical subtrees
+    only (sympy's ``tree_cse``) above. ``assumptions`` go to the temporaries (``real=True`` in ``optimize``).
     """
-    symbols = sympy.numbered_symbols(symbol_prefix)
+    symbols = sympy.numbered_symbols(symbol_prefix, **assumptions)
+    if full is None:
+        full = (len(exprs) if isinstance(exprs, (list, tuple)) else 1) <= FULL_CSE_LIMIT
     if full:
         return sympy.cse(exprs, symbols=symbols, order="none", list=False)
     from sympy.simplify.cse_main import tree_cse

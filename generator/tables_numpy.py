@@ -19,14 +19,15 @@ class _Table:
         param = np.asarray(spec["param"], dtype=np.intp) if general else np.zeros(0, dtype=np.intp)
         self.unit = param < 0
         self.param = np.where(self.unit, 0, param)
+        self.params_needed = int(self.param.max()) + 1 if len(self.param) else 0  # checked once per call, not per term
         self.general = general
 
     def coefficients(self, par: np.ndarray, lo: int = 0, hi: int | None = None) -> np.ndarray:
         coef = self.coef[lo:hi]
         if not self.general:
             return coef
-        if len(self.param) and len(par) <= int(self.param.max()):
-            raise ValueError(f"parameter array too short: {len(par)} values, the kernel reads index {self.param.max()}")
+        if len(par) < self.params_needed:
+            raise ValueError(f"parameter array too short: {len(par)} values, the kernel reads {self.params_needed}")
         return coef * np.where(self.unit[lo:hi], 1.0, par[self.param[lo:hi]])
 
     def evaluate(self, x: np.ndarray, par: np.ndarray, r0: int = 0, r1: int | None = None) -> None:

@@ -671,6 +671,173 @@ void bg_cl_5_5_energy(const double *restrict y, const double *restrict u, const 
     out[2] = -t193 - t195 - t196 - t197 - t198 + t199 + t200;
 }
 
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
+
+
+#ifdef BEAMGEN_HAVE_V4D
+#define bg_cl_5_5_HAVE_RHS_STAGES 1
+/* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
+   of bg_cl_5_5_rhs on vectors, so each lane is bitwise what bg_cl_5_5_rhs gives. The Radau step
+   evaluates its three stages with it. */
+BEAMGEN_CLONES static void bg_cl_5_5_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out)
+{
+    (void)y; (void)u; (void)par;
+    const beamgen_v4d t0 = par[2]*y[1];
+    const beamgen_v4d t1 = par[3]*y[2];
+    const beamgen_v4d t2 = par[4]*y[3];
+    const beamgen_v4d t3 = par[5]*y[4];
+    const beamgen_v4d t4 = 2.0*y[15];
+    const beamgen_v4d t5 = 2.0*y[16];
+    const beamgen_v4d t6 = 2.0*y[17];
+    const beamgen_v4d t7 = 2.0*y[18];
+    const beamgen_v4d t8 = 2.0*y[19];
+    const beamgen_v4d t9 = par[98]*y[5];
+    const beamgen_v4d t10 = par[99]*y[6];
+    const beamgen_v4d t11 = par[100]*y[7];
+    const beamgen_v4d t12 = par[101]*y[8];
+    const beamgen_v4d t13 = par[102]*y[9];
+    const beamgen_v4d t14 = u[0]*u[0];
+    const beamgen_v4d t15 = par[84]*y[1];
+    const beamgen_v4d t16 = par[85]*y[2];
+    const beamgen_v4d t17 = par[86]*y[3];
+    const beamgen_v4d t18 = par[87]*y[4];
+    const beamgen_v4d t19 = par[7]*y[2];
+    const beamgen_v4d t20 = par[8]*y[3];
+    const beamgen_v4d t21 = par[9]*y[4];
+    const beamgen_v4d t22 = par[103]*y[5];
+    const beamgen_v4d t23 = par[104]*y[6];
+    const beamgen_v4d t24 = par[105]*y[7];
+    const beamgen_v4d t25 = par[106]*y[8];
+    const beamgen_v4d t26 = par[107]*y[9];
+    const beamgen_v4d t27 = par[89]*y[2];
+    const beamgen_v4d t28 = par[90]*y[3];
+    const beamgen_v4d t29 = par[91]*y[4];
+    const beamgen_v4d t30 = par[11]*y[3];
+    const beamgen_v4d t31 = par[12]*y[4];
+    const beamgen_v4d t32 = par[108]*y[5];
+    const beamgen_v4d t33 = par[109]*y[6];
+    const beamgen_v4d t34 = par[110]*y[7];
+    const beamgen_v4d t35 = par[111]*y[8];
+    const beamgen_v4d t36 = par[112]*y[9];
+    const beamgen_v4d t37 = par[93]*y[3];
+    const beamgen_v4d t38 = par[94]*y[4];
+    const beamgen_v4d t39 = par[14]*y[4];
+    const beamgen_v4d t40 = par[113]*y[5];
+    const beamgen_v4d t41 = par[114]*y[6];
+    const beamgen_v4d t42 = par[115]*y[7];
+    const beamgen_v4d t43 = par[116]*y[8];
+    const beamgen_v4d t44 = par[117]*y[9];
+    const beamgen_v4d t45 = par[96]*y[4];
+    const beamgen_v4d t46 = par[118]*y[5];
+    const beamgen_v4d t47 = par[119]*y[6];
+    const beamgen_v4d t48 = par[120]*y[7];
+    const beamgen_v4d t49 = par[121]*y[8];
+    const beamgen_v4d t50 = par[122]*y[9];
+    const beamgen_v4d t51 = par[17]*y[6];
+    const beamgen_v4d t52 = par[18]*y[7];
+    const beamgen_v4d t53 = par[19]*y[8];
+    const beamgen_v4d t54 = par[20]*y[9];
+    const beamgen_v4d t55 = 2.0*y[10];
+    const beamgen_v4d t56 = 2.0*y[11];
+    const beamgen_v4d t57 = 2.0*y[12];
+    const beamgen_v4d t58 = 2.0*y[13];
+    const beamgen_v4d t59 = 2.0*y[14];
+    const beamgen_v4d t60 = par[98]*y[0];
+    const beamgen_v4d t61 = par[103]*y[1];
+    const beamgen_v4d t62 = par[108]*y[2];
+    const beamgen_v4d t63 = par[113]*y[3];
+    const beamgen_v4d t64 = par[118]*y[4];
+    const beamgen_v4d t65 = par[124]*y[6];
+    const beamgen_v4d t66 = par[125]*y[7];
+    const beamgen_v4d t67 = par[126]*y[8];
+    const beamgen_v4d t68 = par[127]*y[9];
+    const beamgen_v4d t69 = u[0]*u[2];
+    const beamgen_v4d t70 = par[22]*y[7];
+    const beamgen_v4d t71 = par[23]*y[8];
+    const beamgen_v4d t72 = par[24]*y[9];
+    const beamgen_v4d t73 = par[99]*y[0];
+    const beamgen_v4d t74 = par[104]*y[1];
+    const beamgen_v4d t75 = par[109]*y[2];
+    const beamgen_v4d t76 = par[114]*y[3];
+    const beamgen_v4d t77 = par[119]*y[4];
+    const beamgen_v4d t78 = par[129]*y[7];
+    const beamgen_v4d t79 = par[130]*y[8];
+    const beamgen_v4d t80 = par[131]*y[9];
+    const beamgen_v4d t81 = par[26]*y[8];
+    const beamgen_v4d t82 = par[27]*y[9];
+    const beamgen_v4d t83 = par[100]*y[0];
+    const beamgen_v4d t84 = par[105]*y[1];
+    const beamgen_v4d t85 = par[110]*y[2];
+    const beamgen_v4d t86 = par[115]*y[3];
+    const beamgen_v4d t87 = par[120]*y[4];
+    const beamgen_v4d t88 = par[133]*y[8];
+    const beamgen_v4d t89 = par[134]*y[9];
+    const beamgen_v4d t90 = par[29]*y[9];
+    const beamgen_v4d t91 = par[101]*y[0];
+    const beamgen_v4d t92 = par[106]*y[1];
+    const beamgen_v4d t93 = par[111]*y[2];
+    const beamgen_v4d t94 = par[116]*y[3];
+    const beamgen_v4d t95 = par[121]*y[4];
+    const beamgen_v4d t96 = par[136]*y[9];
+    const beamgen_v4d t97 = par[102]*y[0];
+    const beamgen_v4d t98 = par[107]*y[1];
+    const beamgen_v4d t99 = par[112]*y[2];
+    const beamgen_v4d t100 = par[117]*y[3];
+    const beamgen_v4d t101 = par[122]*y[4];
+    const beamgen_v4d f_1 = -par[1]*y[0] + par[62]*u[0]*u[3] - par[62]*u[4] + u[0]*(par[98]*t4 + par[99]*t5 + par[100]*t6 + par[101]*t7 + par[102]*t8) + u[1]*(t10 + t11 + t12 + t13 + t9) - t0 - t1 + t14*(par[73] + par[83]*y[0] + t15 + t16 + t17 + t18) - t2 - t3;
+    const beamgen_v4d f_2 = -par[2]*y[0] - par[6]*y[1] + par[63]*u[0]*u[3] - par[63]*u[4] + u[0]*(par[103]*t4 + par[104]*t5 + par[105]*t6 + par[106]*t7 + par[107]*t8) + u[1]*(t22 + t23 + t24 + t25 + t26) + t14*(par[74] + par[84]*y[0] + par[88]*y[1] + t27 + t28 + t29) - t19 - t20 - t21;
+    const beamgen_v4d f_3 = -par[3]*y[0] - par[7]*y[1] - par[10]*y[2] + par[64]*u[0]*u[3] - par[64]*u[4] + u[0]*(par[108]*t4 + par[109]*t5 + par[110]*t6 + par[111]*t7 + par[112]*t8) + u[1]*(t32 + t33 + t34 + t35 + t36) + t14*(par[75] + par[85]*y[0] + par[89]*y[1] + par[92]*y[2] + t37 + t38) - t30 - t31;
+    const beamgen_v4d f_4 = -par[4]*y[0] - par[8]*y[1] - par[11]*y[2] - par[13]*y[3] + par[65]*u[0]*u[3] - par[65]*u[4] + u[0]*(par[113]*t4 + par[114]*t5 + par[115]*t6 + par[116]*t7 + par[117]*t8) + u[1]*(t40 + t41 + t42 + t43 + t44) + t14*(par[76] + par[86]*y[0] + par[90]*y[1] + par[93]*y[2] + par[95]*y[3] + t45) - t39;
+    const beamgen_v4d f_5 = -par[5]*y[0] - par[9]*y[1] - par[12]*y[2] - par[14]*y[3] - par[15]*y[4] + par[66]*u[0]*u[3] - par[66]*u[4] + u[0]*(par[118]*t4 + par[119]*t5 + par[120]*t6 + par[121]*t7 + par[122]*t8) + u[1]*(t46 + t47 + t48 + t49 + t50) + t14*(par[77] + par[87]*y[0] + par[91]*y[1] + par[94]*y[2] + par[96]*y[3] + par[97]*y[4]);
+    const beamgen_v4d f_6 = -par[16]*y[5] - par[67]*t69 - par[67]*u[5] + u[0]*(-par[98]*t55 - par[103]*t56 - par[108]*t57 - par[113]*t58 - par[118]*t59) + u[1]*(-par[78] - t60 - t61 - t62 - t63 - t64) + t14*(par[123]*y[5] + t65 + t66 + t67 + t68) - t51 - t52 - t53 - t54;
+    const beamgen_v4d f_7 = -par[17]*y[5] - par[21]*y[6] - par[68]*t69 - par[68]*u[5] + u[0]*(-par[99]*t55 - par[104]*t56 - par[109]*t57 - par[114]*t58 - par[119]*t59) + u[1]*(-par[79] - t73 - t74 - t75 - t76 - t77) + t14*(par[124]*y[5] + par[128]*y[6] + t78 + t79 + t80) - t70 - t71 - t72;
+    const beamgen_v4d f_8 = -par[18]*y[5] - par[22]*y[6] - par[25]*y[7] - par[69]*t69 - par[69]*u[5] + u[0]*(-par[100]*t55 - par[105]*t56 - par[110]*t57 - par[115]*t58 - par[120]*t59) + u[1]*(-par[80] - t83 - t84 - t85 - t86 - t87) + t14*(par[125]*y[5] + par[129]*y[6] + par[132]*y[7] + t88 + t89) - t81 - t82;
+    const beamgen_v4d f_9 = -par[19]*y[5] - par[23]*y[6] - par[26]*y[7] - par[28]*y[8] - par[70]*t69 - par[70]*u[5] + u[0]*(-par[101]*t55 - par[106]*t56 - par[111]*t57 - par[116]*t58 - par[121]*t59) + u[1]*(-par[81] - t91 - t92 - t93 - t94 - t95) + t14*(par[126]*y[5] + par[130]*y[6] + par[133]*y[7] + par[135]*y[8] + t96) - t90;
+    const beamgen_v4d f_10 = -par[20]*y[5] - par[24]*y[6] - par[27]*y[7] - par[29]*y[8] - par[30]*y[9] - par[71]*t69 - par[71]*u[5] + u[0]*(-par[102]*t55 - par[107]*t56 - par[112]*t57 - par[117]*t58 - par[122]*t59) + u[1]*(-par[82] - t100 - t101 - t97 - t98 - t99) + t14*(par[127]*y[5] + par[131]*y[6] + par[134]*y[7] + par[136]*y[8] + par[137]*y[9]);
+    out[0] = y[10];
+    out[1] = y[11];
+    out[2] = y[12];
+    out[3] = y[13];
+    out[4] = y[14];
+    out[5] = y[15];
+    out[6] = y[16];
+    out[7] = y[17];
+    out[8] = y[18];
+    out[9] = y[19];
+    out[10] = par[33]*f_1 + par[34]*f_2 + par[35]*f_3 + par[36]*f_4 + par[37]*f_5;
+    out[11] = par[34]*f_1 + par[38]*f_2 + par[39]*f_3 + par[40]*f_4 + par[41]*f_5;
+    out[12] = par[35]*f_1 + par[39]*f_2 + par[42]*f_3 + par[43]*f_4 + par[44]*f_5;
+    out[13] = par[36]*f_1 + par[40]*f_2 + par[43]*f_3 + par[45]*f_4 + par[46]*f_5;
+    out[14] = par[37]*f_1 + par[41]*f_2 + par[44]*f_3 + par[46]*f_4 + par[47]*f_5;
+    out[15] = par[48]*f_10 + par[49]*f_6 + par[50]*f_7 + par[51]*f_8 + par[52]*f_9;
+    out[16] = par[50]*f_6 + par[53]*f_10 + par[54]*f_7 + par[55]*f_8 + par[56]*f_9;
+    out[17] = par[51]*f_6 + par[55]*f_7 + par[57]*f_10 + par[58]*f_8 + par[59]*f_9;
+    out[18] = par[52]*f_6 + par[56]*f_7 + par[59]*f_8 + par[60]*f_10 + par[61]*f_9;
+    out[19] = par[32]*f_10 + par[48]*f_6 + par[53]*f_7 + par[57]*f_8 + par[60]*f_9;
+}
+#endif
+
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------
@@ -696,6 +863,28 @@ void bg_cl_5_5_energy(const double *restrict y, const double *restrict u, const 
 #include <complex.h>
 #include <stdlib.h>
 #include <string.h>
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
 
 #ifndef RADAU5_COMMON_DEFINED
 #define RADAU5_COMMON_DEFINED
@@ -733,26 +922,26 @@ static const double radau5_P[3][3] = {
     {1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0}};
 
 /* MU_REAL = 3 + 3**(2/3) - 3**(1/3); MU_COMPLEX = 3 + (3**(1/3) - 3**(2/3))/2 - i (3**(5/6) + 3**(7/6))/2 */
-static double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
-static double complex radau5_mu_complex(void)
+BEAMGEN_INLINE double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
+BEAMGEN_INLINE double complex radau5_mu_complex(void)
 {
     return (3.0 + 0.5 * (pow(3.0, 1.0 / 3.0) - pow(3.0, 2.0 / 3.0)))
            - 0.5 * I * (pow(3.0, 5.0 / 6.0) + pow(3.0, 7.0 / 6.0));
 }
 
-static int radau5_all_finite(const double *x, int m)
+BEAMGEN_INLINE int radau5_all_finite(const double *x, int m)
 {
     for (int i = 0; i < m; ++i)
         if (!isfinite(x[i])) return 0;
     return 1;
 }
 
-/* RMS norm of x / scale over m entries (x has m entries, scale is indexed modulo n). */
-static double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
+/* RMS norm of x / scale over m entries (m a multiple of n; scale is indexed modulo n). */
+BEAMGEN_INLINE double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
 {
     double s = 0.0;
-    for (int b = 0; b < m; b += n) /* block by block: no index modulo in the loop */
-        for (int i = 0; i < n && b + i < m; ++i) {
+    for (int b = 0; b < m; b += n) /* block by block (m is a multiple of n): no index modulo in the loop */
+        for (int i = 0; i < n; ++i) {
             double v = x[b + i] / scale[i];
             s += v * v;
         }
@@ -761,7 +950,7 @@ static double radau5_rms_scaled(const double *x, const double *scale, int m, int
 
 /* 1 / z without the C99 library division (__divdc3, which dominated the complex solves): Smith's scaling
    keeps it safe from overflow; the factors and right-hand sides here are finite. */
-static inline double complex radau5_cinv(double complex z)
+BEAMGEN_INLINE double complex radau5_cinv(double complex z)
 {
     const double a = creal(z), b = cimag(z);
     if (fabs(a) >= fabs(b)) {
@@ -774,7 +963,7 @@ static inline double complex radau5_cinv(double complex z)
 
 /* Dense LU with partial pivoting (row interchanges, as LAPACK dgetrf), in place, row-major a[i*n+j].
    Returns 0 on success, 1 if a pivot is exactly zero, -1 if the matrix holds a non-finite entry. */
-static int radau5_lu_real(int n, double *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_real(int n, double *a, int *piv)
 {
     if (!radau5_all_finite(a, n * n)) return -1;
     for (int k = 0; k < n; ++k) {
@@ -805,7 +994,7 @@ static int radau5_lu_real(int n, double *a, int *piv)
 }
 
 /* Solve A x = b in place with the factors of radau5_lu_real. */
-static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
+BEAMGEN_INLINE void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -826,9 +1015,9 @@ static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double
 }
 
 /* |re| + |im|, the pivot measure of LAPACK zgetrf (izamax / dcabs1). */
-static double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
+BEAMGEN_INLINE double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
 
-static int radau5_lu_complex(int n, double complex *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_complex(int n, double complex *a, int *piv)
 {
     for (int i = 0; i < n * n; ++i)
         if (!isfinite(creal(a[i])) || !isfinite(cimag(a[i]))) return -1;
@@ -859,7 +1048,7 @@ static int radau5_lu_complex(int n, double complex *a, int *piv)
     return 0;
 }
 
-static void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
+BEAMGEN_INLINE void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -885,7 +1074,7 @@ static void radau5_lu_solve_complex(int n, const double complex *lu, const int *
    The factorisation costs 1/8 and each solve about 1/4 of the full one. A copy of A is kept with the
    factors so a later Jacobian update cannot mix with an older factorisation. Define RADAU5_FULL_LU to
    factor the full matrix instead (used to measure what the reduction buys). */
-static int radau5_second_order(int n, const double *J)
+BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 {
 #ifdef RADAU5_FULL_LU
     (void)n; (void)J;
@@ -901,7 +1090,7 @@ static int radau5_second_order(int n, const double *J)
 }
 
 /* Factor c I - J; with ``reduced`` the Schur complement, A copied to A_copy (m*m). */
-static int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
+BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -918,7 +1107,7 @@ static int radau5_factor_real(int n, const double *J, double c, double *lu, int 
     return radau5_lu_real(m, lu, piv);
 }
 
-static int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
+BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -933,7 +1122,7 @@ static int radau5_factor_complex(int n, const double *J, double complex c, doubl
     return radau5_lu_complex(m, lu, piv);
 }
 
-static void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
+BEAMGEN_INLINE void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_real(n, lu, piv, b); return; }
     const int m = n / 2;
@@ -947,7 +1136,7 @@ static void radau5_solve_real(int n, double c, const double *lu, const int *piv,
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
-static void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
+BEAMGEN_INLINE void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
                                  double complex *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_complex(n, lu, piv, b); return; }
@@ -962,8 +1151,16 @@ static void radau5_solve_complex(int n, double complex c, const double complex *
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
+/* x^k for a small k >= 0 (libm's pow costs more than the whole Newton test it serves) */
+BEAMGEN_INLINE double radau5_powi(double x, int k)
+{
+    double r = 1.0;
+    for (int i = 0; i < k; ++i) r *= x;
+    return r;
+}
+
 /* scipy predict_factor; h_abs_old <= 0 or error_norm_old < 0 stand for None. */
-static double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
+BEAMGEN_INLINE double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
 {
     double multiplier;
     if (error_norm_old < 0.0 || h_abs_old <= 0.0 || error_norm == 0.0)
@@ -975,7 +1172,7 @@ static double radau5_predict_factor(double h_abs, double h_abs_old, double error
 
 /* Collocation polynomial of the last accepted step (scipy RadauDenseOutput):
    y(t) = y_old + Q [x, x^2, x^3]^T, x = (t - t_old)/h, Q[i*3+j] = sum_k Z[k][i] P[k][j]. */
-static void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
+BEAMGEN_INLINE void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
                               double *out)
 {
     const double x = (t - t_old) / h;
@@ -1011,15 +1208,15 @@ void bg_cl_5_5_motion(double t, int kind, const double *mp, double *u)
 }
 
 /* f = rhs(t, y) with u = motion(t) */
-static void bg_cl_5_5_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
-                                    double *f)
+BEAMGEN_INLINE void bg_cl_5_5_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
+                                            double *f)
 {
     double u[6];
     bg_cl_5_5_motion(t, kind, mp, u);
     bg_cl_5_5_rhs(y, u, par, f);
 }
 
-static void bg_cl_5_5_radau5_jacobian(double t, const double *y, int kind, const double *mp,
+BEAMGEN_INLINE void bg_cl_5_5_radau5_jacobian(double t, const double *y, int kind, const double *mp,
                                          const double *par, double *J)
 {
     double u[6];
@@ -1039,11 +1236,12 @@ static void bg_cl_5_5_radau5_jacobian(double t, const double *y, int kind, const
    stats[2] = rhs evaluations, stats[3] = jacobian evaluations, stats[4] = LU decompositions (real and
    complex counted separately, as scipy's nlu), stats[5] = last time reached.
    first_step <= 0 means choose automatically (scipy's select_initial_step with order 3).
-   max_step <= 0 means unlimited. max_steps <= 0 means unlimited. */
-int bg_cl_5_5_integrate(int n, const double *y0, const double *t_out, int n_out,
-                           double rtol, double atol, double first_step, double max_step, long max_steps,
-                           int motion_kind, const double *motion_par, const double *par,
-                           double *y_out, int *n_done, double *stats)
+   max_step <= 0 means unlimited. max_steps <= 0 means unlimited.
+   bg_cl_5_5_integrate (below) runs this loop. */
+BEAMGEN_INLINE int bg_cl_5_5_radau5_run(int n, const double *y0, const double *t_out, int n_out,
+                                           double rtol, double atol, double first_step, double max_step,
+                                           long max_steps, int motion_kind, const double *motion_par,
+                                           const double *par, double *y_out, int *n_done, double *stats)
 {
     long n_acc = 0, n_rej = 0, nfev = 0, njev = 0, nlu = 0;
     int k_out = 0;
@@ -1068,6 +1266,9 @@ int bg_cl_5_5_integrate(int n, const double *y0, const double *t_out, int n_out,
     if (!(max_step > 0.0)) max_step = INFINITY;
     if (rtol < 100.0 * RADAU5_EPS) rtol = 100.0 * RADAU5_EPS; /* scipy validate_tol */
 
+#ifdef bg_cl_5_5_HAVE_RHS_STAGES
+    beamgen_v4d y_lanes[n], f_lanes[n], u_lanes[6]; /* n is the kernel's state count here: small */
+#endif
     const double t0 = t_out[0];
     const double t_bound = t_out[n_out - 1];
     const size_t nn = (size_t)n * (size_t)n;
@@ -1244,13 +1445,35 @@ int bg_cl_5_5_integrate(int n, const double *y0, const double *t_out, int n_out,
                     converged = 0;
                     newton_nonfinite = 0;
                     int k;
+                    /* the inputs at the stage times, once per Newton solve */
+                    double u_stage[3][6];
+                    for (int s = 0; s < 3; ++s)
+                        bg_cl_5_5_motion(t + h * radau5_C[s], motion_kind, motion_par, u_stage[s]);
+#ifdef bg_cl_5_5_HAVE_RHS_STAGES
+                    for (int j = 0; j < 6; ++j)
+                        u_lanes[j] = (beamgen_v4d){u_stage[0][j], u_stage[1][j], u_stage[2][j], u_stage[2][j]};
+#endif
                     for (k = 0; k < RADAU5_NEWTON_MAXITER; ++k) {
+#ifdef bg_cl_5_5_HAVE_RHS_STAGES
+                        /* the three stages in one call, lane s = stage s (lane 3 repeats stage 2) */
+                        for (int i = 0; i < n; ++i) {
+                            const double z2 = y[i] + Z[2 * n + i];
+                            y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
+                        }
+                        bg_cl_5_5_rhs_stages(y_lanes, u_lanes, par, f_lanes);
+                        for (int i = 0; i < n; ++i) {
+                            F[i] = f_lanes[i][0];
+                            F[n + i] = f_lanes[i][1];
+                            F[2 * n + i] = f_lanes[i][2];
+                        }
+                        nfev += 3;
+#else
                         for (int s = 0; s < 3; ++s) {
                             for (int i = 0; i < n; ++i) tmp[i] = y[i] + Z[s * n + i];
-                            bg_cl_5_5_radau5_fun(t + h * radau5_C[s], tmp, motion_kind, motion_par, par,
-                                                    F + s * n);
+                            bg_cl_5_5_rhs(tmp, u_stage[s], par, F + s * n);
                             ++nfev;
                         }
+#endif
                         if (!radau5_all_finite(F, 3 * n)) { newton_nonfinite = 1; break; }
 
                         for (int i = 0; i < n; ++i) {
@@ -1272,7 +1495,7 @@ int bg_cl_5_5_integrate(int n, const double *y0, const double *t_out, int n_out,
 
                         if (rate >= 0.0
                             && (rate >= 1.0
-                                || pow(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
+                                || radau5_powi(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
                             break;
 
                         for (int i = 0; i < 3 * n; ++i) W[i] += dW[i];
@@ -1412,5 +1635,34 @@ done:
     *n_done = k_out;
     free(block);
     return code;
+}
+
+/* The step loop, built for any n and for n = 20 with every size a compile-time constant
+   (fixed trip counts the compiler can unroll and vectorise); BEAMGEN_CLONES adds an AVX2 build of each. */
+BEAMGEN_CLONES static int bg_cl_5_5_radau5_run_any(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_cl_5_5_radau5_run(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+BEAMGEN_CLONES static int bg_cl_5_5_radau5_run_fixed(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_cl_5_5_radau5_run(20, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+int bg_cl_5_5_integrate(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    if (n == 20)
+        return bg_cl_5_5_radau5_run_fixed(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+    return bg_cl_5_5_radau5_run_any(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
 }
 

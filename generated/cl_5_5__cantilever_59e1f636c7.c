@@ -308,6 +308,119 @@ void bg_cl_5_5__cantilever_59e1f636c7_energy(const double *restrict y, const dou
     out[2] = -t59 + t60 + t61;
 }
 
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
+
+
+#ifdef BEAMGEN_HAVE_V4D
+#define bg_cl_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES 1
+/* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
+   of bg_cl_5_5__cantilever_59e1f636c7_rhs on vectors, so each lane is bitwise what bg_cl_5_5__cantilever_59e1f636c7_rhs gives. The Radau step
+   evaluates its three stages with it. */
+BEAMGEN_CLONES static void bg_cl_5_5__cantilever_59e1f636c7_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out)
+{
+    (void)y; (void)u; (void)par;
+    const beamgen_v4d t0 = 2.323144919215041*y[6];
+    const beamgen_v4d t1 = 0.16769496256307817*y[9];
+    const beamgen_v4d t2 = 8.134342401441733*y[5];
+    const beamgen_v4d t3 = 0.35651088133707387*y[8];
+    const beamgen_v4d t4 = 0.4897174803113573*y[7];
+    const beamgen_v4d t5 = u[0]*u[0];
+    const beamgen_v4d t6 = 0.7639432697291276*y[9];
+    const beamgen_v4d t7 = 7.343011170993961*y[6];
+    const beamgen_v4d t8 = 0.553189054238775*y[8];
+    const beamgen_v4d t9 = 3.368371461356792*y[7];
+    const beamgen_v4d t10 = 2.3530372462626215*y[5];
+    const beamgen_v4d t11 = 0.3625619170862399*y[5];
+    const beamgen_v4d t12 = 6.761283549618014*y[7];
+    const beamgen_v4d t13 = 3.613340038828723*y[8];
+    const beamgen_v4d t14 = 0.4633089741663823*y[9];
+    const beamgen_v4d t15 = 3.383335451672109*y[6];
+    const beamgen_v4d t16 = 6.545784738028292*y[8];
+    const beamgen_v4d t17 = 3.7021846795993767*y[9];
+    const beamgen_v4d t18 = 0.5701587930376798*y[6];
+    const beamgen_v4d t19 = 3.6126206796083467*y[7];
+    const beamgen_v4d t20 = 0.3370065350512105*y[5];
+    const beamgen_v4d t21 = 6.424408502465197*y[9];
+    const beamgen_v4d t22 = 0.13547286924494875*y[5];
+    const beamgen_v4d t23 = 0.4625074887309621*y[7];
+    const beamgen_v4d t24 = 0.770629850593774*y[6];
+    const beamgen_v4d t25 = 3.702216383047139*y[8];
+    const beamgen_v4d t26 = 0.3625619170862399*y[2];
+    const beamgen_v4d t27 = 8.134342401441733*y[0];
+    const beamgen_v4d t28 = 0.13547286924494875*y[4];
+    const beamgen_v4d t29 = 12.0*t5;
+    const beamgen_v4d t30 = 7.343011170993961*y[1];
+    const beamgen_v4d t31 = 2.323144919215041*y[0];
+    const beamgen_v4d t32 = 0.5701587930376798*y[3];
+    const beamgen_v4d t33 = 12.000000000000004*t5;
+    const beamgen_v4d t34 = 3.368371461356792*y[1];
+    const beamgen_v4d t35 = 6.761283549618014*y[2];
+    const beamgen_v4d t36 = 0.4625074887309621*y[4];
+    const beamgen_v4d t37 = 0.4897174803113573*y[0];
+    const beamgen_v4d t38 = 11.999999999999998*t5;
+    const beamgen_v4d t39 = 6.545784738028292*y[3];
+    const beamgen_v4d t40 = 0.553189054238775*y[1];
+    const beamgen_v4d t41 = 0.35651088133707387*y[0];
+    const beamgen_v4d t42 = 3.613340038828723*y[2];
+    const beamgen_v4d t43 = 0.7639432697291276*y[1];
+    const beamgen_v4d t44 = 0.16769496256307817*y[0];
+    const beamgen_v4d t45 = 6.424408502465197*y[4];
+    const beamgen_v4d t46 = 3.7021846795993767*y[3];
+    const beamgen_v4d t47 = 0.4633089741663823*y[2];
+    const beamgen_v4d f_1 = u[0]*(16.268684802883467*y[15] + 4.646289838430082*y[16] + 0.9794349606227146*y[17] + 0.7130217626741477*y[18] + 0.33538992512615634*y[19]) + u[1]*(t0 + t1 + t2 + t3 + t4) - 3454361.540381275*y[0] + t5*(6.0*y[0] + 48.634168148322125);
+    const beamgen_v4d f_2 = u[0]*(-4.706074492525243*y[15] + 14.686022341987922*y[16] + 6.736742922713584*y[17] + 1.10637810847755*y[18] + 1.5278865394582553*y[19]) + u[1]*(-t10 + t6 + t7 + t8 + t9) - 31089253.863431484*y[1] + t5*(5.999999999999999*y[1] - 5.403796460924679);
+    const beamgen_v4d f_3 = u[0]*(0.7251238341724798*y[15] - 6.766670903344218*y[16] + 13.522567099236028*y[17] + 7.226680077657446*y[18] + 0.9266179483327646*y[19]) + u[1]*(t11 + t12 + t13 + t14 - t15) - 86359038.50953189*y[2] + t5*(6.0*y[2] + 1.9453667259328793);
+    const beamgen_v4d f_4 = u[0]*(-0.674013070102421*y[15] + 1.1403175860753596*y[16] - 7.225241359216693*y[17] + 13.091569476056584*y[18] + 7.404369359198753*y[19]) + u[1]*(t16 + t17 + t18 - t19 - t20) - 169263715.47868246*y[3] + t5*(6.0*y[3] - 0.992534043843298);
+    const beamgen_v4d f_5 = u[0]*(0.2709457384898975*y[15] - 1.541259701187548*y[16] + 0.9250149774619242*y[17] - 7.404432766094278*y[18] + 12.848817004930394*y[19]) + u[1]*(t21 + t22 + t23 - t24 - t25) - 279803284.77088326*y[4] + t5*(6.0*y[4] + 0.6004218289916249);
+    const beamgen_v4d f_6 = u[0]*(-16.268684802883467*y[10] + 4.706074492525243*y[11] - 0.7251238341724798*y[12] + 0.674013070102421*y[13] - 0.2709457384898975*y[14]) + u[1]*(2.3530372462626215*y[1] + 0.3370065350512105*y[3] - t26 - t27 - t28 - 68.25908924518927) + y[5]*t29 - 173.0730871565666*y[5];
+    const beamgen_v4d f_7 = u[0]*(-4.646289838430082*y[10] - 14.686022341987922*y[11] + 6.766670903344218*y[12] - 1.1403175860753596*y[13] + 1.541259701187548*y[14]) + u[1]*(3.383335451672109*y[2] + 0.770629850593774*y[4] - t30 - t31 - t32 - 10.892014426366398) + y[6]*t33 - 6797.2634591871965*y[6];
+    const beamgen_v4d f_8 = u[0]*(-0.9794349606227146*y[10] - 6.736742922713584*y[11] - 13.522567099236028*y[12] + 7.225241359216693*y[13] - 0.9250149774619242*y[14]) + u[1]*(3.6126206796083467*y[3] - t34 - t35 - t36 - t37 - 3.889964924369334) + y[7]*t38 - 53291.64772948032*y[7];
+    const beamgen_v4d f_9 = u[0]*(-0.7130217626741477*y[10] - 1.10637810847755*y[11] - 7.226680077657446*y[12] - 13.091569476056584*y[13] + 7.404432766094278*y[14]) + u[1]*(3.702216383047139*y[4] - t39 - t40 - t41 - t42 - 1.9850802025021053) + y[8]*t29 - 204641.8262716629*y[8];
+    const beamgen_v4d f_10 = u[0]*(-0.33538992512615634*y[10] - 1.5278865394582553*y[11] - 0.9266179483327646*y[12] - 7.404369359198753*y[13] - 12.848817004930394*y[14]) + u[1]*(-t43 - t44 - t45 - t46 - t47 - 1.2008434116688707) + y[9]*t29 - 559213.6448991325*y[9];
+    out[0] = y[10];
+    out[1] = y[11];
+    out[2] = y[12];
+    out[3] = y[13];
+    out[4] = y[14];
+    out[5] = y[15];
+    out[6] = y[16];
+    out[7] = y[17];
+    out[8] = y[18];
+    out[9] = y[19];
+    out[10] = 0.16666666666666666*f_1;
+    out[11] = 0.16666666666666669*f_2;
+    out[12] = 0.16666666666666666*f_3;
+    out[13] = 0.16666666666666666*f_4;
+    out[14] = 0.16666666666666666*f_5;
+    out[15] = 0.08333333333333333*f_6;
+    out[16] = 0.08333333333333331*f_7;
+    out[17] = 0.08333333333333334*f_8;
+    out[18] = 0.08333333333333333*f_9;
+    out[19] = 0.08333333333333333*f_10;
+}
+#endif
+
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------
@@ -333,6 +446,28 @@ void bg_cl_5_5__cantilever_59e1f636c7_energy(const double *restrict y, const dou
 #include <complex.h>
 #include <stdlib.h>
 #include <string.h>
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
 
 #ifndef RADAU5_COMMON_DEFINED
 #define RADAU5_COMMON_DEFINED
@@ -370,26 +505,26 @@ static const double radau5_P[3][3] = {
     {1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0}};
 
 /* MU_REAL = 3 + 3**(2/3) - 3**(1/3); MU_COMPLEX = 3 + (3**(1/3) - 3**(2/3))/2 - i (3**(5/6) + 3**(7/6))/2 */
-static double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
-static double complex radau5_mu_complex(void)
+BEAMGEN_INLINE double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
+BEAMGEN_INLINE double complex radau5_mu_complex(void)
 {
     return (3.0 + 0.5 * (pow(3.0, 1.0 / 3.0) - pow(3.0, 2.0 / 3.0)))
            - 0.5 * I * (pow(3.0, 5.0 / 6.0) + pow(3.0, 7.0 / 6.0));
 }
 
-static int radau5_all_finite(const double *x, int m)
+BEAMGEN_INLINE int radau5_all_finite(const double *x, int m)
 {
     for (int i = 0; i < m; ++i)
         if (!isfinite(x[i])) return 0;
     return 1;
 }
 
-/* RMS norm of x / scale over m entries (x has m entries, scale is indexed modulo n). */
-static double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
+/* RMS norm of x / scale over m entries (m a multiple of n; scale is indexed modulo n). */
+BEAMGEN_INLINE double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
 {
     double s = 0.0;
-    for (int b = 0; b < m; b += n) /* block by block: no index modulo in the loop */
-        for (int i = 0; i < n && b + i < m; ++i) {
+    for (int b = 0; b < m; b += n) /* block by block (m is a multiple of n): no index modulo in the loop */
+        for (int i = 0; i < n; ++i) {
             double v = x[b + i] / scale[i];
             s += v * v;
         }
@@ -398,7 +533,7 @@ static double radau5_rms_scaled(const double *x, const double *scale, int m, int
 
 /* 1 / z without the C99 library division (__divdc3, which dominated the complex solves): Smith's scaling
    keeps it safe from overflow; the factors and right-hand sides here are finite. */
-static inline double complex radau5_cinv(double complex z)
+BEAMGEN_INLINE double complex radau5_cinv(double complex z)
 {
     const double a = creal(z), b = cimag(z);
     if (fabs(a) >= fabs(b)) {
@@ -411,7 +546,7 @@ static inline double complex radau5_cinv(double complex z)
 
 /* Dense LU with partial pivoting (row interchanges, as LAPACK dgetrf), in place, row-major a[i*n+j].
    Returns 0 on success, 1 if a pivot is exactly zero, -1 if the matrix holds a non-finite entry. */
-static int radau5_lu_real(int n, double *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_real(int n, double *a, int *piv)
 {
     if (!radau5_all_finite(a, n * n)) return -1;
     for (int k = 0; k < n; ++k) {
@@ -442,7 +577,7 @@ static int radau5_lu_real(int n, double *a, int *piv)
 }
 
 /* Solve A x = b in place with the factors of radau5_lu_real. */
-static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
+BEAMGEN_INLINE void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -463,9 +598,9 @@ static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double
 }
 
 /* |re| + |im|, the pivot measure of LAPACK zgetrf (izamax / dcabs1). */
-static double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
+BEAMGEN_INLINE double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
 
-static int radau5_lu_complex(int n, double complex *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_complex(int n, double complex *a, int *piv)
 {
     for (int i = 0; i < n * n; ++i)
         if (!isfinite(creal(a[i])) || !isfinite(cimag(a[i]))) return -1;
@@ -496,7 +631,7 @@ static int radau5_lu_complex(int n, double complex *a, int *piv)
     return 0;
 }
 
-static void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
+BEAMGEN_INLINE void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -522,7 +657,7 @@ static void radau5_lu_solve_complex(int n, const double complex *lu, const int *
    The factorisation costs 1/8 and each solve about 1/4 of the full one. A copy of A is kept with the
    factors so a later Jacobian update cannot mix with an older factorisation. Define RADAU5_FULL_LU to
    factor the full matrix instead (used to measure what the reduction buys). */
-static int radau5_second_order(int n, const double *J)
+BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 {
 #ifdef RADAU5_FULL_LU
     (void)n; (void)J;
@@ -538,7 +673,7 @@ static int radau5_second_order(int n, const double *J)
 }
 
 /* Factor c I - J; with ``reduced`` the Schur complement, A copied to A_copy (m*m). */
-static int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
+BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -555,7 +690,7 @@ static int radau5_factor_real(int n, const double *J, double c, double *lu, int 
     return radau5_lu_real(m, lu, piv);
 }
 
-static int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
+BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -570,7 +705,7 @@ static int radau5_factor_complex(int n, const double *J, double complex c, doubl
     return radau5_lu_complex(m, lu, piv);
 }
 
-static void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
+BEAMGEN_INLINE void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_real(n, lu, piv, b); return; }
     const int m = n / 2;
@@ -584,7 +719,7 @@ static void radau5_solve_real(int n, double c, const double *lu, const int *piv,
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
-static void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
+BEAMGEN_INLINE void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
                                  double complex *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_complex(n, lu, piv, b); return; }
@@ -599,8 +734,16 @@ static void radau5_solve_complex(int n, double complex c, const double complex *
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
+/* x^k for a small k >= 0 (libm's pow costs more than the whole Newton test it serves) */
+BEAMGEN_INLINE double radau5_powi(double x, int k)
+{
+    double r = 1.0;
+    for (int i = 0; i < k; ++i) r *= x;
+    return r;
+}
+
 /* scipy predict_factor; h_abs_old <= 0 or error_norm_old < 0 stand for None. */
-static double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
+BEAMGEN_INLINE double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
 {
     double multiplier;
     if (error_norm_old < 0.0 || h_abs_old <= 0.0 || error_norm == 0.0)
@@ -612,7 +755,7 @@ static double radau5_predict_factor(double h_abs, double h_abs_old, double error
 
 /* Collocation polynomial of the last accepted step (scipy RadauDenseOutput):
    y(t) = y_old + Q [x, x^2, x^3]^T, x = (t - t_old)/h, Q[i*3+j] = sum_k Z[k][i] P[k][j]. */
-static void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
+BEAMGEN_INLINE void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
                               double *out)
 {
     const double x = (t - t_old) / h;
@@ -648,15 +791,15 @@ void bg_cl_5_5__cantilever_59e1f636c7_motion(double t, int kind, const double *m
 }
 
 /* f = rhs(t, y) with u = motion(t) */
-static void bg_cl_5_5__cantilever_59e1f636c7_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
-                                    double *f)
+BEAMGEN_INLINE void bg_cl_5_5__cantilever_59e1f636c7_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
+                                            double *f)
 {
     double u[6];
     bg_cl_5_5__cantilever_59e1f636c7_motion(t, kind, mp, u);
     bg_cl_5_5__cantilever_59e1f636c7_rhs(y, u, par, f);
 }
 
-static void bg_cl_5_5__cantilever_59e1f636c7_radau5_jacobian(double t, const double *y, int kind, const double *mp,
+BEAMGEN_INLINE void bg_cl_5_5__cantilever_59e1f636c7_radau5_jacobian(double t, const double *y, int kind, const double *mp,
                                          const double *par, double *J)
 {
     double u[6];
@@ -676,11 +819,12 @@ static void bg_cl_5_5__cantilever_59e1f636c7_radau5_jacobian(double t, const dou
    stats[2] = rhs evaluations, stats[3] = jacobian evaluations, stats[4] = LU decompositions (real and
    complex counted separately, as scipy's nlu), stats[5] = last time reached.
    first_step <= 0 means choose automatically (scipy's select_initial_step with order 3).
-   max_step <= 0 means unlimited. max_steps <= 0 means unlimited. */
-int bg_cl_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, const double *t_out, int n_out,
-                           double rtol, double atol, double first_step, double max_step, long max_steps,
-                           int motion_kind, const double *motion_par, const double *par,
-                           double *y_out, int *n_done, double *stats)
+   max_step <= 0 means unlimited. max_steps <= 0 means unlimited.
+   bg_cl_5_5__cantilever_59e1f636c7_integrate (below) runs this loop. */
+BEAMGEN_INLINE int bg_cl_5_5__cantilever_59e1f636c7_radau5_run(int n, const double *y0, const double *t_out, int n_out,
+                                           double rtol, double atol, double first_step, double max_step,
+                                           long max_steps, int motion_kind, const double *motion_par,
+                                           const double *par, double *y_out, int *n_done, double *stats)
 {
     long n_acc = 0, n_rej = 0, nfev = 0, njev = 0, nlu = 0;
     int k_out = 0;
@@ -705,6 +849,9 @@ int bg_cl_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, const do
     if (!(max_step > 0.0)) max_step = INFINITY;
     if (rtol < 100.0 * RADAU5_EPS) rtol = 100.0 * RADAU5_EPS; /* scipy validate_tol */
 
+#ifdef bg_cl_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES
+    beamgen_v4d y_lanes[n], f_lanes[n], u_lanes[6]; /* n is the kernel's state count here: small */
+#endif
     const double t0 = t_out[0];
     const double t_bound = t_out[n_out - 1];
     const size_t nn = (size_t)n * (size_t)n;
@@ -881,13 +1028,35 @@ int bg_cl_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, const do
                     converged = 0;
                     newton_nonfinite = 0;
                     int k;
+                    /* the inputs at the stage times, once per Newton solve */
+                    double u_stage[3][6];
+                    for (int s = 0; s < 3; ++s)
+                        bg_cl_5_5__cantilever_59e1f636c7_motion(t + h * radau5_C[s], motion_kind, motion_par, u_stage[s]);
+#ifdef bg_cl_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES
+                    for (int j = 0; j < 6; ++j)
+                        u_lanes[j] = (beamgen_v4d){u_stage[0][j], u_stage[1][j], u_stage[2][j], u_stage[2][j]};
+#endif
                     for (k = 0; k < RADAU5_NEWTON_MAXITER; ++k) {
+#ifdef bg_cl_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES
+                        /* the three stages in one call, lane s = stage s (lane 3 repeats stage 2) */
+                        for (int i = 0; i < n; ++i) {
+                            const double z2 = y[i] + Z[2 * n + i];
+                            y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
+                        }
+                        bg_cl_5_5__cantilever_59e1f636c7_rhs_stages(y_lanes, u_lanes, par, f_lanes);
+                        for (int i = 0; i < n; ++i) {
+                            F[i] = f_lanes[i][0];
+                            F[n + i] = f_lanes[i][1];
+                            F[2 * n + i] = f_lanes[i][2];
+                        }
+                        nfev += 3;
+#else
                         for (int s = 0; s < 3; ++s) {
                             for (int i = 0; i < n; ++i) tmp[i] = y[i] + Z[s * n + i];
-                            bg_cl_5_5__cantilever_59e1f636c7_radau5_fun(t + h * radau5_C[s], tmp, motion_kind, motion_par, par,
-                                                    F + s * n);
+                            bg_cl_5_5__cantilever_59e1f636c7_rhs(tmp, u_stage[s], par, F + s * n);
                             ++nfev;
                         }
+#endif
                         if (!radau5_all_finite(F, 3 * n)) { newton_nonfinite = 1; break; }
 
                         for (int i = 0; i < n; ++i) {
@@ -909,7 +1078,7 @@ int bg_cl_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, const do
 
                         if (rate >= 0.0
                             && (rate >= 1.0
-                                || pow(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
+                                || radau5_powi(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
                             break;
 
                         for (int i = 0; i < 3 * n; ++i) W[i] += dW[i];
@@ -1049,5 +1218,34 @@ done:
     *n_done = k_out;
     free(block);
     return code;
+}
+
+/* The step loop, built for any n and for n = 20 with every size a compile-time constant
+   (fixed trip counts the compiler can unroll and vectorise); BEAMGEN_CLONES adds an AVX2 build of each. */
+BEAMGEN_CLONES static int bg_cl_5_5__cantilever_59e1f636c7_radau5_run_any(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_cl_5_5__cantilever_59e1f636c7_radau5_run(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+BEAMGEN_CLONES static int bg_cl_5_5__cantilever_59e1f636c7_radau5_run_fixed(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_cl_5_5__cantilever_59e1f636c7_radau5_run(20, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+int bg_cl_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    if (n == 20)
+        return bg_cl_5_5__cantilever_59e1f636c7_radau5_run_fixed(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+    return bg_cl_5_5__cantilever_59e1f636c7_radau5_run_any(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
 }
 

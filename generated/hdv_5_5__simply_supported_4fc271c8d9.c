@@ -229,6 +229,92 @@ void bg_hdv_5_5__simply_supported_4fc271c8d9_energy(const double *restrict y, co
     out[2] = -t51 + t52 + t53;
 }
 
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
+
+
+#ifdef BEAMGEN_HAVE_V4D
+#define bg_hdv_5_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES 1
+/* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
+   of bg_hdv_5_5__simply_supported_4fc271c8d9_rhs on vectors, so each lane is bitwise what bg_hdv_5_5__simply_supported_4fc271c8d9_rhs gives. The Radau step
+   evaluates its three stages with it. */
+BEAMGEN_CLONES static void bg_hdv_5_5__simply_supported_4fc271c8d9_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out)
+{
+    (void)y; (void)u; (void)par;
+    const beamgen_v4d t0 = u[0]*u[0];
+    const beamgen_v4d t1 = 12.0*y[0];
+    const beamgen_v4d t2 = t1 + 152.78874536821954;
+    const beamgen_v4d t3 = 12.0*u[1];
+    const beamgen_v4d t4 = 24.0*u[0];
+    const beamgen_v4d t5 = 12.0*y[1];
+    const beamgen_v4d t6 = t5 - 76.39437268410977;
+    const beamgen_v4d t7 = 12.0*y[2];
+    const beamgen_v4d t8 = t7 + 50.92958178940653;
+    const beamgen_v4d t9 = 11.999999999999998*y[3];
+    const beamgen_v4d t10 = t9 - 38.19718634205493;
+    const beamgen_v4d t11 = 11.999999999999998*u[1];
+    const beamgen_v4d t12 = 23.999999999999996*u[0];
+    const beamgen_v4d t13 = 11.999999999999998*y[4];
+    const beamgen_v4d t14 = t13 + 30.557749073643922;
+    const beamgen_v4d t15 = 7.2533333333333285*y[8];
+    const beamgen_v4d t16 = 26.666666666666668*y[6];
+    const beamgen_v4d t17 = 74.87999999999998*y[7];
+    const beamgen_v4d t18 = 15.78231292517006*y[9];
+    const beamgen_v4d t19 = 146.9387755102041*y[8];
+    const beamgen_v4d t20 = 242.962962962963*y[9];
+    const beamgen_v4d f_1 = -6908723.08076255*y[0] + y[5]*t3 + y[15]*t4 + t0*t2;
+    const beamgen_v4d f_2 = -27634892.3230502*y[1] + y[6]*t3 + y[16]*t4 + t0*t6;
+    const beamgen_v4d f_3 = -62178507.726862945*y[2] + y[7]*t3 + y[17]*t4 + t0*t8;
+    const beamgen_v4d f_4 = -110539569.29220082*y[3] + y[8]*t11 + y[18]*t12 + t0*t10;
+    const beamgen_v4d f_5 = -172718077.01906377*y[4] + y[9]*t11 + y[19]*t12 + t0*t14;
+    const beamgen_v4d f_6 = -u[1]*t2 - 85.23295465475212*y[5] - y[10]*t4 + t0*(-24.478417604357432*y[5] + 11.24999999999999*y[7] + 5.416666666666669*y[9] - t15 - t16);
+    const beamgen_v4d f_7 = -u[1]*t6 - 1363.727274476034*y[6] - y[11]*t4 + t0*(-26.666666666666668*y[5] - 142.91367041742973*y[6] + 26.666666666666664*y[8] - t17 - t18);
+    const beamgen_v4d f_8 = -u[1]*t8 - 6903.869327034921*y[7] - y[12]*t4 + t0*(11.24999999999999*y[5] - 74.87999999999998*y[6] - 340.30575843921685*y[7] + 47.81249999999996*y[9] - t19);
+    const beamgen_v4d f_9 = -u[1]*t10 - 21819.63639161654*y[8] - y[13]*t12 + t0*(-7.2533333333333285*y[5] + 26.666666666666664*y[6] - 146.9387755102041*y[7] - 616.6546816697188*y[8] - t20);
+    const beamgen_v4d f_10 = -u[1]*t14 - 53270.59665922007*y[9] - y[14]*t12 + t0*(5.416666666666669*y[5] - 15.78231292517006*y[6] + 47.81249999999996*y[7] - 242.962962962963*y[8] - 971.9604401089357*y[9]);
+    out[0] = y[10];
+    out[1] = y[11];
+    out[2] = y[12];
+    out[3] = y[13];
+    out[4] = y[14];
+    out[5] = y[15];
+    out[6] = y[16];
+    out[7] = y[17];
+    out[8] = y[18];
+    out[9] = y[19];
+    out[10] = 0.08333333333333333*f_1;
+    out[11] = 0.08333333333333333*f_2;
+    out[12] = 0.08333333333333333*f_3;
+    out[13] = 0.08333333333333334*f_4;
+    out[14] = 0.08333333333333334*f_5;
+    out[15] = 0.08333333333333333*f_6;
+    out[16] = 0.08333333333333333*f_7;
+    out[17] = 0.08333333333333333*f_8;
+    out[18] = 0.08333333333333334*f_9;
+    out[19] = 0.08333333333333334*f_10;
+}
+#endif
+
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------
@@ -254,6 +340,28 @@ void bg_hdv_5_5__simply_supported_4fc271c8d9_energy(const double *restrict y, co
 #include <complex.h>
 #include <stdlib.h>
 #include <string.h>
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
 
 #ifndef RADAU5_COMMON_DEFINED
 #define RADAU5_COMMON_DEFINED
@@ -291,26 +399,26 @@ static const double radau5_P[3][3] = {
     {1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0}};
 
 /* MU_REAL = 3 + 3**(2/3) - 3**(1/3); MU_COMPLEX = 3 + (3**(1/3) - 3**(2/3))/2 - i (3**(5/6) + 3**(7/6))/2 */
-static double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
-static double complex radau5_mu_complex(void)
+BEAMGEN_INLINE double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
+BEAMGEN_INLINE double complex radau5_mu_complex(void)
 {
     return (3.0 + 0.5 * (pow(3.0, 1.0 / 3.0) - pow(3.0, 2.0 / 3.0)))
            - 0.5 * I * (pow(3.0, 5.0 / 6.0) + pow(3.0, 7.0 / 6.0));
 }
 
-static int radau5_all_finite(const double *x, int m)
+BEAMGEN_INLINE int radau5_all_finite(const double *x, int m)
 {
     for (int i = 0; i < m; ++i)
         if (!isfinite(x[i])) return 0;
     return 1;
 }
 
-/* RMS norm of x / scale over m entries (x has m entries, scale is indexed modulo n). */
-static double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
+/* RMS norm of x / scale over m entries (m a multiple of n; scale is indexed modulo n). */
+BEAMGEN_INLINE double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
 {
     double s = 0.0;
-    for (int b = 0; b < m; b += n) /* block by block: no index modulo in the loop */
-        for (int i = 0; i < n && b + i < m; ++i) {
+    for (int b = 0; b < m; b += n) /* block by block (m is a multiple of n): no index modulo in the loop */
+        for (int i = 0; i < n; ++i) {
             double v = x[b + i] / scale[i];
             s += v * v;
         }
@@ -319,7 +427,7 @@ static double radau5_rms_scaled(const double *x, const double *scale, int m, int
 
 /* 1 / z without the C99 library division (__divdc3, which dominated the complex solves): Smith's scaling
    keeps it safe from overflow; the factors and right-hand sides here are finite. */
-static inline double complex radau5_cinv(double complex z)
+BEAMGEN_INLINE double complex radau5_cinv(double complex z)
 {
     const double a = creal(z), b = cimag(z);
     if (fabs(a) >= fabs(b)) {
@@ -332,7 +440,7 @@ static inline double complex radau5_cinv(double complex z)
 
 /* Dense LU with partial pivoting (row interchanges, as LAPACK dgetrf), in place, row-major a[i*n+j].
    Returns 0 on success, 1 if a pivot is exactly zero, -1 if the matrix holds a non-finite entry. */
-static int radau5_lu_real(int n, double *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_real(int n, double *a, int *piv)
 {
     if (!radau5_all_finite(a, n * n)) return -1;
     for (int k = 0; k < n; ++k) {
@@ -363,7 +471,7 @@ static int radau5_lu_real(int n, double *a, int *piv)
 }
 
 /* Solve A x = b in place with the factors of radau5_lu_real. */
-static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
+BEAMGEN_INLINE void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -384,9 +492,9 @@ static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double
 }
 
 /* |re| + |im|, the pivot measure of LAPACK zgetrf (izamax / dcabs1). */
-static double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
+BEAMGEN_INLINE double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
 
-static int radau5_lu_complex(int n, double complex *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_complex(int n, double complex *a, int *piv)
 {
     for (int i = 0; i < n * n; ++i)
         if (!isfinite(creal(a[i])) || !isfinite(cimag(a[i]))) return -1;
@@ -417,7 +525,7 @@ static int radau5_lu_complex(int n, double complex *a, int *piv)
     return 0;
 }
 
-static void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
+BEAMGEN_INLINE void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -443,7 +551,7 @@ static void radau5_lu_solve_complex(int n, const double complex *lu, const int *
    The factorisation costs 1/8 and each solve about 1/4 of the full one. A copy of A is kept with the
    factors so a later Jacobian update cannot mix with an older factorisation. Define RADAU5_FULL_LU to
    factor the full matrix instead (used to measure what the reduction buys). */
-static int radau5_second_order(int n, const double *J)
+BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 {
 #ifdef RADAU5_FULL_LU
     (void)n; (void)J;
@@ -459,7 +567,7 @@ static int radau5_second_order(int n, const double *J)
 }
 
 /* Factor c I - J; with ``reduced`` the Schur complement, A copied to A_copy (m*m). */
-static int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
+BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -476,7 +584,7 @@ static int radau5_factor_real(int n, const double *J, double c, double *lu, int 
     return radau5_lu_real(m, lu, piv);
 }
 
-static int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
+BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -491,7 +599,7 @@ static int radau5_factor_complex(int n, const double *J, double complex c, doubl
     return radau5_lu_complex(m, lu, piv);
 }
 
-static void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
+BEAMGEN_INLINE void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_real(n, lu, piv, b); return; }
     const int m = n / 2;
@@ -505,7 +613,7 @@ static void radau5_solve_real(int n, double c, const double *lu, const int *piv,
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
-static void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
+BEAMGEN_INLINE void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
                                  double complex *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_complex(n, lu, piv, b); return; }
@@ -520,8 +628,16 @@ static void radau5_solve_complex(int n, double complex c, const double complex *
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
+/* x^k for a small k >= 0 (libm's pow costs more than the whole Newton test it serves) */
+BEAMGEN_INLINE double radau5_powi(double x, int k)
+{
+    double r = 1.0;
+    for (int i = 0; i < k; ++i) r *= x;
+    return r;
+}
+
 /* scipy predict_factor; h_abs_old <= 0 or error_norm_old < 0 stand for None. */
-static double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
+BEAMGEN_INLINE double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
 {
     double multiplier;
     if (error_norm_old < 0.0 || h_abs_old <= 0.0 || error_norm == 0.0)
@@ -533,7 +649,7 @@ static double radau5_predict_factor(double h_abs, double h_abs_old, double error
 
 /* Collocation polynomial of the last accepted step (scipy RadauDenseOutput):
    y(t) = y_old + Q [x, x^2, x^3]^T, x = (t - t_old)/h, Q[i*3+j] = sum_k Z[k][i] P[k][j]. */
-static void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
+BEAMGEN_INLINE void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
                               double *out)
 {
     const double x = (t - t_old) / h;
@@ -569,15 +685,15 @@ void bg_hdv_5_5__simply_supported_4fc271c8d9_motion(double t, int kind, const do
 }
 
 /* f = rhs(t, y) with u = motion(t) */
-static void bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
-                                    double *f)
+BEAMGEN_INLINE void bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
+                                            double *f)
 {
     double u[6];
     bg_hdv_5_5__simply_supported_4fc271c8d9_motion(t, kind, mp, u);
     bg_hdv_5_5__simply_supported_4fc271c8d9_rhs(y, u, par, f);
 }
 
-static void bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_jacobian(double t, const double *y, int kind, const double *mp,
+BEAMGEN_INLINE void bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_jacobian(double t, const double *y, int kind, const double *mp,
                                          const double *par, double *J)
 {
     double u[6];
@@ -597,11 +713,12 @@ static void bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_jacobian(double t, co
    stats[2] = rhs evaluations, stats[3] = jacobian evaluations, stats[4] = LU decompositions (real and
    complex counted separately, as scipy's nlu), stats[5] = last time reached.
    first_step <= 0 means choose automatically (scipy's select_initial_step with order 3).
-   max_step <= 0 means unlimited. max_steps <= 0 means unlimited. */
-int bg_hdv_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, const double *t_out, int n_out,
-                           double rtol, double atol, double first_step, double max_step, long max_steps,
-                           int motion_kind, const double *motion_par, const double *par,
-                           double *y_out, int *n_done, double *stats)
+   max_step <= 0 means unlimited. max_steps <= 0 means unlimited.
+   bg_hdv_5_5__simply_supported_4fc271c8d9_integrate (below) runs this loop. */
+BEAMGEN_INLINE int bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_run(int n, const double *y0, const double *t_out, int n_out,
+                                           double rtol, double atol, double first_step, double max_step,
+                                           long max_steps, int motion_kind, const double *motion_par,
+                                           const double *par, double *y_out, int *n_done, double *stats)
 {
     long n_acc = 0, n_rej = 0, nfev = 0, njev = 0, nlu = 0;
     int k_out = 0;
@@ -626,6 +743,9 @@ int bg_hdv_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, c
     if (!(max_step > 0.0)) max_step = INFINITY;
     if (rtol < 100.0 * RADAU5_EPS) rtol = 100.0 * RADAU5_EPS; /* scipy validate_tol */
 
+#ifdef bg_hdv_5_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
+    beamgen_v4d y_lanes[n], f_lanes[n], u_lanes[6]; /* n is the kernel's state count here: small */
+#endif
     const double t0 = t_out[0];
     const double t_bound = t_out[n_out - 1];
     const size_t nn = (size_t)n * (size_t)n;
@@ -802,13 +922,35 @@ int bg_hdv_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, c
                     converged = 0;
                     newton_nonfinite = 0;
                     int k;
+                    /* the inputs at the stage times, once per Newton solve */
+                    double u_stage[3][6];
+                    for (int s = 0; s < 3; ++s)
+                        bg_hdv_5_5__simply_supported_4fc271c8d9_motion(t + h * radau5_C[s], motion_kind, motion_par, u_stage[s]);
+#ifdef bg_hdv_5_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
+                    for (int j = 0; j < 6; ++j)
+                        u_lanes[j] = (beamgen_v4d){u_stage[0][j], u_stage[1][j], u_stage[2][j], u_stage[2][j]};
+#endif
                     for (k = 0; k < RADAU5_NEWTON_MAXITER; ++k) {
+#ifdef bg_hdv_5_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
+                        /* the three stages in one call, lane s = stage s (lane 3 repeats stage 2) */
+                        for (int i = 0; i < n; ++i) {
+                            const double z2 = y[i] + Z[2 * n + i];
+                            y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
+                        }
+                        bg_hdv_5_5__simply_supported_4fc271c8d9_rhs_stages(y_lanes, u_lanes, par, f_lanes);
+                        for (int i = 0; i < n; ++i) {
+                            F[i] = f_lanes[i][0];
+                            F[n + i] = f_lanes[i][1];
+                            F[2 * n + i] = f_lanes[i][2];
+                        }
+                        nfev += 3;
+#else
                         for (int s = 0; s < 3; ++s) {
                             for (int i = 0; i < n; ++i) tmp[i] = y[i] + Z[s * n + i];
-                            bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_fun(t + h * radau5_C[s], tmp, motion_kind, motion_par, par,
-                                                    F + s * n);
+                            bg_hdv_5_5__simply_supported_4fc271c8d9_rhs(tmp, u_stage[s], par, F + s * n);
                             ++nfev;
                         }
+#endif
                         if (!radau5_all_finite(F, 3 * n)) { newton_nonfinite = 1; break; }
 
                         for (int i = 0; i < n; ++i) {
@@ -830,7 +972,7 @@ int bg_hdv_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, c
 
                         if (rate >= 0.0
                             && (rate >= 1.0
-                                || pow(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
+                                || radau5_powi(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
                             break;
 
                         for (int i = 0; i < 3 * n; ++i) W[i] += dW[i];
@@ -970,5 +1112,34 @@ done:
     *n_done = k_out;
     free(block);
     return code;
+}
+
+/* The step loop, built for any n and for n = 20 with every size a compile-time constant
+   (fixed trip counts the compiler can unroll and vectorise); BEAMGEN_CLONES adds an AVX2 build of each. */
+BEAMGEN_CLONES static int bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_run_any(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_run(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+BEAMGEN_CLONES static int bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_run_fixed(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_run(20, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+int bg_hdv_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    if (n == 20)
+        return bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_run_fixed(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+    return bg_hdv_5_5__simply_supported_4fc271c8d9_radau5_run_any(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
 }
 

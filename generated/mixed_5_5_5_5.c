@@ -1150,6 +1150,303 @@ void bg_mixed_5_5_5_5_energy(const double *restrict y, const double *restrict u,
     out[2] = -t338 - t340 - t341 - t342 - t343 + t344 + t345;
 }
 
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
+
+
+#ifdef BEAMGEN_HAVE_V4D
+#define bg_mixed_5_5_5_5_HAVE_RHS_STAGES 1
+/* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
+   of bg_mixed_5_5_5_5_rhs on vectors, so each lane is bitwise what bg_mixed_5_5_5_5_rhs gives. The Radau step
+   evaluates its three stages with it. */
+BEAMGEN_CLONES static void bg_mixed_5_5_5_5_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out)
+{
+    (void)y; (void)u; (void)par;
+    const beamgen_v4d t0 = 0.5*(y[5]*y[5]);
+    const beamgen_v4d t1 = 0.5*(y[6]*y[6]);
+    const beamgen_v4d t2 = 0.5*(y[7]*y[7]);
+    const beamgen_v4d t3 = 0.5*(y[8]*y[8]);
+    const beamgen_v4d t4 = 0.5*(y[9]*y[9]);
+    const beamgen_v4d t5 = par[26]*y[6];
+    const beamgen_v4d t6 = par[27]*y[7];
+    const beamgen_v4d t7 = par[28]*y[8];
+    const beamgen_v4d t8 = par[29]*y[9];
+    const beamgen_v4d t9 = par[31]*y[7];
+    const beamgen_v4d t10 = par[32]*y[8];
+    const beamgen_v4d t11 = par[33]*y[9];
+    const beamgen_v4d t12 = par[35]*y[8];
+    const beamgen_v4d t13 = par[36]*y[9];
+    const beamgen_v4d t14 = par[38]*y[9];
+    const beamgen_v4d t15 = par[41]*y[6];
+    const beamgen_v4d t16 = par[42]*y[7];
+    const beamgen_v4d t17 = par[43]*y[8];
+    const beamgen_v4d t18 = par[44]*y[9];
+    const beamgen_v4d t19 = par[46]*y[7];
+    const beamgen_v4d t20 = par[47]*y[8];
+    const beamgen_v4d t21 = par[48]*y[9];
+    const beamgen_v4d t22 = par[50]*y[8];
+    const beamgen_v4d t23 = par[51]*y[9];
+    const beamgen_v4d t24 = par[53]*y[9];
+    const beamgen_v4d t25 = par[56]*y[6];
+    const beamgen_v4d t26 = par[57]*y[7];
+    const beamgen_v4d t27 = par[58]*y[8];
+    const beamgen_v4d t28 = par[59]*y[9];
+    const beamgen_v4d t29 = par[61]*y[7];
+    const beamgen_v4d t30 = par[62]*y[8];
+    const beamgen_v4d t31 = par[63]*y[9];
+    const beamgen_v4d t32 = par[65]*y[8];
+    const beamgen_v4d t33 = par[66]*y[9];
+    const beamgen_v4d t34 = par[68]*y[9];
+    const beamgen_v4d t35 = par[71]*y[6];
+    const beamgen_v4d t36 = par[72]*y[7];
+    const beamgen_v4d t37 = par[73]*y[8];
+    const beamgen_v4d t38 = par[74]*y[9];
+    const beamgen_v4d t39 = par[76]*y[7];
+    const beamgen_v4d t40 = par[77]*y[8];
+    const beamgen_v4d t41 = par[78]*y[9];
+    const beamgen_v4d t42 = par[80]*y[8];
+    const beamgen_v4d t43 = par[81]*y[9];
+    const beamgen_v4d t44 = par[83]*y[9];
+    const beamgen_v4d t45 = par[86]*y[6];
+    const beamgen_v4d t46 = par[87]*y[7];
+    const beamgen_v4d t47 = par[88]*y[8];
+    const beamgen_v4d t48 = par[89]*y[9];
+    const beamgen_v4d t49 = par[91]*y[7];
+    const beamgen_v4d t50 = par[92]*y[8];
+    const beamgen_v4d t51 = par[93]*y[9];
+    const beamgen_v4d t52 = par[95]*y[8];
+    const beamgen_v4d t53 = par[96]*y[9];
+    const beamgen_v4d t54 = par[98]*y[9];
+    const beamgen_v4d t55 = 2.0*y[15];
+    const beamgen_v4d t56 = 2.0*y[16];
+    const beamgen_v4d t57 = 2.0*y[17];
+    const beamgen_v4d t58 = 2.0*y[18];
+    const beamgen_v4d t59 = 2.0*y[19];
+    const beamgen_v4d t60 = par[223]*y[5];
+    const beamgen_v4d t61 = par[224]*y[6];
+    const beamgen_v4d t62 = par[225]*y[7];
+    const beamgen_v4d t63 = par[226]*y[8];
+    const beamgen_v4d t64 = par[227]*y[9];
+    const beamgen_v4d t65 = u[0]*u[0];
+    const beamgen_v4d t66 = par[209]*y[1];
+    const beamgen_v4d t67 = par[210]*y[2];
+    const beamgen_v4d t68 = par[211]*y[3];
+    const beamgen_v4d t69 = par[212]*y[4];
+    const beamgen_v4d t70 = par[228]*y[5];
+    const beamgen_v4d t71 = par[229]*y[6];
+    const beamgen_v4d t72 = par[230]*y[7];
+    const beamgen_v4d t73 = par[231]*y[8];
+    const beamgen_v4d t74 = par[232]*y[9];
+    const beamgen_v4d t75 = par[214]*y[2];
+    const beamgen_v4d t76 = par[215]*y[3];
+    const beamgen_v4d t77 = par[216]*y[4];
+    const beamgen_v4d t78 = par[233]*y[5];
+    const beamgen_v4d t79 = par[234]*y[6];
+    const beamgen_v4d t80 = par[235]*y[7];
+    const beamgen_v4d t81 = par[236]*y[8];
+    const beamgen_v4d t82 = par[237]*y[9];
+    const beamgen_v4d t83 = par[218]*y[3];
+    const beamgen_v4d t84 = par[219]*y[4];
+    const beamgen_v4d t85 = par[238]*y[5];
+    const beamgen_v4d t86 = par[239]*y[6];
+    const beamgen_v4d t87 = par[240]*y[7];
+    const beamgen_v4d t88 = par[241]*y[8];
+    const beamgen_v4d t89 = par[242]*y[9];
+    const beamgen_v4d t90 = par[221]*y[4];
+    const beamgen_v4d t91 = par[243]*y[5];
+    const beamgen_v4d t92 = par[244]*y[6];
+    const beamgen_v4d t93 = par[245]*y[7];
+    const beamgen_v4d t94 = par[246]*y[8];
+    const beamgen_v4d t95 = par[247]*y[9];
+    const beamgen_v4d t96 = 2.0*y[10];
+    const beamgen_v4d t97 = 2.0*y[11];
+    const beamgen_v4d t98 = 2.0*y[12];
+    const beamgen_v4d t99 = 2.0*y[13];
+    const beamgen_v4d t100 = 2.0*y[14];
+    const beamgen_v4d t101 = par[223]*y[0];
+    const beamgen_v4d t102 = par[228]*y[1];
+    const beamgen_v4d t103 = par[233]*y[2];
+    const beamgen_v4d t104 = par[238]*y[3];
+    const beamgen_v4d t105 = par[243]*y[4];
+    const beamgen_v4d t106 = par[249]*y[6];
+    const beamgen_v4d t107 = par[250]*y[7];
+    const beamgen_v4d t108 = par[251]*y[8];
+    const beamgen_v4d t109 = par[252]*y[9];
+    const beamgen_v4d t110 = par[25]*y[5];
+    const beamgen_v4d t111 = par[40]*y[5];
+    const beamgen_v4d t112 = par[55]*y[5];
+    const beamgen_v4d t113 = par[70]*y[5];
+    const beamgen_v4d t114 = par[85]*y[5];
+    const beamgen_v4d t115 = u[0]*u[2];
+    const beamgen_v4d t116 = par[224]*y[0];
+    const beamgen_v4d t117 = par[229]*y[1];
+    const beamgen_v4d t118 = par[234]*y[2];
+    const beamgen_v4d t119 = par[239]*y[3];
+    const beamgen_v4d t120 = par[244]*y[4];
+    const beamgen_v4d t121 = par[254]*y[7];
+    const beamgen_v4d t122 = par[255]*y[8];
+    const beamgen_v4d t123 = par[256]*y[9];
+    const beamgen_v4d t124 = par[26]*y[5];
+    const beamgen_v4d t125 = par[30]*y[6];
+    const beamgen_v4d t126 = par[41]*y[5];
+    const beamgen_v4d t127 = par[45]*y[6];
+    const beamgen_v4d t128 = par[56]*y[5];
+    const beamgen_v4d t129 = par[60]*y[6];
+    const beamgen_v4d t130 = par[71]*y[5];
+    const beamgen_v4d t131 = par[75]*y[6];
+    const beamgen_v4d t132 = par[86]*y[5];
+    const beamgen_v4d t133 = par[90]*y[6];
+    const beamgen_v4d t134 = par[225]*y[0];
+    const beamgen_v4d t135 = par[230]*y[1];
+    const beamgen_v4d t136 = par[235]*y[2];
+    const beamgen_v4d t137 = par[240]*y[3];
+    const beamgen_v4d t138 = par[245]*y[4];
+    const beamgen_v4d t139 = par[258]*y[8];
+    const beamgen_v4d t140 = par[259]*y[9];
+    const beamgen_v4d t141 = par[27]*y[5];
+    const beamgen_v4d t142 = par[31]*y[6];
+    const beamgen_v4d t143 = par[34]*y[7];
+    const beamgen_v4d t144 = par[42]*y[5];
+    const beamgen_v4d t145 = par[46]*y[6];
+    const beamgen_v4d t146 = par[49]*y[7];
+    const beamgen_v4d t147 = par[57]*y[5];
+    const beamgen_v4d t148 = par[61]*y[6];
+    const beamgen_v4d t149 = par[64]*y[7];
+    const beamgen_v4d t150 = par[72]*y[5];
+    const beamgen_v4d t151 = par[76]*y[6];
+    const beamgen_v4d t152 = par[79]*y[7];
+    const beamgen_v4d t153 = par[87]*y[5];
+    const beamgen_v4d t154 = par[91]*y[6];
+    const beamgen_v4d t155 = par[94]*y[7];
+    const beamgen_v4d t156 = par[226]*y[0];
+    const beamgen_v4d t157 = par[231]*y[1];
+    const beamgen_v4d t158 = par[236]*y[2];
+    const beamgen_v4d t159 = par[241]*y[3];
+    const beamgen_v4d t160 = par[246]*y[4];
+    const beamgen_v4d t161 = par[261]*y[9];
+    const beamgen_v4d t162 = par[28]*y[5];
+    const beamgen_v4d t163 = par[32]*y[6];
+    const beamgen_v4d t164 = par[35]*y[7];
+    const beamgen_v4d t165 = par[37]*y[8];
+    const beamgen_v4d t166 = par[43]*y[5];
+    const beamgen_v4d t167 = par[47]*y[6];
+    const beamgen_v4d t168 = par[50]*y[7];
+    const beamgen_v4d t169 = par[52]*y[8];
+    const beamgen_v4d t170 = par[58]*y[5];
+    const beamgen_v4d t171 = par[62]*y[6];
+    const beamgen_v4d t172 = par[65]*y[7];
+    const beamgen_v4d t173 = par[67]*y[8];
+    const beamgen_v4d t174 = par[73]*y[5];
+    const beamgen_v4d t175 = par[77]*y[6];
+    const beamgen_v4d t176 = par[80]*y[7];
+    const beamgen_v4d t177 = par[82]*y[8];
+    const beamgen_v4d t178 = par[88]*y[5];
+    const beamgen_v4d t179 = par[92]*y[6];
+    const beamgen_v4d t180 = par[95]*y[7];
+    const beamgen_v4d t181 = par[97]*y[8];
+    const beamgen_v4d t182 = par[227]*y[0];
+    const beamgen_v4d t183 = par[232]*y[1];
+    const beamgen_v4d t184 = par[237]*y[2];
+    const beamgen_v4d t185 = par[242]*y[3];
+    const beamgen_v4d t186 = par[247]*y[4];
+    const beamgen_v4d t187 = par[29]*y[5];
+    const beamgen_v4d t188 = par[33]*y[6];
+    const beamgen_v4d t189 = par[36]*y[7];
+    const beamgen_v4d t190 = par[38]*y[8];
+    const beamgen_v4d t191 = par[39]*y[9];
+    const beamgen_v4d t192 = par[44]*y[5];
+    const beamgen_v4d t193 = par[48]*y[6];
+    const beamgen_v4d t194 = par[51]*y[7];
+    const beamgen_v4d t195 = par[53]*y[8];
+    const beamgen_v4d t196 = par[54]*y[9];
+    const beamgen_v4d t197 = par[59]*y[5];
+    const beamgen_v4d t198 = par[63]*y[6];
+    const beamgen_v4d t199 = par[66]*y[7];
+    const beamgen_v4d t200 = par[68]*y[8];
+    const beamgen_v4d t201 = par[69]*y[9];
+    const beamgen_v4d t202 = par[74]*y[5];
+    const beamgen_v4d t203 = par[78]*y[6];
+    const beamgen_v4d t204 = par[81]*y[7];
+    const beamgen_v4d t205 = par[83]*y[8];
+    const beamgen_v4d t206 = par[84]*y[9];
+    const beamgen_v4d t207 = par[89]*y[5];
+    const beamgen_v4d t208 = par[93]*y[6];
+    const beamgen_v4d t209 = par[96]*y[7];
+    const beamgen_v4d t210 = par[98]*y[8];
+    const beamgen_v4d t211 = par[99]*y[9];
+    const beamgen_v4d e1_1 = par[0]*y[0] + par[1]*y[1] + par[2]*y[2] + par[3]*y[3] + par[4]*y[4] + par[25]*t0 + par[30]*t1 + par[34]*t2 + par[37]*t3 + par[39]*t4 + y[5]*t5 + y[5]*t6 + y[5]*t7 + y[5]*t8 + y[6]*t10 + y[6]*t11 + y[6]*t9 + y[7]*t12 + y[7]*t13 + y[8]*t14;
+    const beamgen_v4d e1_2 = par[5]*y[0] + par[6]*y[1] + par[7]*y[2] + par[8]*y[3] + par[9]*y[4] + par[40]*t0 + par[45]*t1 + par[49]*t2 + par[52]*t3 + par[54]*t4 + y[5]*t15 + y[5]*t16 + y[5]*t17 + y[5]*t18 + y[6]*t19 + y[6]*t20 + y[6]*t21 + y[7]*t22 + y[7]*t23 + y[8]*t24;
+    const beamgen_v4d e1_3 = par[10]*y[0] + par[11]*y[1] + par[12]*y[2] + par[13]*y[3] + par[14]*y[4] + par[55]*t0 + par[60]*t1 + par[64]*t2 + par[67]*t3 + par[69]*t4 + y[5]*t25 + y[5]*t26 + y[5]*t27 + y[5]*t28 + y[6]*t29 + y[6]*t30 + y[6]*t31 + y[7]*t32 + y[7]*t33 + y[8]*t34;
+    const beamgen_v4d e1_4 = par[15]*y[0] + par[16]*y[1] + par[17]*y[2] + par[18]*y[3] + par[19]*y[4] + par[70]*t0 + par[75]*t1 + par[79]*t2 + par[82]*t3 + par[84]*t4 + y[5]*t35 + y[5]*t36 + y[5]*t37 + y[5]*t38 + y[6]*t39 + y[6]*t40 + y[6]*t41 + y[7]*t42 + y[7]*t43 + y[8]*t44;
+    const beamgen_v4d e1_5 = par[20]*y[0] + par[21]*y[1] + par[22]*y[2] + par[23]*y[3] + par[24]*y[4] + par[85]*t0 + par[90]*t1 + par[94]*t2 + par[97]*t3 + par[99]*t4 + y[5]*t45 + y[5]*t46 + y[5]*t47 + y[5]*t48 + y[6]*t49 + y[6]*t50 + y[6]*t51 + y[7]*t52 + y[7]*t53 + y[8]*t54;
+    const beamgen_v4d p1_1 = par[140]*e1_1 + par[141]*e1_2 + par[142]*e1_3 + par[143]*e1_4 + par[144]*e1_5;
+    const beamgen_v4d p1_2 = par[141]*e1_1 + par[145]*e1_2 + par[146]*e1_3 + par[147]*e1_4 + par[148]*e1_5;
+    const beamgen_v4d p1_3 = par[142]*e1_1 + par[146]*e1_2 + par[149]*e1_3 + par[150]*e1_4 + par[151]*e1_5;
+    const beamgen_v4d p1_4 = par[143]*e1_1 + par[147]*e1_2 + par[150]*e1_3 + par[152]*e1_4 + par[153]*e1_5;
+    const beamgen_v4d p1_5 = par[144]*e1_1 + par[148]*e1_2 + par[151]*e1_3 + par[153]*e1_4 + par[154]*e1_5;
+    const beamgen_v4d e2_1 = par[100]*y[5] + par[101]*y[6] + par[102]*y[7] + par[103]*y[8] + par[104]*y[9];
+    const beamgen_v4d e2_2 = par[105]*y[5] + par[106]*y[6] + par[107]*y[7] + par[108]*y[8] + par[109]*y[9];
+    const beamgen_v4d e2_3 = par[110]*y[5] + par[111]*y[6] + par[112]*y[7] + par[113]*y[8] + par[114]*y[9];
+    const beamgen_v4d e2_4 = par[115]*y[5] + par[116]*y[6] + par[117]*y[7] + par[118]*y[8] + par[119]*y[9];
+    const beamgen_v4d e2_5 = par[120]*y[5] + par[121]*y[6] + par[122]*y[7] + par[123]*y[8] + par[124]*y[9];
+    const beamgen_v4d p2_1 = par[125]*e2_1 + par[126]*e2_2 + par[127]*e2_3 + par[128]*e2_4 + par[129]*e2_5;
+    const beamgen_v4d p2_2 = par[126]*e2_1 + par[130]*e2_2 + par[131]*e2_3 + par[132]*e2_4 + par[133]*e2_5;
+    const beamgen_v4d p2_3 = par[127]*e2_1 + par[131]*e2_2 + par[134]*e2_3 + par[135]*e2_4 + par[136]*e2_5;
+    const beamgen_v4d p2_4 = par[128]*e2_1 + par[132]*e2_2 + par[135]*e2_3 + par[137]*e2_4 + par[138]*e2_5;
+    const beamgen_v4d p2_5 = par[129]*e2_1 + par[133]*e2_2 + par[136]*e2_3 + par[138]*e2_4 + par[139]*e2_5;
+    const beamgen_v4d f_1 = -par[0]*p1_1 - par[5]*p1_2 - par[10]*p1_3 - par[15]*p1_4 - par[20]*p1_5 + par[187]*u[0]*u[3] - par[187]*u[4] + u[0]*(par[223]*t55 + par[224]*t56 + par[225]*t57 + par[226]*t58 + par[227]*t59) + u[1]*(t60 + t61 + t62 + t63 + t64) + t65*(par[198] + par[208]*y[0] + t66 + t67 + t68 + t69);
+    const beamgen_v4d f_2 = -par[1]*p1_1 - par[6]*p1_2 - par[11]*p1_3 - par[16]*p1_4 - par[21]*p1_5 + par[188]*u[0]*u[3] - par[188]*u[4] + u[0]*(par[228]*t55 + par[229]*t56 + par[230]*t57 + par[231]*t58 + par[232]*t59) + u[1]*(t70 + t71 + t72 + t73 + t74) + t65*(par[199] + par[209]*y[0] + par[213]*y[1] + t75 + t76 + t77);
+    const beamgen_v4d f_3 = -par[2]*p1_1 - par[7]*p1_2 - par[12]*p1_3 - par[17]*p1_4 - par[22]*p1_5 + par[189]*u[0]*u[3] - par[189]*u[4] + u[0]*(par[233]*t55 + par[234]*t56 + par[235]*t57 + par[236]*t58 + par[237]*t59) + u[1]*(t78 + t79 + t80 + t81 + t82) + t65*(par[200] + par[210]*y[0] + par[214]*y[1] + par[217]*y[2] + t83 + t84);
+    const beamgen_v4d f_4 = -par[3]*p1_1 - par[8]*p1_2 - par[13]*p1_3 - par[18]*p1_4 - par[23]*p1_5 + par[190]*u[0]*u[3] - par[190]*u[4] + u[0]*(par[238]*t55 + par[239]*t56 + par[240]*t57 + par[241]*t58 + par[242]*t59) + u[1]*(t85 + t86 + t87 + t88 + t89) + t65*(par[201] + par[211]*y[0] + par[215]*y[1] + par[218]*y[2] + par[220]*y[3] + t90);
+    const beamgen_v4d f_5 = -par[4]*p1_1 - par[9]*p1_2 - par[14]*p1_3 - par[19]*p1_4 - par[24]*p1_5 + par[191]*u[0]*u[3] - par[191]*u[4] + u[0]*(par[243]*t55 + par[244]*t56 + par[245]*t57 + par[246]*t58 + par[247]*t59) + u[1]*(t91 + t92 + t93 + t94 + t95) + t65*(par[202] + par[212]*y[0] + par[216]*y[1] + par[219]*y[2] + par[221]*y[3] + par[222]*y[4]);
+    const beamgen_v4d f_6 = -par[100]*p2_1 - par[105]*p2_2 - par[110]*p2_3 - par[115]*p2_4 - par[120]*p2_5 - par[192]*t115 - par[192]*u[5] + u[0]*(-par[223]*t96 - par[228]*t97 - par[233]*t98 - par[238]*t99 - par[243]*t100) + u[1]*(-par[203] - t101 - t102 - t103 - t104 - t105) - p1_1*t110 - p1_1*t5 - p1_1*t6 - p1_1*t7 - p1_1*t8 - p1_2*t111 - p1_2*t15 - p1_2*t16 - p1_2*t17 - p1_2*t18 - p1_3*t112 - p1_3*t25 - p1_3*t26 - p1_3*t27 - p1_3*t28 - p1_4*t113 - p1_4*t35 - p1_4*t36 - p1_4*t37 - p1_4*t38 - p1_5*t114 - p1_5*t45 - p1_5*t46 - p1_5*t47 - p1_5*t48 + t65*(par[248]*y[5] + t106 + t107 + t108 + t109);
+    const beamgen_v4d f_7 = -par[101]*p2_1 - par[106]*p2_2 - par[111]*p2_3 - par[116]*p2_4 - par[121]*p2_5 - par[193]*t115 - par[193]*u[5] + u[0]*(-par[224]*t96 - par[229]*t97 - par[234]*t98 - par[239]*t99 - par[244]*t100) + u[1]*(-par[204] - t116 - t117 - t118 - t119 - t120) - p1_1*t10 - p1_1*t11 - p1_1*t124 - p1_1*t125 - p1_1*t9 - p1_2*t126 - p1_2*t127 - p1_2*t19 - p1_2*t20 - p1_2*t21 - p1_3*t128 - p1_3*t129 - p1_3*t29 - p1_3*t30 - p1_3*t31 - p1_4*t130 - p1_4*t131 - p1_4*t39 - p1_4*t40 - p1_4*t41 - p1_5*t132 - p1_5*t133 - p1_5*t49 - p1_5*t50 - p1_5*t51 + t65*(par[249]*y[5] + par[253]*y[6] + t121 + t122 + t123);
+    const beamgen_v4d f_8 = -par[102]*p2_1 - par[107]*p2_2 - par[112]*p2_3 - par[117]*p2_4 - par[122]*p2_5 - par[194]*t115 - par[194]*u[5] + u[0]*(-par[225]*t96 - par[230]*t97 - par[235]*t98 - par[240]*t99 - par[245]*t100) + u[1]*(-par[205] - t134 - t135 - t136 - t137 - t138) - p1_1*t12 - p1_1*t13 - p1_1*t141 - p1_1*t142 - p1_1*t143 - p1_2*t144 - p1_2*t145 - p1_2*t146 - p1_2*t22 - p1_2*t23 - p1_3*t147 - p1_3*t148 - p1_3*t149 - p1_3*t32 - p1_3*t33 - p1_4*t150 - p1_4*t151 - p1_4*t152 - p1_4*t42 - p1_4*t43 - p1_5*t153 - p1_5*t154 - p1_5*t155 - p1_5*t52 - p1_5*t53 + t65*(par[250]*y[5] + par[254]*y[6] + par[257]*y[7] + t139 + t140);
+    const beamgen_v4d f_9 = -par[103]*p2_1 - par[108]*p2_2 - par[113]*p2_3 - par[118]*p2_4 - par[123]*p2_5 - par[195]*t115 - par[195]*u[5] + u[0]*(-par[226]*t96 - par[231]*t97 - par[236]*t98 - par[241]*t99 - par[246]*t100) + u[1]*(-par[206] - t156 - t157 - t158 - t159 - t160) - p1_1*t14 - p1_1*t162 - p1_1*t163 - p1_1*t164 - p1_1*t165 - p1_2*t166 - p1_2*t167 - p1_2*t168 - p1_2*t169 - p1_2*t24 - p1_3*t170 - p1_3*t171 - p1_3*t172 - p1_3*t173 - p1_3*t34 - p1_4*t174 - p1_4*t175 - p1_4*t176 - p1_4*t177 - p1_4*t44 - p1_5*t178 - p1_5*t179 - p1_5*t180 - p1_5*t181 - p1_5*t54 + t65*(par[251]*y[5] + par[255]*y[6] + par[258]*y[7] + par[260]*y[8] + t161);
+    const beamgen_v4d f_10 = -par[104]*p2_1 - par[109]*p2_2 - par[114]*p2_3 - par[119]*p2_4 - par[124]*p2_5 - par[196]*t115 - par[196]*u[5] + u[0]*(-par[227]*t96 - par[232]*t97 - par[237]*t98 - par[242]*t99 - par[247]*t100) + u[1]*(-par[207] - t182 - t183 - t184 - t185 - t186) - p1_1*t187 - p1_1*t188 - p1_1*t189 - p1_1*t190 - p1_1*t191 - p1_2*t192 - p1_2*t193 - p1_2*t194 - p1_2*t195 - p1_2*t196 - p1_3*t197 - p1_3*t198 - p1_3*t199 - p1_3*t200 - p1_3*t201 - p1_4*t202 - p1_4*t203 - p1_4*t204 - p1_4*t205 - p1_4*t206 - p1_5*t207 - p1_5*t208 - p1_5*t209 - p1_5*t210 - p1_5*t211 + t65*(par[252]*y[5] + par[256]*y[6] + par[259]*y[7] + par[261]*y[8] + par[262]*y[9]);
+    out[0] = y[10];
+    out[1] = y[11];
+    out[2] = y[12];
+    out[3] = y[13];
+    out[4] = y[14];
+    out[5] = y[15];
+    out[6] = y[16];
+    out[7] = y[17];
+    out[8] = y[18];
+    out[9] = y[19];
+    out[10] = par[158]*f_1 + par[159]*f_2 + par[160]*f_3 + par[161]*f_4 + par[162]*f_5;
+    out[11] = par[159]*f_1 + par[163]*f_2 + par[164]*f_3 + par[165]*f_4 + par[166]*f_5;
+    out[12] = par[160]*f_1 + par[164]*f_2 + par[167]*f_3 + par[168]*f_4 + par[169]*f_5;
+    out[13] = par[161]*f_1 + par[165]*f_2 + par[168]*f_3 + par[170]*f_4 + par[171]*f_5;
+    out[14] = par[162]*f_1 + par[166]*f_2 + par[169]*f_3 + par[171]*f_4 + par[172]*f_5;
+    out[15] = par[173]*f_10 + par[174]*f_6 + par[175]*f_7 + par[176]*f_8 + par[177]*f_9;
+    out[16] = par[175]*f_6 + par[178]*f_10 + par[179]*f_7 + par[180]*f_8 + par[181]*f_9;
+    out[17] = par[176]*f_6 + par[180]*f_7 + par[182]*f_10 + par[183]*f_8 + par[184]*f_9;
+    out[18] = par[177]*f_6 + par[181]*f_7 + par[184]*f_8 + par[185]*f_10 + par[186]*f_9;
+    out[19] = par[157]*f_10 + par[173]*f_6 + par[178]*f_7 + par[182]*f_8 + par[185]*f_9;
+}
+#endif
+
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------
@@ -1175,6 +1472,28 @@ void bg_mixed_5_5_5_5_energy(const double *restrict y, const double *restrict u,
 #include <complex.h>
 #include <stdlib.h>
 #include <string.h>
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
 
 #ifndef RADAU5_COMMON_DEFINED
 #define RADAU5_COMMON_DEFINED
@@ -1212,26 +1531,26 @@ static const double radau5_P[3][3] = {
     {1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0}};
 
 /* MU_REAL = 3 + 3**(2/3) - 3**(1/3); MU_COMPLEX = 3 + (3**(1/3) - 3**(2/3))/2 - i (3**(5/6) + 3**(7/6))/2 */
-static double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
-static double complex radau5_mu_complex(void)
+BEAMGEN_INLINE double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
+BEAMGEN_INLINE double complex radau5_mu_complex(void)
 {
     return (3.0 + 0.5 * (pow(3.0, 1.0 / 3.0) - pow(3.0, 2.0 / 3.0)))
            - 0.5 * I * (pow(3.0, 5.0 / 6.0) + pow(3.0, 7.0 / 6.0));
 }
 
-static int radau5_all_finite(const double *x, int m)
+BEAMGEN_INLINE int radau5_all_finite(const double *x, int m)
 {
     for (int i = 0; i < m; ++i)
         if (!isfinite(x[i])) return 0;
     return 1;
 }
 
-/* RMS norm of x / scale over m entries (x has m entries, scale is indexed modulo n). */
-static double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
+/* RMS norm of x / scale over m entries (m a multiple of n; scale is indexed modulo n). */
+BEAMGEN_INLINE double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
 {
     double s = 0.0;
-    for (int b = 0; b < m; b += n) /* block by block: no index modulo in the loop */
-        for (int i = 0; i < n && b + i < m; ++i) {
+    for (int b = 0; b < m; b += n) /* block by block (m is a multiple of n): no index modulo in the loop */
+        for (int i = 0; i < n; ++i) {
             double v = x[b + i] / scale[i];
             s += v * v;
         }
@@ -1240,7 +1559,7 @@ static double radau5_rms_scaled(const double *x, const double *scale, int m, int
 
 /* 1 / z without the C99 library division (__divdc3, which dominated the complex solves): Smith's scaling
    keeps it safe from overflow; the factors and right-hand sides here are finite. */
-static inline double complex radau5_cinv(double complex z)
+BEAMGEN_INLINE double complex radau5_cinv(double complex z)
 {
     const double a = creal(z), b = cimag(z);
     if (fabs(a) >= fabs(b)) {
@@ -1253,7 +1572,7 @@ static inline double complex radau5_cinv(double complex z)
 
 /* Dense LU with partial pivoting (row interchanges, as LAPACK dgetrf), in place, row-major a[i*n+j].
    Returns 0 on success, 1 if a pivot is exactly zero, -1 if the matrix holds a non-finite entry. */
-static int radau5_lu_real(int n, double *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_real(int n, double *a, int *piv)
 {
     if (!radau5_all_finite(a, n * n)) return -1;
     for (int k = 0; k < n; ++k) {
@@ -1284,7 +1603,7 @@ static int radau5_lu_real(int n, double *a, int *piv)
 }
 
 /* Solve A x = b in place with the factors of radau5_lu_real. */
-static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
+BEAMGEN_INLINE void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -1305,9 +1624,9 @@ static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double
 }
 
 /* |re| + |im|, the pivot measure of LAPACK zgetrf (izamax / dcabs1). */
-static double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
+BEAMGEN_INLINE double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
 
-static int radau5_lu_complex(int n, double complex *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_complex(int n, double complex *a, int *piv)
 {
     for (int i = 0; i < n * n; ++i)
         if (!isfinite(creal(a[i])) || !isfinite(cimag(a[i]))) return -1;
@@ -1338,7 +1657,7 @@ static int radau5_lu_complex(int n, double complex *a, int *piv)
     return 0;
 }
 
-static void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
+BEAMGEN_INLINE void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -1364,7 +1683,7 @@ static void radau5_lu_solve_complex(int n, const double complex *lu, const int *
    The factorisation costs 1/8 and each solve about 1/4 of the full one. A copy of A is kept with the
    factors so a later Jacobian update cannot mix with an older factorisation. Define RADAU5_FULL_LU to
    factor the full matrix instead (used to measure what the reduction buys). */
-static int radau5_second_order(int n, const double *J)
+BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 {
 #ifdef RADAU5_FULL_LU
     (void)n; (void)J;
@@ -1380,7 +1699,7 @@ static int radau5_second_order(int n, const double *J)
 }
 
 /* Factor c I - J; with ``reduced`` the Schur complement, A copied to A_copy (m*m). */
-static int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
+BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -1397,7 +1716,7 @@ static int radau5_factor_real(int n, const double *J, double c, double *lu, int 
     return radau5_lu_real(m, lu, piv);
 }
 
-static int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
+BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -1412,7 +1731,7 @@ static int radau5_factor_complex(int n, const double *J, double complex c, doubl
     return radau5_lu_complex(m, lu, piv);
 }
 
-static void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
+BEAMGEN_INLINE void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_real(n, lu, piv, b); return; }
     const int m = n / 2;
@@ -1426,7 +1745,7 @@ static void radau5_solve_real(int n, double c, const double *lu, const int *piv,
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
-static void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
+BEAMGEN_INLINE void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
                                  double complex *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_complex(n, lu, piv, b); return; }
@@ -1441,8 +1760,16 @@ static void radau5_solve_complex(int n, double complex c, const double complex *
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
+/* x^k for a small k >= 0 (libm's pow costs more than the whole Newton test it serves) */
+BEAMGEN_INLINE double radau5_powi(double x, int k)
+{
+    double r = 1.0;
+    for (int i = 0; i < k; ++i) r *= x;
+    return r;
+}
+
 /* scipy predict_factor; h_abs_old <= 0 or error_norm_old < 0 stand for None. */
-static double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
+BEAMGEN_INLINE double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
 {
     double multiplier;
     if (error_norm_old < 0.0 || h_abs_old <= 0.0 || error_norm == 0.0)
@@ -1454,7 +1781,7 @@ static double radau5_predict_factor(double h_abs, double h_abs_old, double error
 
 /* Collocation polynomial of the last accepted step (scipy RadauDenseOutput):
    y(t) = y_old + Q [x, x^2, x^3]^T, x = (t - t_old)/h, Q[i*3+j] = sum_k Z[k][i] P[k][j]. */
-static void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
+BEAMGEN_INLINE void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
                               double *out)
 {
     const double x = (t - t_old) / h;
@@ -1490,15 +1817,15 @@ void bg_mixed_5_5_5_5_motion(double t, int kind, const double *mp, double *u)
 }
 
 /* f = rhs(t, y) with u = motion(t) */
-static void bg_mixed_5_5_5_5_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
-                                    double *f)
+BEAMGEN_INLINE void bg_mixed_5_5_5_5_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
+                                            double *f)
 {
     double u[6];
     bg_mixed_5_5_5_5_motion(t, kind, mp, u);
     bg_mixed_5_5_5_5_rhs(y, u, par, f);
 }
 
-static void bg_mixed_5_5_5_5_radau5_jacobian(double t, const double *y, int kind, const double *mp,
+BEAMGEN_INLINE void bg_mixed_5_5_5_5_radau5_jacobian(double t, const double *y, int kind, const double *mp,
                                          const double *par, double *J)
 {
     double u[6];
@@ -1518,11 +1845,12 @@ static void bg_mixed_5_5_5_5_radau5_jacobian(double t, const double *y, int kind
    stats[2] = rhs evaluations, stats[3] = jacobian evaluations, stats[4] = LU decompositions (real and
    complex counted separately, as scipy's nlu), stats[5] = last time reached.
    first_step <= 0 means choose automatically (scipy's select_initial_step with order 3).
-   max_step <= 0 means unlimited. max_steps <= 0 means unlimited. */
-int bg_mixed_5_5_5_5_integrate(int n, const double *y0, const double *t_out, int n_out,
-                           double rtol, double atol, double first_step, double max_step, long max_steps,
-                           int motion_kind, const double *motion_par, const double *par,
-                           double *y_out, int *n_done, double *stats)
+   max_step <= 0 means unlimited. max_steps <= 0 means unlimited.
+   bg_mixed_5_5_5_5_integrate (below) runs this loop. */
+BEAMGEN_INLINE int bg_mixed_5_5_5_5_radau5_run(int n, const double *y0, const double *t_out, int n_out,
+                                           double rtol, double atol, double first_step, double max_step,
+                                           long max_steps, int motion_kind, const double *motion_par,
+                                           const double *par, double *y_out, int *n_done, double *stats)
 {
     long n_acc = 0, n_rej = 0, nfev = 0, njev = 0, nlu = 0;
     int k_out = 0;
@@ -1547,6 +1875,9 @@ int bg_mixed_5_5_5_5_integrate(int n, const double *y0, const double *t_out, int
     if (!(max_step > 0.0)) max_step = INFINITY;
     if (rtol < 100.0 * RADAU5_EPS) rtol = 100.0 * RADAU5_EPS; /* scipy validate_tol */
 
+#ifdef bg_mixed_5_5_5_5_HAVE_RHS_STAGES
+    beamgen_v4d y_lanes[n], f_lanes[n], u_lanes[6]; /* n is the kernel's state count here: small */
+#endif
     const double t0 = t_out[0];
     const double t_bound = t_out[n_out - 1];
     const size_t nn = (size_t)n * (size_t)n;
@@ -1723,13 +2054,35 @@ int bg_mixed_5_5_5_5_integrate(int n, const double *y0, const double *t_out, int
                     converged = 0;
                     newton_nonfinite = 0;
                     int k;
+                    /* the inputs at the stage times, once per Newton solve */
+                    double u_stage[3][6];
+                    for (int s = 0; s < 3; ++s)
+                        bg_mixed_5_5_5_5_motion(t + h * radau5_C[s], motion_kind, motion_par, u_stage[s]);
+#ifdef bg_mixed_5_5_5_5_HAVE_RHS_STAGES
+                    for (int j = 0; j < 6; ++j)
+                        u_lanes[j] = (beamgen_v4d){u_stage[0][j], u_stage[1][j], u_stage[2][j], u_stage[2][j]};
+#endif
                     for (k = 0; k < RADAU5_NEWTON_MAXITER; ++k) {
+#ifdef bg_mixed_5_5_5_5_HAVE_RHS_STAGES
+                        /* the three stages in one call, lane s = stage s (lane 3 repeats stage 2) */
+                        for (int i = 0; i < n; ++i) {
+                            const double z2 = y[i] + Z[2 * n + i];
+                            y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
+                        }
+                        bg_mixed_5_5_5_5_rhs_stages(y_lanes, u_lanes, par, f_lanes);
+                        for (int i = 0; i < n; ++i) {
+                            F[i] = f_lanes[i][0];
+                            F[n + i] = f_lanes[i][1];
+                            F[2 * n + i] = f_lanes[i][2];
+                        }
+                        nfev += 3;
+#else
                         for (int s = 0; s < 3; ++s) {
                             for (int i = 0; i < n; ++i) tmp[i] = y[i] + Z[s * n + i];
-                            bg_mixed_5_5_5_5_radau5_fun(t + h * radau5_C[s], tmp, motion_kind, motion_par, par,
-                                                    F + s * n);
+                            bg_mixed_5_5_5_5_rhs(tmp, u_stage[s], par, F + s * n);
                             ++nfev;
                         }
+#endif
                         if (!radau5_all_finite(F, 3 * n)) { newton_nonfinite = 1; break; }
 
                         for (int i = 0; i < n; ++i) {
@@ -1751,7 +2104,7 @@ int bg_mixed_5_5_5_5_integrate(int n, const double *y0, const double *t_out, int
 
                         if (rate >= 0.0
                             && (rate >= 1.0
-                                || pow(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
+                                || radau5_powi(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
                             break;
 
                         for (int i = 0; i < 3 * n; ++i) W[i] += dW[i];
@@ -1891,5 +2244,34 @@ done:
     *n_done = k_out;
     free(block);
     return code;
+}
+
+/* The step loop, built for any n and for n = 20 with every size a compile-time constant
+   (fixed trip counts the compiler can unroll and vectorise); BEAMGEN_CLONES adds an AVX2 build of each. */
+BEAMGEN_CLONES static int bg_mixed_5_5_5_5_radau5_run_any(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_mixed_5_5_5_5_radau5_run(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+BEAMGEN_CLONES static int bg_mixed_5_5_5_5_radau5_run_fixed(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_mixed_5_5_5_5_radau5_run(20, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+int bg_mixed_5_5_5_5_integrate(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    if (n == 20)
+        return bg_mixed_5_5_5_5_radau5_run_fixed(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+    return bg_mixed_5_5_5_5_radau5_run_any(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
 }
 

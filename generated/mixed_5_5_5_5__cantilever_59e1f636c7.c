@@ -824,6 +824,243 @@ void bg_mixed_5_5_5_5__cantilever_59e1f636c7_energy(const double *restrict y, co
     out[2] = -t238 + t239 + t240;
 }
 
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
+
+
+#ifdef BEAMGEN_HAVE_V4D
+#define bg_mixed_5_5_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES 1
+/* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
+   of bg_mixed_5_5_5_5__cantilever_59e1f636c7_rhs on vectors, so each lane is bitwise what bg_mixed_5_5_5_5__cantilever_59e1f636c7_rhs gives. The Radau step
+   evaluates its three stages with it. */
+BEAMGEN_CLONES static void bg_mixed_5_5_5_5__cantilever_59e1f636c7_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out)
+{
+    (void)y; (void)u; (void)par;
+    const beamgen_v4d t0 = y[7]*y[7];
+    const beamgen_v4d t1 = y[9]*y[9];
+    const beamgen_v4d t2 = y[8]*y[8];
+    const beamgen_v4d t3 = y[5]*y[5];
+    const beamgen_v4d t4 = y[6]*y[6];
+    const beamgen_v4d t5 = 492215.8864144412*y[7];
+    const beamgen_v4d t6 = 8413176.28986244*y[9];
+    const beamgen_v4d t7 = 3453475.9095369997*y[8];
+    const beamgen_v4d t8 = 5189691.509866579*y[9];
+    const beamgen_v4d t9 = 2515554.5853813426*y[8];
+    const beamgen_v4d t10 = 1682605.8137196286*y[9];
+    const beamgen_v4d t11 = 713001.5155675292*y[7];
+    const beamgen_v4d t12 = 402094.3708408269*y[9];
+    const beamgen_v4d t13 = 450910.55650445126*y[6];
+    const beamgen_v4d t14 = 476631.39267182536*y[8];
+    const beamgen_v4d t15 = 22664613.791015174*y[9];
+    const beamgen_v4d t16 = 70337115.43949182*y[9];
+    const beamgen_v4d t17 = 39850814.44174145*y[8];
+    const beamgen_v4d t18 = 8656566.491269842*y[6];
+    const beamgen_v4d t19 = 995739.6087650752*y[7];
+    const beamgen_v4d t20 = 19445527.148810703*y[7];
+    const beamgen_v4d t21 = 7765846.32368732*y[8];
+    const beamgen_v4d t22 = 931948.317544849*y[9];
+    const beamgen_v4d t23 = 8511980.294048786*y[9];
+    const beamgen_v4d t24 = 2414409.7011656594*y[8];
+    const beamgen_v4d t25 = 4934919.346699976*y[8];
+    const beamgen_v4d t26 = 21496129.25810928*y[7];
+    const beamgen_v4d t27 = 85998416.37137757*y[9];
+    const beamgen_v4d t28 = 44648879.96766415*y[8];
+    const beamgen_v4d t29 = 23180617.16027709*y[9];
+    const beamgen_v4d t30 = 35791232.39977315*y[7];
+    const beamgen_v4d t31 = 98746296.73076601*y[9];
+    const beamgen_v4d t32 = 5434990.782977729*y[9];
+    const beamgen_v4d t33 = 13623447.547850266*y[6];
+    const beamgen_v4d t34 = 66375870.992055476*y[8];
+    const beamgen_v4d t35 = 39918854.27165496*y[8];
+    const beamgen_v4d t36 = 11210589.363401849*y[9];
+    const beamgen_v4d t37 = 65531273.495883845*y[9];
+    const beamgen_v4d t38 = 6191117.3368834555*y[6];
+    const beamgen_v4d t39 = 74247909.47515278*y[7];
+    const beamgen_v4d t40 = 77419444.50353083*y[9];
+    const beamgen_v4d t41 = 60770999.81279322*y[8];
+    const beamgen_v4d t42 = 103738397.0223548*y[9];
+    const beamgen_v4d t43 = 28598698.349185478*y[7];
+    const beamgen_v4d t44 = 58435810.81815711*y[8];
+    const beamgen_v4d t45 = 94445856.87798728*y[9];
+    const beamgen_v4d t46 = 124867900.36949998*y[8];
+    const beamgen_v4d t47 = 9948276.8736589*y[7];
+    const beamgen_v4d t48 = 63852417.69522182*y[9];
+    const beamgen_v4d t49 = 66857518.05652537*y[8];
+    const beamgen_v4d t50 = 136775633.97220773*y[9];
+    const beamgen_v4d t51 = 86662070.66923553*y[9];
+    const beamgen_v4d t52 = 87756282.90944703*y[7];
+    const beamgen_v4d t53 = 48789542.2243243*y[8];
+    const beamgen_v4d t54 = 8039955.379581529*y[6];
+    const beamgen_v4d t55 = 2.323144919215041*y[6];
+    const beamgen_v4d t56 = 0.16769496256307817*y[9];
+    const beamgen_v4d t57 = 8.134342401441733*y[5];
+    const beamgen_v4d t58 = 0.35651088133707387*y[8];
+    const beamgen_v4d t59 = 0.4897174803113573*y[7];
+    const beamgen_v4d t60 = u[0]*u[0];
+    const beamgen_v4d t61 = 0.7639432697291276*y[9];
+    const beamgen_v4d t62 = 7.343011170993961*y[6];
+    const beamgen_v4d t63 = 0.553189054238775*y[8];
+    const beamgen_v4d t64 = 3.368371461356792*y[7];
+    const beamgen_v4d t65 = 2.3530372462626215*y[5];
+    const beamgen_v4d t66 = 0.3625619170862399*y[5];
+    const beamgen_v4d t67 = 6.761283549618014*y[7];
+    const beamgen_v4d t68 = 3.613340038828723*y[8];
+    const beamgen_v4d t69 = 0.4633089741663823*y[9];
+    const beamgen_v4d t70 = 3.383335451672109*y[6];
+    const beamgen_v4d t71 = 6.545784738028292*y[8];
+    const beamgen_v4d t72 = 3.7021846795993767*y[9];
+    const beamgen_v4d t73 = 0.5701587930376798*y[6];
+    const beamgen_v4d t74 = 3.6126206796083467*y[7];
+    const beamgen_v4d t75 = 0.3370065350512105*y[5];
+    const beamgen_v4d t76 = 6.424408502465197*y[9];
+    const beamgen_v4d t77 = 0.13547286924494875*y[5];
+    const beamgen_v4d t78 = 0.4625074887309621*y[7];
+    const beamgen_v4d t79 = 0.770629850593774*y[6];
+    const beamgen_v4d t80 = 3.702216383047139*y[8];
+    const beamgen_v4d t81 = 0.3625619170862399*y[2];
+    const beamgen_v4d t82 = 8.134342401441733*y[0];
+    const beamgen_v4d t83 = 0.13547286924494875*y[4];
+    const beamgen_v4d t84 = 12.0*t60;
+    const beamgen_v4d t85 = 3453823.509424341*y[5];
+    const beamgen_v4d t86 = 2210591.568887083*y[5];
+    const beamgen_v4d t87 = 1878774.8891381854*y[5];
+    const beamgen_v4d t88 = 2082447.046687115*y[5];
+    const beamgen_v4d t89 = 7.343011170993961*y[1];
+    const beamgen_v4d t90 = 2.323144919215041*y[0];
+    const beamgen_v4d t91 = 0.5701587930376798*y[3];
+    const beamgen_v4d t92 = 12.000000000000004*t60;
+    const beamgen_v4d t93 = 45873731.19838986*y[6];
+    const beamgen_v4d t94 = 18501987.573033325*y[6];
+    const beamgen_v4d t95 = 13623447.547850266*y[5];
+    const beamgen_v4d t96 = 450910.55650445126*y[5];
+    const beamgen_v4d t97 = 8039955.379581529*y[5];
+    const beamgen_v4d t98 = 36531436.340870254*y[6];
+    const beamgen_v4d t99 = 8656566.491269842*y[5];
+    const beamgen_v4d t100 = 6191117.3368834555*y[5];
+    const beamgen_v4d t101 = 3.368371461356792*y[1];
+    const beamgen_v4d t102 = 6.761283549618014*y[2];
+    const beamgen_v4d t103 = 0.4625074887309621*y[4];
+    const beamgen_v4d t104 = 0.4897174803113573*y[0];
+    const beamgen_v4d t105 = 492215.8864144412*y[6];
+    const beamgen_v4d t106 = 9948276.8736589*y[5];
+    const beamgen_v4d t107 = 995739.6087650752*y[5];
+    const beamgen_v4d t108 = 138574099.70641947*y[7];
+    const beamgen_v4d t109 = 19445527.148810703*y[6];
+    const beamgen_v4d t110 = 21496129.25810928*y[5];
+    const beamgen_v4d t111 = 14674912.314158507*y[7];
+    const beamgen_v4d t112 = 32212388.159519095*y[7];
+    const beamgen_v4d t113 = 6.545784738028292*y[3];
+    const beamgen_v4d t114 = 0.553189054238775*y[1];
+    const beamgen_v4d t115 = 0.35651088133707387*y[0];
+    const beamgen_v4d t116 = 3.613340038828723*y[2];
+    const beamgen_v4d t117 = 39850814.44174145*y[7];
+    const beamgen_v4d t118 = 39918854.27165496*y[5];
+    const beamgen_v4d t119 = 4934919.346699976*y[5];
+    const beamgen_v4d t120 = 3453475.9095369997*y[7];
+    const beamgen_v4d t121 = 29889378.678705387*y[8];
+    const beamgen_v4d t122 = 37211574.50709841*y[8];
+    const beamgen_v4d t123 = 44648879.96766415*y[6];
+    const beamgen_v4d t124 = 60770999.81279322*y[7];
+    const beamgen_v4d t125 = 7765846.32368732*y[6];
+    const beamgen_v4d t126 = 0.7639432697291276*y[1];
+    const beamgen_v4d t127 = 0.16769496256307817*y[0];
+    const beamgen_v4d t128 = 6.424408502465197*y[4];
+    const beamgen_v4d t129 = 3.7021846795993767*y[3];
+    const beamgen_v4d t130 = 0.4633089741663823*y[2];
+    const beamgen_v4d t131 = 82540379.65117878*y[9];
+    const beamgen_v4d t132 = 931948.317544849*y[5];
+    const beamgen_v4d t133 = 5189691.509866579*y[7];
+    const beamgen_v4d t134 = 98746296.73076601*y[8];
+    const beamgen_v4d t135 = 5434990.782977729*y[5];
+    const beamgen_v4d t136 = 103738397.0223548*y[7];
+    const beamgen_v4d t137 = 1682605.8137196286*y[6];
+    const beamgen_v4d t138 = 8511980.294048786*y[6];
+    const beamgen_v4d t139 = 136775633.97220773*y[8];
+    const beamgen_v4d t140 = 138917928.1247245*y[9];
+    const beamgen_v4d t141 = 86662070.66923553*y[6];
+    const beamgen_v4d t142 = 402094.3708408269*y[5];
+    const beamgen_v4d t143 = 11210589.363401849*y[5];
+    const beamgen_v4d t144 = 94445856.87798728*y[7];
+    const beamgen_v4d t145 = 65531273.495883845*y[8];
+    const beamgen_v4d t146 = 49985918.770714074*y[9];
+    const beamgen_v4d t147 = 77419444.50353083*y[6];
+    const beamgen_v4d t148 = 85998416.37137757*y[7];
+    const beamgen_v4d t149 = 23180617.16027709*y[6];
+    const beamgen_v4d t150 = 104459720.70553336*y[9];
+    const beamgen_v4d t151 = 63852417.69522182*y[5];
+    const beamgen_v4d e1_1 = 3454361.540381275*y[0] - y[5]*t11 - y[5]*t12 - y[5]*t13 - y[5]*t14 - y[6]*t10 + y[6]*t5 - y[6]*t9 + y[7]*t7 - y[7]*t8 + y[8]*t6 + 7337456.157079253*t0 + 25305246.95831773*t1 + 14944689.339352693*t2 + 484941.9280015036*t3 + 2604138.2024194086*t4;
+    const beamgen_v4d p1_1 = 2.894890961209651e-07*e1_1;
+    const beamgen_v4d e1_2 = 31089253.863431484*y[1] + y[5]*t18 + y[5]*t19 - y[5]*t22 - y[5]*t24 + y[6]*t20 + y[6]*t21 - y[6]*t23 + y[7]*t15 + y[7]*t17 + y[8]*t16 - 17700779.48528521*t0 - 41270189.82558939*t1 - 28154288.045772977*t2 - 1726911.7547121705*t3 - 9250993.786516663*t4;
+    const beamgen_v4d p1_2 = 3.216545512455167e-08*e1_2;
+    const beamgen_v4d e1_3 = 86359038.50953189*y[2] + y[5]*t25 + y[5]*t26 - y[5]*t32 - y[5]*t33 + y[6]*t28 + y[6]*t29 - y[6]*t30 + y[7]*t27 - y[7]*t34 - y[8]*t31 + 16106194.079759547*t0 + 24992959.385357037*t1 + 18605787.253549203*t2 + 939387.4445690927*t3 + 18265718.170435127*t4;
+    const beamgen_v4d p1_3 = 1.1579563844838602e-08*e1_3;
+    const beamgen_v4d e1_4 = 169263715.47868246*y[3] + y[5]*t35 + y[5]*t36 + y[5]*t38 - y[5]*t43 + y[6]*t39 + y[6]*t40 - y[6]*t44 + y[7]*t41 - y[7]*t42 + y[8]*t37 - 24983687.374256164*t0 - 69458964.06236225*t1 - 49652283.23311085*t2 - 1105295.7844435414*t3 - 22936865.59919493*t4;
+    const beamgen_v4d p1_4 = 5.907940737162554e-09*e1_4;
+    const beamgen_v4d e1_5 = 279803284.77088326*y[4] + y[5]*t47 + y[5]*t48 - y[5]*t53 - y[5]*t54 + y[6]*t46 - y[6]*t51 - y[6]*t52 + y[7]*t45 - y[7]*t49 - y[8]*t50 + 69287049.85320973*t0 + 52229860.35276668*t1 + 52627211.81984176*t2 + 1041223.5233435575*t3 + 9721637.136136932*t4;
+    const beamgen_v4d p1_5 = 3.57393945828352e-09*e1_5;
+    const beamgen_v4d e2_1 = 173.0730871565666*y[5];
+    const beamgen_v4d e2_2 = 6797.2634591871965*y[6];
+    const beamgen_v4d e2_3 = 53291.64772948032*y[7];
+    const beamgen_v4d e2_4 = 204641.8262716629*y[8];
+    const beamgen_v4d e2_5 = 559213.6448991325*y[9];
+    const beamgen_v4d p2_1 = 0.005777905834055949*e2_1;
+    const beamgen_v4d p2_2 = 0.0001471180286014069*e2_2;
+    const beamgen_v4d p2_3 = 1.876466655856114e-05*e2_3;
+    const beamgen_v4d p2_4 = 4.886586570393951e-06*e2_4;
+    const beamgen_v4d p2_5 = 1.7882253216127688e-06*e2_5;
+    const beamgen_v4d f_1 = u[0]*(16.268684802883467*y[15] + 4.646289838430082*y[16] + 0.9794349606227146*y[17] + 0.7130217626741477*y[18] + 0.33538992512615634*y[19]) + u[1]*(t55 + t56 + t57 + t58 + t59) - 3454361.540381275*p1_1 + t60*(6.0*y[0] + 48.634168148322125);
+    const beamgen_v4d f_2 = u[0]*(-4.706074492525243*y[15] + 14.686022341987922*y[16] + 6.736742922713584*y[17] + 1.10637810847755*y[18] + 1.5278865394582553*y[19]) + u[1]*(t61 + t62 + t63 + t64 - t65) - 31089253.863431484*p1_2 + t60*(5.999999999999999*y[1] - 5.403796460924679);
+    const beamgen_v4d f_3 = u[0]*(0.7251238341724798*y[15] - 6.766670903344218*y[16] + 13.522567099236028*y[17] + 7.226680077657446*y[18] + 0.9266179483327646*y[19]) + u[1]*(t66 + t67 + t68 + t69 - t70) - 86359038.50953189*p1_3 + t60*(6.0*y[2] + 1.9453667259328793);
+    const beamgen_v4d f_4 = u[0]*(-0.674013070102421*y[15] + 1.1403175860753596*y[16] - 7.225241359216693*y[17] + 13.091569476056584*y[18] + 7.404369359198753*y[19]) + u[1]*(t71 + t72 + t73 - t74 - t75) - 169263715.47868246*p1_4 + t60*(6.0*y[3] - 0.992534043843298);
+    const beamgen_v4d f_5 = u[0]*(0.2709457384898975*y[15] - 1.541259701187548*y[16] + 0.9250149774619242*y[17] - 7.404432766094278*y[18] + 12.848817004930394*y[19]) + u[1]*(t76 + t77 + t78 - t79 - t80) - 279803284.77088326*p1_5 + t60*(6.0*y[4] + 0.6004218289916249);
+    const beamgen_v4d f_6 = u[0]*(-16.268684802883467*y[10] + 4.706074492525243*y[11] - 0.7251238341724798*y[12] + 0.674013070102421*y[13] - 0.2709457384898975*y[14]) + u[1]*(2.3530372462626215*y[1] + 0.3370065350512105*y[3] - t81 - t82 - t83 - 68.25908924518927) - 969883.8560030072*p1_1*y[5] + p1_1*t11 + p1_1*t12 + p1_1*t13 + p1_1*t14 - p1_2*t18 - p1_2*t19 + p1_2*t22 + p1_2*t24 + p1_2*t85 - p1_3*t25 - p1_3*t26 + p1_3*t32 + p1_3*t33 - p1_3*t87 - p1_4*t35 - p1_4*t36 - p1_4*t38 + p1_4*t43 + p1_4*t86 - p1_5*t47 - p1_5*t48 + p1_5*t53 + p1_5*t54 - p1_5*t88 - 173.0730871565666*p2_1 + y[5]*t84;
+    const beamgen_v4d f_7 = u[0]*(-4.646289838430082*y[10] - 14.686022341987922*y[11] + 6.766670903344218*y[12] - 1.1403175860753596*y[13] + 1.541259701187548*y[14]) + u[1]*(3.383335451672109*y[2] + 0.770629850593774*y[4] - t89 - t90 - t91 - 10.892014426366398) - 5208276.404838817*p1_1*y[6] + p1_1*t10 - p1_1*t5 + p1_1*t9 + p1_1*t96 - p1_2*t20 - p1_2*t21 + p1_2*t23 + p1_2*t94 - p1_2*t99 - p1_3*t28 - p1_3*t29 + p1_3*t30 + p1_3*t95 - p1_3*t98 - p1_4*t100 - p1_4*t39 - p1_4*t40 + p1_4*t44 + p1_4*t93 - 19443274.272273865*p1_5*y[6] - p1_5*t46 + p1_5*t51 + p1_5*t52 + p1_5*t97 - 6797.2634591871965*p2_2 + y[6]*t92;
+    const beamgen_v4d f_8 = u[0]*(-0.9794349606227146*y[10] - 6.736742922713584*y[11] - 13.522567099236028*y[12] + 7.225241359216693*y[13] - 0.9250149774619242*y[14]) + u[1]*(3.6126206796083467*y[3] - t101 - t102 - t103 - t104 - 3.889964924369334) + 713001.5155675292*p1_1*y[5] + 5189691.509866579*p1_1*y[9] - p1_1*t105 - p1_1*t111 - p1_1*t7 + 35401558.97057042*p1_2*y[7] - p1_2*t107 - p1_2*t109 - p1_2*t15 - p1_2*t17 + 35791232.39977315*p1_3*y[6] + 66375870.992055476*p1_3*y[8] - p1_3*t110 - p1_3*t112 - p1_3*t27 + 28598698.349185478*p1_4*y[5] - 74247909.47515278*p1_4*y[6] + 49967374.74851233*p1_4*y[7] + 103738397.0223548*p1_4*y[9] - p1_4*t41 + 87756282.90944703*p1_5*y[6] + 66857518.05652537*p1_5*y[8] - p1_5*t106 - p1_5*t108 - p1_5*t45 - 53291.64772948032*p2_3 + 11.999999999999998*y[7]*t60;
+    const beamgen_v4d f_9 = u[0]*(-0.7130217626741477*y[10] - 1.10637810847755*y[11] - 7.226680077657446*y[12] - 13.091569476056584*y[13] + 7.404432766094278*y[14]) + u[1]*(3.702216383047139*y[4] - t113 - t114 - t115 - t116 - 1.9850802025021053) + 476631.39267182536*p1_1*y[5] + 2515554.5853813426*p1_1*y[6] - p1_1*t120 - p1_1*t121 - p1_1*t6 + 2414409.7011656594*p1_2*y[5] + 56308576.091545954*p1_2*y[8] - p1_2*t117 - p1_2*t125 - p1_2*t16 + 66375870.992055476*p1_3*y[7] + 98746296.73076601*p1_3*y[9] - p1_3*t119 - p1_3*t122 - p1_3*t123 + 58435810.81815711*p1_4*y[6] + 99304566.4662217*p1_4*y[8] - p1_4*t118 - p1_4*t124 - p1_4*t37 + 48789542.2243243*p1_5*y[5] - 124867900.36949998*p1_5*y[6] + 66857518.05652537*p1_5*y[7] - 105254423.63968351*p1_5*y[8] + 136775633.97220773*p1_5*y[9] - 204641.8262716629*p2_4 + 12.0*y[8]*t60;
+    const beamgen_v4d f_10 = u[0]*(-0.33538992512615634*y[10] - 1.5278865394582553*y[11] - 0.9266179483327646*y[12] - 7.404369359198753*y[13] - 12.848817004930394*y[14]) + u[1]*(-t126 - t127 - t128 - t129 - t130 - 1.2008434116688707) - 8413176.28986244*p1_1*y[8] - 50610493.91663546*p1_1*y[9] + p1_1*t133 + p1_1*t137 + p1_1*t142 - 22664613.791015174*p1_2*y[7] - 70337115.43949182*p1_2*y[8] + p1_2*t131 + p1_2*t132 + p1_2*t138 + p1_3*t134 + p1_3*t135 - p1_3*t146 - p1_3*t148 - p1_3*t149 + p1_4*t136 + p1_4*t140 - p1_4*t143 - p1_4*t145 - p1_4*t147 + p1_5*t139 + p1_5*t141 - p1_5*t144 - p1_5*t150 - p1_5*t151 - 559213.6448991325*p2_5 + y[9]*t84;
+    out[0] = y[10];
+    out[1] = y[11];
+    out[2] = y[12];
+    out[3] = y[13];
+    out[4] = y[14];
+    out[5] = y[15];
+    out[6] = y[16];
+    out[7] = y[17];
+    out[8] = y[18];
+    out[9] = y[19];
+    out[10] = 0.16666666666666666*f_1;
+    out[11] = 0.16666666666666669*f_2;
+    out[12] = 0.16666666666666666*f_3;
+    out[13] = 0.16666666666666666*f_4;
+    out[14] = 0.16666666666666666*f_5;
+    out[15] = 0.08333333333333333*f_6;
+    out[16] = 0.08333333333333331*f_7;
+    out[17] = 0.08333333333333334*f_8;
+    out[18] = 0.08333333333333333*f_9;
+    out[19] = 0.08333333333333333*f_10;
+}
+#endif
+
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------
@@ -849,6 +1086,28 @@ void bg_mixed_5_5_5_5__cantilever_59e1f636c7_energy(const double *restrict y, co
 #include <complex.h>
 #include <stdlib.h>
 #include <string.h>
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
 
 #ifndef RADAU5_COMMON_DEFINED
 #define RADAU5_COMMON_DEFINED
@@ -886,26 +1145,26 @@ static const double radau5_P[3][3] = {
     {1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0}};
 
 /* MU_REAL = 3 + 3**(2/3) - 3**(1/3); MU_COMPLEX = 3 + (3**(1/3) - 3**(2/3))/2 - i (3**(5/6) + 3**(7/6))/2 */
-static double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
-static double complex radau5_mu_complex(void)
+BEAMGEN_INLINE double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
+BEAMGEN_INLINE double complex radau5_mu_complex(void)
 {
     return (3.0 + 0.5 * (pow(3.0, 1.0 / 3.0) - pow(3.0, 2.0 / 3.0)))
            - 0.5 * I * (pow(3.0, 5.0 / 6.0) + pow(3.0, 7.0 / 6.0));
 }
 
-static int radau5_all_finite(const double *x, int m)
+BEAMGEN_INLINE int radau5_all_finite(const double *x, int m)
 {
     for (int i = 0; i < m; ++i)
         if (!isfinite(x[i])) return 0;
     return 1;
 }
 
-/* RMS norm of x / scale over m entries (x has m entries, scale is indexed modulo n). */
-static double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
+/* RMS norm of x / scale over m entries (m a multiple of n; scale is indexed modulo n). */
+BEAMGEN_INLINE double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
 {
     double s = 0.0;
-    for (int b = 0; b < m; b += n) /* block by block: no index modulo in the loop */
-        for (int i = 0; i < n && b + i < m; ++i) {
+    for (int b = 0; b < m; b += n) /* block by block (m is a multiple of n): no index modulo in the loop */
+        for (int i = 0; i < n; ++i) {
             double v = x[b + i] / scale[i];
             s += v * v;
         }
@@ -914,7 +1173,7 @@ static double radau5_rms_scaled(const double *x, const double *scale, int m, int
 
 /* 1 / z without the C99 library division (__divdc3, which dominated the complex solves): Smith's scaling
    keeps it safe from overflow; the factors and right-hand sides here are finite. */
-static inline double complex radau5_cinv(double complex z)
+BEAMGEN_INLINE double complex radau5_cinv(double complex z)
 {
     const double a = creal(z), b = cimag(z);
     if (fabs(a) >= fabs(b)) {
@@ -927,7 +1186,7 @@ static inline double complex radau5_cinv(double complex z)
 
 /* Dense LU with partial pivoting (row interchanges, as LAPACK dgetrf), in place, row-major a[i*n+j].
    Returns 0 on success, 1 if a pivot is exactly zero, -1 if the matrix holds a non-finite entry. */
-static int radau5_lu_real(int n, double *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_real(int n, double *a, int *piv)
 {
     if (!radau5_all_finite(a, n * n)) return -1;
     for (int k = 0; k < n; ++k) {
@@ -958,7 +1217,7 @@ static int radau5_lu_real(int n, double *a, int *piv)
 }
 
 /* Solve A x = b in place with the factors of radau5_lu_real. */
-static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
+BEAMGEN_INLINE void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -979,9 +1238,9 @@ static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double
 }
 
 /* |re| + |im|, the pivot measure of LAPACK zgetrf (izamax / dcabs1). */
-static double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
+BEAMGEN_INLINE double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
 
-static int radau5_lu_complex(int n, double complex *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_complex(int n, double complex *a, int *piv)
 {
     for (int i = 0; i < n * n; ++i)
         if (!isfinite(creal(a[i])) || !isfinite(cimag(a[i]))) return -1;
@@ -1012,7 +1271,7 @@ static int radau5_lu_complex(int n, double complex *a, int *piv)
     return 0;
 }
 
-static void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
+BEAMGEN_INLINE void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -1038,7 +1297,7 @@ static void radau5_lu_solve_complex(int n, const double complex *lu, const int *
    The factorisation costs 1/8 and each solve about 1/4 of the full one. A copy of A is kept with the
    factors so a later Jacobian update cannot mix with an older factorisation. Define RADAU5_FULL_LU to
    factor the full matrix instead (used to measure what the reduction buys). */
-static int radau5_second_order(int n, const double *J)
+BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 {
 #ifdef RADAU5_FULL_LU
     (void)n; (void)J;
@@ -1054,7 +1313,7 @@ static int radau5_second_order(int n, const double *J)
 }
 
 /* Factor c I - J; with ``reduced`` the Schur complement, A copied to A_copy (m*m). */
-static int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
+BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -1071,7 +1330,7 @@ static int radau5_factor_real(int n, const double *J, double c, double *lu, int 
     return radau5_lu_real(m, lu, piv);
 }
 
-static int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
+BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -1086,7 +1345,7 @@ static int radau5_factor_complex(int n, const double *J, double complex c, doubl
     return radau5_lu_complex(m, lu, piv);
 }
 
-static void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
+BEAMGEN_INLINE void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_real(n, lu, piv, b); return; }
     const int m = n / 2;
@@ -1100,7 +1359,7 @@ static void radau5_solve_real(int n, double c, const double *lu, const int *piv,
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
-static void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
+BEAMGEN_INLINE void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
                                  double complex *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_complex(n, lu, piv, b); return; }
@@ -1115,8 +1374,16 @@ static void radau5_solve_complex(int n, double complex c, const double complex *
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
+/* x^k for a small k >= 0 (libm's pow costs more than the whole Newton test it serves) */
+BEAMGEN_INLINE double radau5_powi(double x, int k)
+{
+    double r = 1.0;
+    for (int i = 0; i < k; ++i) r *= x;
+    return r;
+}
+
 /* scipy predict_factor; h_abs_old <= 0 or error_norm_old < 0 stand for None. */
-static double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
+BEAMGEN_INLINE double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
 {
     double multiplier;
     if (error_norm_old < 0.0 || h_abs_old <= 0.0 || error_norm == 0.0)
@@ -1128,7 +1395,7 @@ static double radau5_predict_factor(double h_abs, double h_abs_old, double error
 
 /* Collocation polynomial of the last accepted step (scipy RadauDenseOutput):
    y(t) = y_old + Q [x, x^2, x^3]^T, x = (t - t_old)/h, Q[i*3+j] = sum_k Z[k][i] P[k][j]. */
-static void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
+BEAMGEN_INLINE void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
                               double *out)
 {
     const double x = (t - t_old) / h;
@@ -1164,15 +1431,15 @@ void bg_mixed_5_5_5_5__cantilever_59e1f636c7_motion(double t, int kind, const do
 }
 
 /* f = rhs(t, y) with u = motion(t) */
-static void bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
-                                    double *f)
+BEAMGEN_INLINE void bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
+                                            double *f)
 {
     double u[6];
     bg_mixed_5_5_5_5__cantilever_59e1f636c7_motion(t, kind, mp, u);
     bg_mixed_5_5_5_5__cantilever_59e1f636c7_rhs(y, u, par, f);
 }
 
-static void bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_jacobian(double t, const double *y, int kind, const double *mp,
+BEAMGEN_INLINE void bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_jacobian(double t, const double *y, int kind, const double *mp,
                                          const double *par, double *J)
 {
     double u[6];
@@ -1192,11 +1459,12 @@ static void bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_jacobian(double t, co
    stats[2] = rhs evaluations, stats[3] = jacobian evaluations, stats[4] = LU decompositions (real and
    complex counted separately, as scipy's nlu), stats[5] = last time reached.
    first_step <= 0 means choose automatically (scipy's select_initial_step with order 3).
-   max_step <= 0 means unlimited. max_steps <= 0 means unlimited. */
-int bg_mixed_5_5_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, const double *t_out, int n_out,
-                           double rtol, double atol, double first_step, double max_step, long max_steps,
-                           int motion_kind, const double *motion_par, const double *par,
-                           double *y_out, int *n_done, double *stats)
+   max_step <= 0 means unlimited. max_steps <= 0 means unlimited.
+   bg_mixed_5_5_5_5__cantilever_59e1f636c7_integrate (below) runs this loop. */
+BEAMGEN_INLINE int bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_run(int n, const double *y0, const double *t_out, int n_out,
+                                           double rtol, double atol, double first_step, double max_step,
+                                           long max_steps, int motion_kind, const double *motion_par,
+                                           const double *par, double *y_out, int *n_done, double *stats)
 {
     long n_acc = 0, n_rej = 0, nfev = 0, njev = 0, nlu = 0;
     int k_out = 0;
@@ -1221,6 +1489,9 @@ int bg_mixed_5_5_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, c
     if (!(max_step > 0.0)) max_step = INFINITY;
     if (rtol < 100.0 * RADAU5_EPS) rtol = 100.0 * RADAU5_EPS; /* scipy validate_tol */
 
+#ifdef bg_mixed_5_5_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES
+    beamgen_v4d y_lanes[n], f_lanes[n], u_lanes[6]; /* n is the kernel's state count here: small */
+#endif
     const double t0 = t_out[0];
     const double t_bound = t_out[n_out - 1];
     const size_t nn = (size_t)n * (size_t)n;
@@ -1397,13 +1668,35 @@ int bg_mixed_5_5_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, c
                     converged = 0;
                     newton_nonfinite = 0;
                     int k;
+                    /* the inputs at the stage times, once per Newton solve */
+                    double u_stage[3][6];
+                    for (int s = 0; s < 3; ++s)
+                        bg_mixed_5_5_5_5__cantilever_59e1f636c7_motion(t + h * radau5_C[s], motion_kind, motion_par, u_stage[s]);
+#ifdef bg_mixed_5_5_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES
+                    for (int j = 0; j < 6; ++j)
+                        u_lanes[j] = (beamgen_v4d){u_stage[0][j], u_stage[1][j], u_stage[2][j], u_stage[2][j]};
+#endif
                     for (k = 0; k < RADAU5_NEWTON_MAXITER; ++k) {
+#ifdef bg_mixed_5_5_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES
+                        /* the three stages in one call, lane s = stage s (lane 3 repeats stage 2) */
+                        for (int i = 0; i < n; ++i) {
+                            const double z2 = y[i] + Z[2 * n + i];
+                            y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
+                        }
+                        bg_mixed_5_5_5_5__cantilever_59e1f636c7_rhs_stages(y_lanes, u_lanes, par, f_lanes);
+                        for (int i = 0; i < n; ++i) {
+                            F[i] = f_lanes[i][0];
+                            F[n + i] = f_lanes[i][1];
+                            F[2 * n + i] = f_lanes[i][2];
+                        }
+                        nfev += 3;
+#else
                         for (int s = 0; s < 3; ++s) {
                             for (int i = 0; i < n; ++i) tmp[i] = y[i] + Z[s * n + i];
-                            bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_fun(t + h * radau5_C[s], tmp, motion_kind, motion_par, par,
-                                                    F + s * n);
+                            bg_mixed_5_5_5_5__cantilever_59e1f636c7_rhs(tmp, u_stage[s], par, F + s * n);
                             ++nfev;
                         }
+#endif
                         if (!radau5_all_finite(F, 3 * n)) { newton_nonfinite = 1; break; }
 
                         for (int i = 0; i < n; ++i) {
@@ -1425,7 +1718,7 @@ int bg_mixed_5_5_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, c
 
                         if (rate >= 0.0
                             && (rate >= 1.0
-                                || pow(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
+                                || radau5_powi(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
                             break;
 
                         for (int i = 0; i < 3 * n; ++i) W[i] += dW[i];
@@ -1565,5 +1858,34 @@ done:
     *n_done = k_out;
     free(block);
     return code;
+}
+
+/* The step loop, built for any n and for n = 20 with every size a compile-time constant
+   (fixed trip counts the compiler can unroll and vectorise); BEAMGEN_CLONES adds an AVX2 build of each. */
+BEAMGEN_CLONES static int bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_run_any(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_run(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+BEAMGEN_CLONES static int bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_run_fixed(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_run(20, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+int bg_mixed_5_5_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    if (n == 20)
+        return bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_run_fixed(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+    return bg_mixed_5_5_5_5__cantilever_59e1f636c7_radau5_run_any(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
 }
 

@@ -500,6 +500,178 @@ void bg_nnc_5_5__simply_supported_4fc271c8d9_energy(const double *restrict y, co
     out[2] = -t153 + t154 + t155;
 }
 
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
+
+
+#ifdef BEAMGEN_HAVE_V4D
+#define bg_nnc_5_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES 1
+/* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
+   of bg_nnc_5_5__simply_supported_4fc271c8d9_rhs on vectors, so each lane is bitwise what bg_nnc_5_5__simply_supported_4fc271c8d9_rhs gives. The Radau step
+   evaluates its three stages with it. */
+BEAMGEN_CLONES static void bg_nnc_5_5__simply_supported_4fc271c8d9_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out)
+{
+    (void)y; (void)u; (void)par;
+    const beamgen_v4d t0 = u[0]*u[0];
+    const beamgen_v4d t1 = 12.0*y[0];
+    const beamgen_v4d t2 = t1 + 152.78874536821954;
+    const beamgen_v4d t3 = 1085219.6838104934*y[6];
+    const beamgen_v4d t4 = y[5]*t3;
+    const beamgen_v4d t5 = 3255659.0514314803*y[7];
+    const beamgen_v4d t6 = y[6]*t5;
+    const beamgen_v4d t7 = 10852196.838104934*y[9];
+    const beamgen_v4d t8 = y[8]*t7;
+    const beamgen_v4d t9 = 6511318.102862961*y[8];
+    const beamgen_v4d t10 = y[7]*t9;
+    const beamgen_v4d t11 = y[5]*y[5];
+    const beamgen_v4d t12 = 542609.8419052467*t11;
+    const beamgen_v4d t13 = 12.0*y[1];
+    const beamgen_v4d t14 = t13 - 76.39437268410977;
+    const beamgen_v4d t15 = y[5]*t5;
+    const beamgen_v4d t16 = 16278295.257157402*y[9];
+    const beamgen_v4d t17 = y[7]*t16;
+    const beamgen_v4d t18 = 8681757.470483948*y[8];
+    const beamgen_v4d t19 = y[6]*t18;
+    const beamgen_v4d t20 = 12.0*y[2];
+    const beamgen_v4d t21 = t20 + 50.92958178940653;
+    const beamgen_v4d t22 = 3255659.051431481*y[6];
+    const beamgen_v4d t23 = y[5]*t22;
+    const beamgen_v4d t24 = 6511318.102862962*y[8];
+    const beamgen_v4d t25 = y[5]*t24;
+    const beamgen_v4d t26 = y[6]*t16;
+    const beamgen_v4d t27 = y[6]*y[6];
+    const beamgen_v4d t28 = 4340878.735241974*t27;
+    const beamgen_v4d t29 = 11.999999999999998*y[3];
+    const beamgen_v4d t30 = t29 - 38.19718634205493;
+    const beamgen_v4d t31 = y[5]*t7;
+    const beamgen_v4d t32 = 6511318.1028629625*y[7];
+    const beamgen_v4d t33 = y[5]*t32;
+    const beamgen_v4d t34 = 11.999999999999998*y[4];
+    const beamgen_v4d t35 = t34 + 30.557749073643922;
+    const beamgen_v4d t36 = 23.999999999999996*u[0];
+    const beamgen_v4d t37 = y[6]*y[7];
+    const beamgen_v4d t38 = y[5]*y[8];
+    const beamgen_v4d t39 = y[5]*y[5]*y[5];
+    const beamgen_v4d t40 = 24.0*u[0];
+    const beamgen_v4d t41 = 1085219.6838104934*y[5];
+    const beamgen_v4d t42 = 767096.591892769*t27;
+    const beamgen_v4d t43 = y[9]*y[9];
+    const beamgen_v4d t44 = 3196235.7995532043*t43;
+    const beamgen_v4d t45 = 191774.14797319222*t11;
+    const beamgen_v4d t46 = y[7]*y[7];
+    const beamgen_v4d t47 = 2876612.2195978835*t46;
+    const beamgen_v4d t48 = 1150644.8878391534*t46;
+    const beamgen_v4d t49 = 1278494.3198212814*t27;
+    const beamgen_v4d t50 = 10852196.838104935*y[4];
+    const beamgen_v4d t51 = y[8]*y[8];
+    const beamgen_v4d t52 = 2045590.91171405*t51;
+    const beamgen_v4d t53 = 511397.7279285126*t27;
+    const beamgen_v4d t54 = y[6]*y[8];
+    const beamgen_v4d t55 = 5113977.2792851245*y[9];
+    const beamgen_v4d t56 = y[5]*y[7];
+    const beamgen_v4d t57 = 1917741.4797319225*t56;
+    const beamgen_v4d t58 = 3068386.367571075*t37;
+    const beamgen_v4d t59 = 1022795.4558570255*t38;
+    const beamgen_v4d t60 = 3255659.051431481*y[5];
+    const beamgen_v4d t61 = 16278295.257157402*y[4];
+    const beamgen_v4d t62 = 12784943.198212814*t43;
+    const beamgen_v4d t63 = 4602579.551356614*t46;
+    const beamgen_v4d t64 = y[6]*t63;
+    const beamgen_v4d t65 = 8681757.470483948*y[3];
+    const beamgen_v4d t66 = 511397.7279285126*t11;
+    const beamgen_v4d t67 = 511397.72792851273*t11;
+    const beamgen_v4d t68 = 8182363.646856204*t51;
+    const beamgen_v4d t69 = 1534193.183785538*t37;
+    const beamgen_v4d t70 = 2556988.6396425627*y[9];
+    const beamgen_v4d t71 = y[6]*t70;
+    const beamgen_v4d t72 = 3068386.367571075*t38;
+    const beamgen_v4d t73 = y[7]*y[9];
+    const beamgen_v4d t74 = 15341931.837855376*t73;
+    const beamgen_v4d t75 = 63924.71599106407*t39;
+    const beamgen_v4d t76 = 18410318.205426455*t51;
+    const beamgen_v4d t77 = 3255659.0514314803*y[6];
+    const beamgen_v4d t78 = 3255659.0514314803*y[5];
+    const beamgen_v4d t79 = 28766122.195978835*t43;
+    const beamgen_v4d t80 = 4602579.551356614*t27;
+    const beamgen_v4d t81 = 1150644.8878391534*t11;
+    const beamgen_v4d t82 = 6511318.1028629625*y[3];
+    const beamgen_v4d t83 = 15341931.837855376*t51;
+    const beamgen_v4d t84 = 958870.7398659613*t11;
+    const beamgen_v4d t85 = 5753224.439195767*t56;
+    const beamgen_v4d t86 = 9205159.102713227*t37;
+    const beamgen_v4d t87 = 15341931.837855376*t54;
+    const beamgen_v4d t88 = 18410318.205426455*t46;
+    const beamgen_v4d t89 = 6511318.102862962*y[2];
+    const beamgen_v4d t90 = 8681757.470483948*y[1];
+    const beamgen_v4d t91 = 51139772.79285127*t43;
+    const beamgen_v4d t92 = 6511318.102862961*y[7];
+    const beamgen_v4d t93 = 2045590.91171405*t11;
+    const beamgen_v4d t94 = 8182363.646856204*t27;
+    const beamgen_v4d t95 = y[5]*y[6];
+    const beamgen_v4d t96 = 30683863.675710753*t73;
+    const beamgen_v4d t97 = 15341931.837855376*t37;
+    const beamgen_v4d t98 = 3196235.7995532043*t11;
+    const beamgen_v4d t99 = 28766122.195978835*t46;
+    const beamgen_v4d t100 = 16278295.257157402*y[1];
+    const beamgen_v4d t101 = 16278295.257157402*y[2];
+    const beamgen_v4d t102 = 12784943.198212814*t27;
+    const beamgen_v4d t103 = 10852196.838104934*y[0];
+    const beamgen_v4d t104 = 10852196.838104934*y[3];
+    const beamgen_v4d t105 = 51139772.79285127*t51;
+    const beamgen_v4d t106 = 5113977.2792851245*t38;
+    const beamgen_v4d f_1 = 24.0*u[0]*y[15] + 12.0*u[1]*y[5] - 6908723.08076255*y[0] + t0*t2 - t10 - t4 - t6 - t8;
+    const beamgen_v4d f_2 = 24.0*u[0]*y[16] + 12.0*u[1]*y[6] - 27634892.3230502*y[1] + t0*t14 - t12 - t15 - t17 - t19;
+    const beamgen_v4d f_3 = 24.0*u[0]*y[17] + 12.0*u[1]*y[7] - 62178507.726862945*y[2] + t0*t21 - t23 - t25 - t26;
+    const beamgen_v4d f_4 = 23.999999999999996*u[0]*y[18] + 11.999999999999998*u[1]*y[8] - 110539569.29220082*y[3] + t0*t30 - t28 - t31 - t33;
+    const beamgen_v4d f_5 = 11.999999999999998*u[1]*y[9] - 172718077.01906377*y[4] + y[19]*t36 + t0*t35 - 16278295.257157402*t37 - 10852196.838104935*t38;
+    const beamgen_v4d f_6 = -u[1]*t2 - y[0]*t3 - y[1]*t41 - y[1]*t5 - y[2]*t22 - y[2]*t24 - y[3]*t32 - y[3]*t7 + 12.0*y[5]*t0 - y[5]*t44 - y[5]*t48 - y[5]*t52 - y[5]*t53 - 85.23295465475212*y[5] - y[6]*t59 - y[7]*t42 - y[7]*t45 - y[8]*t50 - y[8]*t58 - y[9]*t47 - y[9]*t49 - y[9]*t57 - y[10]*t40 - 63924.715991064084*t39 - t54*t55;
+    const beamgen_v4d f_7 = -u[1]*t14 - y[0]*t41 - y[0]*t5 - y[1]*t18 - y[2]*t16 - y[2]*t60 - y[5]*t69 - y[5]*t71 - 1022795.4558570253*(y[6]*y[6]*y[6]) + 12.0*y[6]*t0 - y[6]*t62 - y[6]*t65 - y[6]*t66 - y[6]*t68 - 1363.727274476034*y[6] - y[7]*t61 - y[7]*t72 - y[8]*t63 - y[8]*t67 - y[8]*t74 - y[11]*t40 - t38*t55 - t64;
+    const beamgen_v4d f_8 = -u[1]*t21 - y[0]*t77 - y[0]*t9 - y[1]*t16 - y[1]*t78 - y[5]*t42 - y[5]*t82 - y[6]*t61 - y[6]*t72 - 5177901.995276191*(y[7]*y[7]*y[7]) + 12.0*y[7]*t0 - y[7]*t76 - y[7]*t79 - y[7]*t80 - y[7]*t81 - 6903.869327034921*y[7] - y[8]*t86 - y[9]*t83 - y[9]*t84 - y[9]*t85 - y[9]*t87 - y[12]*t40 - t75;
+    const beamgen_v4d f_9 = -u[1]*t30 - y[0]*t7 - y[0]*t92 - y[5]*t50 - y[5]*t58 - y[5]*t89 - y[6]*t67 - y[6]*t90 - 16364727.293712402*(y[8]*y[8]*y[8]) + 11.999999999999998*y[8]*t0 - y[8]*t88 - y[8]*t91 - y[8]*t93 - y[8]*t94 - y[8]*t96 - 21819.63639161654*y[8] - y[9]*t97 - y[13]*t36 - t55*t95 - t64;
+    const beamgen_v4d f_10 = -u[1]*t35 - y[5]*t104 - y[5]*t47 - y[5]*t49 - y[6]*t101 - y[6]*t106 - y[7]*t100 - y[7]*t83 - y[7]*t84 - y[8]*t103 - y[8]*t97 - 39952947.49441505*(y[9]*y[9]*y[9]) + 11.999999999999998*y[9]*t0 - y[9]*t102 - y[9]*t105 - y[9]*t98 - y[9]*t99 - 53270.59665922007*y[9] - y[14]*t36;
+    out[0] = y[10];
+    out[1] = y[11];
+    out[2] = y[12];
+    out[3] = y[13];
+    out[4] = y[14];
+    out[5] = y[15];
+    out[6] = y[16];
+    out[7] = y[17];
+    out[8] = y[18];
+    out[9] = y[19];
+    out[10] = 0.08333333333333333*f_1;
+    out[11] = 0.08333333333333333*f_2;
+    out[12] = 0.08333333333333333*f_3;
+    out[13] = 0.08333333333333334*f_4;
+    out[14] = 0.08333333333333334*f_5;
+    out[15] = 0.08333333333333333*f_6;
+    out[16] = 0.08333333333333333*f_7;
+    out[17] = 0.08333333333333333*f_8;
+    out[18] = 0.08333333333333334*f_9;
+    out[19] = 0.08333333333333334*f_10;
+}
+#endif
+
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------
@@ -525,6 +697,28 @@ void bg_nnc_5_5__simply_supported_4fc271c8d9_energy(const double *restrict y, co
 #include <complex.h>
 #include <stdlib.h>
 #include <string.h>
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
+ *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
+ *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_CLONES)
+#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_CLONES
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
 
 #ifndef RADAU5_COMMON_DEFINED
 #define RADAU5_COMMON_DEFINED
@@ -562,26 +756,26 @@ static const double radau5_P[3][3] = {
     {1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0}};
 
 /* MU_REAL = 3 + 3**(2/3) - 3**(1/3); MU_COMPLEX = 3 + (3**(1/3) - 3**(2/3))/2 - i (3**(5/6) + 3**(7/6))/2 */
-static double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
-static double complex radau5_mu_complex(void)
+BEAMGEN_INLINE double radau5_mu_real(void) { return 3.0 + pow(3.0, 2.0 / 3.0) - pow(3.0, 1.0 / 3.0); }
+BEAMGEN_INLINE double complex radau5_mu_complex(void)
 {
     return (3.0 + 0.5 * (pow(3.0, 1.0 / 3.0) - pow(3.0, 2.0 / 3.0)))
            - 0.5 * I * (pow(3.0, 5.0 / 6.0) + pow(3.0, 7.0 / 6.0));
 }
 
-static int radau5_all_finite(const double *x, int m)
+BEAMGEN_INLINE int radau5_all_finite(const double *x, int m)
 {
     for (int i = 0; i < m; ++i)
         if (!isfinite(x[i])) return 0;
     return 1;
 }
 
-/* RMS norm of x / scale over m entries (x has m entries, scale is indexed modulo n). */
-static double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
+/* RMS norm of x / scale over m entries (m a multiple of n; scale is indexed modulo n). */
+BEAMGEN_INLINE double radau5_rms_scaled(const double *x, const double *scale, int m, int n)
 {
     double s = 0.0;
-    for (int b = 0; b < m; b += n) /* block by block: no index modulo in the loop */
-        for (int i = 0; i < n && b + i < m; ++i) {
+    for (int b = 0; b < m; b += n) /* block by block (m is a multiple of n): no index modulo in the loop */
+        for (int i = 0; i < n; ++i) {
             double v = x[b + i] / scale[i];
             s += v * v;
         }
@@ -590,7 +784,7 @@ static double radau5_rms_scaled(const double *x, const double *scale, int m, int
 
 /* 1 / z without the C99 library division (__divdc3, which dominated the complex solves): Smith's scaling
    keeps it safe from overflow; the factors and right-hand sides here are finite. */
-static inline double complex radau5_cinv(double complex z)
+BEAMGEN_INLINE double complex radau5_cinv(double complex z)
 {
     const double a = creal(z), b = cimag(z);
     if (fabs(a) >= fabs(b)) {
@@ -603,7 +797,7 @@ static inline double complex radau5_cinv(double complex z)
 
 /* Dense LU with partial pivoting (row interchanges, as LAPACK dgetrf), in place, row-major a[i*n+j].
    Returns 0 on success, 1 if a pivot is exactly zero, -1 if the matrix holds a non-finite entry. */
-static int radau5_lu_real(int n, double *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_real(int n, double *a, int *piv)
 {
     if (!radau5_all_finite(a, n * n)) return -1;
     for (int k = 0; k < n; ++k) {
@@ -634,7 +828,7 @@ static int radau5_lu_real(int n, double *a, int *piv)
 }
 
 /* Solve A x = b in place with the factors of radau5_lu_real. */
-static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
+BEAMGEN_INLINE void radau5_lu_solve_real(int n, const double *lu, const int *piv, double *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -655,9 +849,9 @@ static void radau5_lu_solve_real(int n, const double *lu, const int *piv, double
 }
 
 /* |re| + |im|, the pivot measure of LAPACK zgetrf (izamax / dcabs1). */
-static double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
+BEAMGEN_INLINE double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
 
-static int radau5_lu_complex(int n, double complex *a, int *piv)
+BEAMGEN_INLINE int radau5_lu_complex(int n, double complex *a, int *piv)
 {
     for (int i = 0; i < n * n; ++i)
         if (!isfinite(creal(a[i])) || !isfinite(cimag(a[i]))) return -1;
@@ -688,7 +882,7 @@ static int radau5_lu_complex(int n, double complex *a, int *piv)
     return 0;
 }
 
-static void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
+BEAMGEN_INLINE void radau5_lu_solve_complex(int n, const double complex *lu, const int *piv, double complex *b)
 {
     for (int k = 0; k < n; ++k) {
         int p = piv[k];
@@ -714,7 +908,7 @@ static void radau5_lu_solve_complex(int n, const double complex *lu, const int *
    The factorisation costs 1/8 and each solve about 1/4 of the full one. A copy of A is kept with the
    factors so a later Jacobian update cannot mix with an older factorisation. Define RADAU5_FULL_LU to
    factor the full matrix instead (used to measure what the reduction buys). */
-static int radau5_second_order(int n, const double *J)
+BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 {
 #ifdef RADAU5_FULL_LU
     (void)n; (void)J;
@@ -730,7 +924,7 @@ static int radau5_second_order(int n, const double *J)
 }
 
 /* Factor c I - J; with ``reduced`` the Schur complement, A copied to A_copy (m*m). */
-static int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
+BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -747,7 +941,7 @@ static int radau5_factor_real(int n, const double *J, double c, double *lu, int 
     return radau5_lu_real(m, lu, piv);
 }
 
-static int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
+BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
 {
     if (!reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
@@ -762,7 +956,7 @@ static int radau5_factor_complex(int n, const double *J, double complex c, doubl
     return radau5_lu_complex(m, lu, piv);
 }
 
-static void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
+BEAMGEN_INLINE void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_real(n, lu, piv, b); return; }
     const int m = n / 2;
@@ -776,7 +970,7 @@ static void radau5_solve_real(int n, double c, const double *lu, const int *piv,
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
-static void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
+BEAMGEN_INLINE void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
                                  double complex *b, int reduced, const double *A)
 {
     if (!reduced) { radau5_lu_solve_complex(n, lu, piv, b); return; }
@@ -791,8 +985,16 @@ static void radau5_solve_complex(int n, double complex c, const double complex *
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
+/* x^k for a small k >= 0 (libm's pow costs more than the whole Newton test it serves) */
+BEAMGEN_INLINE double radau5_powi(double x, int k)
+{
+    double r = 1.0;
+    for (int i = 0; i < k; ++i) r *= x;
+    return r;
+}
+
 /* scipy predict_factor; h_abs_old <= 0 or error_norm_old < 0 stand for None. */
-static double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
+BEAMGEN_INLINE double radau5_predict_factor(double h_abs, double h_abs_old, double error_norm, double error_norm_old)
 {
     double multiplier;
     if (error_norm_old < 0.0 || h_abs_old <= 0.0 || error_norm == 0.0)
@@ -804,7 +1006,7 @@ static double radau5_predict_factor(double h_abs, double h_abs_old, double error
 
 /* Collocation polynomial of the last accepted step (scipy RadauDenseOutput):
    y(t) = y_old + Q [x, x^2, x^3]^T, x = (t - t_old)/h, Q[i*3+j] = sum_k Z[k][i] P[k][j]. */
-static void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
+BEAMGEN_INLINE void radau5_dense_eval(int n, double t, double t_old, double h, const double *y_old, const double *Q,
                               double *out)
 {
     const double x = (t - t_old) / h;
@@ -840,15 +1042,15 @@ void bg_nnc_5_5__simply_supported_4fc271c8d9_motion(double t, int kind, const do
 }
 
 /* f = rhs(t, y) with u = motion(t) */
-static void bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
-                                    double *f)
+BEAMGEN_INLINE void bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_fun(double t, const double *y, int kind, const double *mp, const double *par,
+                                            double *f)
 {
     double u[6];
     bg_nnc_5_5__simply_supported_4fc271c8d9_motion(t, kind, mp, u);
     bg_nnc_5_5__simply_supported_4fc271c8d9_rhs(y, u, par, f);
 }
 
-static void bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_jacobian(double t, const double *y, int kind, const double *mp,
+BEAMGEN_INLINE void bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_jacobian(double t, const double *y, int kind, const double *mp,
                                          const double *par, double *J)
 {
     double u[6];
@@ -868,11 +1070,12 @@ static void bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_jacobian(double t, co
    stats[2] = rhs evaluations, stats[3] = jacobian evaluations, stats[4] = LU decompositions (real and
    complex counted separately, as scipy's nlu), stats[5] = last time reached.
    first_step <= 0 means choose automatically (scipy's select_initial_step with order 3).
-   max_step <= 0 means unlimited. max_steps <= 0 means unlimited. */
-int bg_nnc_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, const double *t_out, int n_out,
-                           double rtol, double atol, double first_step, double max_step, long max_steps,
-                           int motion_kind, const double *motion_par, const double *par,
-                           double *y_out, int *n_done, double *stats)
+   max_step <= 0 means unlimited. max_steps <= 0 means unlimited.
+   bg_nnc_5_5__simply_supported_4fc271c8d9_integrate (below) runs this loop. */
+BEAMGEN_INLINE int bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_run(int n, const double *y0, const double *t_out, int n_out,
+                                           double rtol, double atol, double first_step, double max_step,
+                                           long max_steps, int motion_kind, const double *motion_par,
+                                           const double *par, double *y_out, int *n_done, double *stats)
 {
     long n_acc = 0, n_rej = 0, nfev = 0, njev = 0, nlu = 0;
     int k_out = 0;
@@ -897,6 +1100,9 @@ int bg_nnc_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, c
     if (!(max_step > 0.0)) max_step = INFINITY;
     if (rtol < 100.0 * RADAU5_EPS) rtol = 100.0 * RADAU5_EPS; /* scipy validate_tol */
 
+#ifdef bg_nnc_5_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
+    beamgen_v4d y_lanes[n], f_lanes[n], u_lanes[6]; /* n is the kernel's state count here: small */
+#endif
     const double t0 = t_out[0];
     const double t_bound = t_out[n_out - 1];
     const size_t nn = (size_t)n * (size_t)n;
@@ -1073,13 +1279,35 @@ int bg_nnc_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, c
                     converged = 0;
                     newton_nonfinite = 0;
                     int k;
+                    /* the inputs at the stage times, once per Newton solve */
+                    double u_stage[3][6];
+                    for (int s = 0; s < 3; ++s)
+                        bg_nnc_5_5__simply_supported_4fc271c8d9_motion(t + h * radau5_C[s], motion_kind, motion_par, u_stage[s]);
+#ifdef bg_nnc_5_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
+                    for (int j = 0; j < 6; ++j)
+                        u_lanes[j] = (beamgen_v4d){u_stage[0][j], u_stage[1][j], u_stage[2][j], u_stage[2][j]};
+#endif
                     for (k = 0; k < RADAU5_NEWTON_MAXITER; ++k) {
+#ifdef bg_nnc_5_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
+                        /* the three stages in one call, lane s = stage s (lane 3 repeats stage 2) */
+                        for (int i = 0; i < n; ++i) {
+                            const double z2 = y[i] + Z[2 * n + i];
+                            y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
+                        }
+                        bg_nnc_5_5__simply_supported_4fc271c8d9_rhs_stages(y_lanes, u_lanes, par, f_lanes);
+                        for (int i = 0; i < n; ++i) {
+                            F[i] = f_lanes[i][0];
+                            F[n + i] = f_lanes[i][1];
+                            F[2 * n + i] = f_lanes[i][2];
+                        }
+                        nfev += 3;
+#else
                         for (int s = 0; s < 3; ++s) {
                             for (int i = 0; i < n; ++i) tmp[i] = y[i] + Z[s * n + i];
-                            bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_fun(t + h * radau5_C[s], tmp, motion_kind, motion_par, par,
-                                                    F + s * n);
+                            bg_nnc_5_5__simply_supported_4fc271c8d9_rhs(tmp, u_stage[s], par, F + s * n);
                             ++nfev;
                         }
+#endif
                         if (!radau5_all_finite(F, 3 * n)) { newton_nonfinite = 1; break; }
 
                         for (int i = 0; i < n; ++i) {
@@ -1101,7 +1329,7 @@ int bg_nnc_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, c
 
                         if (rate >= 0.0
                             && (rate >= 1.0
-                                || pow(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
+                                || radau5_powi(rate, RADAU5_NEWTON_MAXITER - k) / (1.0 - rate) * dW_norm > newton_tol))
                             break;
 
                         for (int i = 0; i < 3 * n; ++i) W[i] += dW[i];
@@ -1241,5 +1469,34 @@ done:
     *n_done = k_out;
     free(block);
     return code;
+}
+
+/* The step loop, built for any n and for n = 20 with every size a compile-time constant
+   (fixed trip counts the compiler can unroll and vectorise); BEAMGEN_CLONES adds an AVX2 build of each. */
+BEAMGEN_CLONES static int bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_run_any(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_run(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+BEAMGEN_CLONES static int bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_run_fixed(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    return bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_run(20, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+}
+
+int bg_nnc_5_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+        int *n_done, double *stats)
+{
+    if (n == 20)
+        return bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_run_fixed(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
+    return bg_nnc_5_5__simply_supported_4fc271c8d9_radau5_run_any(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
+                                    y_out, n_done, stats);
 }
 

@@ -187,6 +187,28 @@ def _functions(kernel: Kernel, printer, chunk: int | None = None, workspace_prin
     return fns
 
 
+def _stage_function(kernel: Kernel, printer, chunk: int) -> dict | None:
+    """The rhs on four-lane vectors (``<prefix>_rhs_stages``: the Radau stages in one call), or None where the
+    scalar rhs is split into parts (its workspace would be four times larger on the stack).
+
+    The statements are the scalar rhs's; only a constant needs spelling out as a vector."""
+    exprs = kernel.program.blocks["rhs"]
+    assigns = _needed(kernel.program, exprs)
+    if len(assigns) > chunk:
+        return None
+
+    def vector(e) -> str:
+        text = printer.doprint(e)
+        return f"(beamgen_v4d){{{text}, {text}, {text}, {text}}}" if e.is_number else text
+
+    return {
+        "size": len(exprs),
+        "zero_fill": any(e == 0 for e in exprs),
+        "assignments": [(printer.doprint(s), vector(e)) for s, e in assigns],
+        "outputs": [(k, vector(e)) for k, e in enumerate(exprs) if e != 0],
+    }
+
+
 def _header(kernel: Kernel) -> dict:
     meta = kernel.meta
     return {
@@ -228,10 +250,12 @@ def render_c(kernel: Kernel, ysyms) -> str:
     # In split functions every assigned quantity lives in the workspace w[], indexed by program position.
     workspace = dict(symbols)
     workspace.update({s: f"w[{k}]" for k, (s, _) in enumerate(kernel.program.assignments)})
-    functions = _functions(kernel, KernelCPrinter(symbols), C_CHUNK, KernelCPrinter(workspace))
+    printer = KernelCPrinter(symbols)
+    functions = _functions(kernel, printer, C_CHUNK, KernelCPrinter(workspace))
     return _templates().get_template("c/kernel.c.j2").render(
         header=_header(kernel), prefix=c_prefix(kernel), functions=functions,
         workspace_size=max(1, len(kernel.program.assignments)),
+        stages=_stage_function(kernel, printer, C_CHUNK), fixed_states=kernel.meta["states"],
     )
 
 

@@ -8,8 +8,6 @@ contract in docs/architecture.md), it adds ``<prefix>_motion`` and ``<prefix>_in
 from __future__ import annotations
 
 import ctypes
-from pathlib import Path
-
 import numpy as np
 
 TEMPLATE_NAME = "radau5.c.j2"
@@ -29,23 +27,15 @@ STATS_KEYS: tuple[str, ...] = ("n_accepted", "n_rejected", "nfev", "njev", "nlu"
 """Names of ``stats[0..5]`` as returned in the wrapper's stats dict."""
 
 
-def _template_text() -> str:
-    here = Path(__file__).resolve().parent.parent / "templates" / "c" / TEMPLATE_NAME
-    if here.is_file():
-        return here.read_text(encoding="utf-8")
-    from importlib import resources
+def render_radau(prefix: str, fixed_states: int | None = None) -> str:
+    """C source of the Radau integrator for the kernel functions ``<prefix>_rhs`` / ``<prefix>_jac``.
 
-    return resources.files("generator.templates").joinpath("c", TEMPLATE_NAME).read_text(encoding="utf-8")
-
-
-def render_radau(prefix: str) -> str:
-    """C source of the Radau integrator for the kernel functions ``<prefix>_rhs`` / ``<prefix>_jac``."""
+    ``fixed_states``: also build the step loop with that state count as a compile-time constant."""
     if not isinstance(prefix, str) or not prefix.isidentifier() or not prefix.isascii():
         raise ValueError(f"prefix must be a C identifier, got {prefix!r:.60}")
-    import jinja2
+    from .emit import _templates
 
-    env = jinja2.Environment(undefined=jinja2.StrictUndefined, keep_trailing_newline=True, autoescape=False)
-    return env.from_string(_template_text()).render(prefix=prefix)
+    return _templates().get_template(f"c/{TEMPLATE_NAME}").render(prefix=prefix, fixed_states=fixed_states)
 
 
 _dptr = ctypes.POINTER(ctypes.c_double)

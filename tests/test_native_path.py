@@ -60,6 +60,34 @@ def test_native_radau_agrees_with_scipy_radau_to_the_tolerance(cantilever):
     assert stats["njev"] > 0 and stats["nlu"] >= stats["njev"]  # it is the implicit method, with its own Jacobian
 
 
+def test_stage_batched_and_avx2_builds_give_bitwise_the_scalar_results(cache_env):
+    """The Radau step evaluates its three stages in one vector call (``<prefix>_rhs_stages``) and runs an AVX2
+    clone where the CPU has one. Both do the scalar path's IEEE operations lane by lane, with no FMA, so a
+    30 s run at rtol 1e-6 gives bitwise the same rows and the same step statistics as a build with both
+    switched off (-DBEAMGEN_NO_STAGES -DBEAMGEN_NO_CLONES)."""
+    from generator import build
+    from generator.kernel import kernel_sources
+    from generator.native_radau import NativeRadau
+
+    scene = builtin("cantilever")
+    meta, sources, _ = kernel_sources("mixed", COUNTS, scene, specialize=True)
+    prefix = "bg_" + meta["kernel"]
+    assert f"{prefix}_rhs_stages(" in sources["c"]  # the batched path is generated for this kernel
+    t = simulate.output_times(30.0, 0.01)
+    par = parameter_values(meta, scene)
+    runs = []
+    for extra in ((), ("-DBEAMGEN_NO_STAGES", "-DBEAMGEN_NO_CLONES")):
+        path = build.build_library(sources["c"], meta["kernel"], list(build.DEFAULT_CFLAGS) + list(extra))
+        solver = NativeRadau(build.load_library(path), prefix)
+        runs.append(solver.integrate(np.zeros(meta["states"]), t, 1e-6, 1e-9, scene.motion.code,
+                                     [scene.motion.Omega_s, scene.motion.T_s], par))
+    (code_v, rows_v, st_v), (code_s, rows_s, st_s) = runs
+    assert code_v == code_s == 0 and rows_v.shape == (len(t), meta["states"])
+    assert np.array_equal(rows_v, rows_s)
+    assert {k: st_v[k] for k in ("n_accepted", "nfev", "njev", "nlu")} == \
+        {k: st_s[k] for k in ("n_accepted", "nfev", "njev", "nlu")}
+
+
 def test_native_radau_error_shrinks_with_the_tolerance(cantilever):
     """Against a rtol 1e-11 reference, the 0-10 s error drops by at least 100x from rtol 1e-5 to 1e-8."""
     scene, kernel, par = cantilever

@@ -502,7 +502,8 @@ void bg_nnc_5_5__simply_supported_4fc271c8d9_energy(const double *restrict y, co
 
 /* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
  * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
- * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call
+ *                  (define BEAMGEN_NO_STAGES to evaluate them one by one with the scalar rhs).
  * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
  *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
  *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
@@ -524,7 +525,7 @@ typedef double beamgen_v4d __attribute__((vector_size(32)));
 #endif /* BEAMGEN_VECTOR_DEFINED */
 
 
-#ifdef BEAMGEN_HAVE_V4D
+#if defined(BEAMGEN_HAVE_V4D) && !defined(BEAMGEN_NO_STAGES)
 #define bg_nnc_5_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES 1
 /* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
    of bg_nnc_5_5__simply_supported_4fc271c8d9_rhs on vectors, so each lane is bitwise what bg_nnc_5_5__simply_supported_4fc271c8d9_rhs gives. The Radau step
@@ -697,28 +698,6 @@ BEAMGEN_CLONES static void bg_nnc_5_5__simply_supported_4fc271c8d9_rhs_stages(co
 #include <complex.h>
 #include <stdlib.h>
 #include <string.h>
-/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
- * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
- * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call.
- * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
- *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
- *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
-#ifndef BEAMGEN_VECTOR_DEFINED
-#define BEAMGEN_VECTOR_DEFINED
-#if defined(__GNUC__)
-#define BEAMGEN_INLINE static inline __attribute__((always_inline))
-#define BEAMGEN_HAVE_V4D 1
-typedef double beamgen_v4d __attribute__((vector_size(32)));
-#else
-#define BEAMGEN_INLINE static inline
-#endif
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
-    && !defined(BEAMGEN_NO_CLONES)
-#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define BEAMGEN_CLONES
-#endif
-#endif /* BEAMGEN_VECTOR_DEFINED */
 
 #ifndef RADAU5_COMMON_DEFINED
 #define RADAU5_COMMON_DEFINED

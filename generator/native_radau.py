@@ -35,7 +35,8 @@ def render_radau(prefix: str, fixed_states: int | None = None) -> str:
         raise ValueError(f"prefix must be a C identifier, got {prefix!r:.60}")
     from .emit import _templates
 
-    return _templates().get_template(f"c/{TEMPLATE_NAME}").render(prefix=prefix, fixed_states=fixed_states)
+    template = _templates().get_template(f"c/{TEMPLATE_NAME}")
+    return template.render(prefix=prefix, fixed_states=fixed_states, standalone=True)
 
 
 _dptr = ctypes.POINTER(ctypes.c_double)

@@ -179,6 +179,7 @@ void bg_cl_5_5__simply_supported_4fc271c8d9_energy(const double *restrict y, con
 typedef double beamgen_v4d __attribute__((vector_size(32)));
 #else
 #define BEAMGEN_INLINE static inline
+typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is compiled only with the extension */
 #endif
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
     && !defined(BEAMGEN_NO_CLONES)
@@ -271,6 +272,7 @@ BEAMGEN_CLONES static void bg_cl_5_5__simply_supported_4fc271c8d9_rhs_stages(con
 #include <math.h>
 #include <complex.h>
 #include <stdlib.h>
+#include <stdint.h>
 #include <string.h>
 
 #ifndef RADAU5_COMMON_DEFINED
@@ -459,8 +461,8 @@ BEAMGEN_INLINE void radau5_lu_solve_complex(int n, const double complex *lu, con
    (c I - J) z = r reduces to the half-size Schur complement S = c I - B - A / c:
        S z2 = r2 + A r1 / c,   z1 = (r1 + z2) / c.
    The factorisation costs 1/8 and each solve about 1/4 of the full one. A copy of A is kept with the
-   factors so a later Jacobian update cannot mix with an older factorisation. Define RADAU5_FULL_LU to
-   factor the full matrix instead (used to measure what the reduction buys). */
+   factors (radau5_factors) so a later Jacobian update cannot mix with an older factorisation. Define
+   RADAU5_FULL_LU to factor the full matrix instead (used to measure what the reduction buys). */
 BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 {
 #ifdef RADAU5_FULL_LU
@@ -476,66 +478,282 @@ BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 #endif
 }
 
-/* Factor c I - J; with ``reduced`` the Schur complement, A copied to A_copy (m*m). */
-BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, double c, double *lu, int *piv, int reduced, double *A_copy)
+/* The factorisations for one step size: the real Newton matrix MU_REAL/h I - J and the complex one
+   MU_COMPLEX/h I - J (Hairer & Wanner IV.8), reduced to m = n/2 when J has the second-order structure.
+   Reduced, with GNU C, they are kept as explicit inverses in four-lane vectors (RADAU5_VECTOR_SOLVE): each
+   Newton iteration then costs a few short matrix-vector products with no chain of dependent divisions,
+   where triangular solves are bound by latency at these sizes. Otherwise LU factors with partial pivoting. */
+#if defined(BEAMGEN_HAVE_V4D) && !defined(RADAU5_NO_VECTOR_SOLVE)
+#define RADAU5_VECTOR_SOLVE 1
+#endif
+typedef struct {
+    int reduced;
+    double cr;         /* MU_REAL / h of the factors */
+    double complex cc; /* MU_COMPLEX / h */
+    /* LU path */
+    double *lu_r, *A;  /* A: copy of the J block of the reduced solve's right-hand side */
+    double complex *lu_c;
+    int *piv_r, *piv_c;
+    /* inverse path, rows of nv = ceil(m/4) vectors, zero-padded: row j of X is column j of S^-1; AT = A^T */
+    beamgen_v4d *X, *AT, *Xre, *Xim, *W, *Wre, *Wim;
+} radau5_factors;
+
+#define RADAU5_EL(M, nv, i, j) ((M)[(size_t)(i) * (nv) + (size_t)(j) / 4][(j) % 4])
+
+#ifdef RADAU5_VECTOR_SOLVE
+/* Gauss-Jordan with partial pivoting: X <- W^-1 (X starts as I; W is destroyed). 1: singular. */
+BEAMGEN_INLINE int radau5_gauss_jordan_real(int m, int nv, beamgen_v4d *W, beamgen_v4d *X)
 {
-    if (!reduced) {
-        for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
-        for (int i = 0; i < n; ++i) lu[(size_t)i * n + i] += c;
-        return radau5_lu_real(n, lu, piv);
+    for (int k = 0; k < m; ++k) {
+        int p = k;
+        double amax = fabs(RADAU5_EL(W, nv, k, k));
+        for (int i = k + 1; i < m; ++i) {
+            const double v = fabs(RADAU5_EL(W, nv, i, k));
+            if (v > amax) { amax = v; p = i; }
+        }
+        if (amax == 0.0) return 1;
+        beamgen_v4d *wk = W + (size_t)k * nv, *xk = X + (size_t)k * nv;
+        if (p != k) {
+            beamgen_v4d *wp = W + (size_t)p * nv, *xp = X + (size_t)p * nv;
+            for (int v = 0; v < nv; ++v) {
+                const beamgen_v4d tw = wk[v], tx = xk[v];
+                wk[v] = wp[v]; wp[v] = tw;
+                xk[v] = xp[v]; xp[v] = tx;
+            }
+        }
+        const double inv = 1.0 / RADAU5_EL(W, nv, k, k);
+        const int v0 = k / 4; /* columns left of k are finished in W: skip their vectors */
+        for (int v = v0; v < nv; ++v) wk[v] *= inv;
+        for (int v = 0; v < nv; ++v) xk[v] *= inv;
+        for (int i = 0; i < m; ++i) {
+            const double f = RADAU5_EL(W, nv, i, k);
+            if (i == k || f == 0.0) continue;
+            beamgen_v4d *wi = W + (size_t)i * nv, *xi = X + (size_t)i * nv;
+            for (int v = v0; v < nv; ++v) wi[v] -= f * wk[v];
+            for (int v = 0; v < nv; ++v) xi[v] -= f * xk[v];
+        }
+    }
+    return 0;
+}
+
+/* The same for a complex matrix held as real and imaginary planes. */
+BEAMGEN_INLINE int radau5_gauss_jordan_complex(int m, int nv, beamgen_v4d *Wr, beamgen_v4d *Wi,
+                                               beamgen_v4d *Xr, beamgen_v4d *Xi)
+{
+    for (int k = 0; k < m; ++k) {
+        int p = k;
+        double amax = fabs(RADAU5_EL(Wr, nv, k, k)) + fabs(RADAU5_EL(Wi, nv, k, k));
+        for (int i = k + 1; i < m; ++i) {
+            const double v = fabs(RADAU5_EL(Wr, nv, i, k)) + fabs(RADAU5_EL(Wi, nv, i, k));
+            if (v > amax) { amax = v; p = i; }
+        }
+        if (amax == 0.0) return 1;
+        const size_t rk = (size_t)k * nv;
+        if (p != k) {
+            const size_t rp = (size_t)p * nv;
+            for (int v = 0; v < nv; ++v) {
+                beamgen_v4d t;
+                t = Wr[rk + v]; Wr[rk + v] = Wr[rp + v]; Wr[rp + v] = t;
+                t = Wi[rk + v]; Wi[rk + v] = Wi[rp + v]; Wi[rp + v] = t;
+                t = Xr[rk + v]; Xr[rk + v] = Xr[rp + v]; Xr[rp + v] = t;
+                t = Xi[rk + v]; Xi[rk + v] = Xi[rp + v]; Xi[rp + v] = t;
+            }
+        }
+        const double complex inv = radau5_cinv(RADAU5_EL(Wr, nv, k, k) + I * RADAU5_EL(Wi, nv, k, k));
+        const double ir = creal(inv), ii = cimag(inv);
+        const int v0 = k / 4; /* columns left of k are finished in W: skip their vectors */
+        for (int v = v0; v < nv; ++v) {
+            const beamgen_v4d wr = Wr[rk + v], wi = Wi[rk + v];
+            Wr[rk + v] = wr * ir - wi * ii; Wi[rk + v] = wr * ii + wi * ir;
+        }
+        for (int v = 0; v < nv; ++v) {
+            const beamgen_v4d xr = Xr[rk + v], xi = Xi[rk + v];
+            Xr[rk + v] = xr * ir - xi * ii; Xi[rk + v] = xr * ii + xi * ir;
+        }
+        for (int i = 0; i < m; ++i) {
+            const double fr = RADAU5_EL(Wr, nv, i, k), fi = RADAU5_EL(Wi, nv, i, k);
+            if (i == k || (fr == 0.0 && fi == 0.0)) continue;
+            const size_t ri = (size_t)i * nv;
+            for (int v = v0; v < nv; ++v) {
+                const beamgen_v4d wr = Wr[rk + v], wi = Wi[rk + v];
+                Wr[ri + v] -= fr * wr - fi * wi;
+                Wi[ri + v] -= fr * wi + fi * wr;
+            }
+            for (int v = 0; v < nv; ++v) {
+                const beamgen_v4d xr = Xr[rk + v], xi = Xi[rk + v];
+                Xr[ri + v] -= fr * xr - fi * xi;
+                Xi[ri + v] -= fr * xi + fi * xr;
+            }
+        }
+    }
+    return 0;
+}
+#endif
+
+/* Factor MU_REAL/h I - J (F->cr). Reduced: the Schur complement S = c I - B - A/c, with A kept beside it.
+   0 ok, 1 singular, -1 non-finite entries. */
+BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, radau5_factors *F)
+{
+    const double c = F->cr;
+    if (!F->reduced) {
+        for (size_t ij = 0; ij < (size_t)n * n; ++ij) F->lu_r[ij] = -J[ij];
+        for (int i = 0; i < n; ++i) F->lu_r[(size_t)i * n + i] += c;
+        return radau5_lu_real(n, F->lu_r, F->piv_r);
     }
     const int m = n / 2;
+#ifdef RADAU5_VECTOR_SOLVE
+    const int nv = (m + 3) / 4;
+    const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0};
+    for (size_t k = 0; k < (size_t)m * nv; ++k) { F->W[k] = zero; F->X[k] = zero; F->AT[k] = zero; }
+    double nonfinite = 0.0; /* becomes NaN if any entry is Inf or NaN */
+    for (int i = 0; i < m; ++i) {
+        RADAU5_EL(F->X, nv, i, i) = 1.0;
+        for (int j = 0; j < m; ++j) {
+            const double a = J[(size_t)(m + i) * n + j];
+            const double s = -J[(size_t)(m + i) * n + m + j] - a / c + (i == j ? c : 0.0);
+            nonfinite += s * 0.0;
+            RADAU5_EL(F->AT, nv, j, i) = a;
+            RADAU5_EL(F->W, nv, j, i) = s; /* W = S^T, so X = (S^T)^-1 has the columns of S^-1 as rows */
+        }
+    }
+    if (nonfinite != 0.0) return -1;
+    return radau5_gauss_jordan_real(m, nv, F->W, F->X);
+#else
     for (int i = 0; i < m; ++i)
         for (int j = 0; j < m; ++j) {
             const double a = J[(size_t)(m + i) * n + j];
-            A_copy[(size_t)i * m + j] = a;
-            lu[(size_t)i * m + j] = -J[(size_t)(m + i) * n + m + j] - a / c + (i == j ? c : 0.0);
+            F->A[(size_t)i * m + j] = a;
+            F->lu_r[(size_t)i * m + j] = -J[(size_t)(m + i) * n + m + j] - a / c + (i == j ? c : 0.0);
         }
-    return radau5_lu_real(m, lu, piv);
+    return radau5_lu_real(m, F->lu_r, F->piv_r);
+#endif
 }
 
-BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, double complex c, double complex *lu, int *piv, int reduced)
+/* Factor MU_COMPLEX/h I - J (F->cc); reduced, it uses the A that radau5_factor_real stored. */
+BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, radau5_factors *F)
 {
-    if (!reduced) {
-        for (size_t ij = 0; ij < (size_t)n * n; ++ij) lu[ij] = -J[ij];
-        for (int i = 0; i < n; ++i) lu[(size_t)i * n + i] += c;
-        return radau5_lu_complex(n, lu, piv);
+    const double complex c = F->cc;
+    if (!F->reduced) {
+        for (size_t ij = 0; ij < (size_t)n * n; ++ij) F->lu_c[ij] = -J[ij];
+        for (int i = 0; i < n; ++i) F->lu_c[(size_t)i * n + i] += c;
+        return radau5_lu_complex(n, F->lu_c, F->piv_c);
     }
     const int m = n / 2;
     const double complex cinv = radau5_cinv(c);
+#ifdef RADAU5_VECTOR_SOLVE
+    const int nv = (m + 3) / 4;
+    const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0};
+    for (size_t k = 0; k < (size_t)m * nv; ++k) {
+        F->Wre[k] = zero; F->Wim[k] = zero; F->Xre[k] = zero; F->Xim[k] = zero;
+    }
+    const double kr = creal(cinv), ki = cimag(cinv);
+    double nonfinite = 0.0; /* becomes NaN if any entry is Inf or NaN */
+    for (int i = 0; i < m; ++i) {
+        RADAU5_EL(F->Xre, nv, i, i) = 1.0;
+        for (int j = 0; j < m; ++j) {
+            const double a = J[(size_t)(m + i) * n + j];
+            const double sr = -J[(size_t)(m + i) * n + m + j] - a * kr + (i == j ? creal(c) : 0.0);
+            const double si = -(a * ki) + (i == j ? cimag(c) : 0.0);
+            nonfinite += (sr + si) * 0.0;
+            RADAU5_EL(F->Wre, nv, j, i) = sr;
+            RADAU5_EL(F->Wim, nv, j, i) = si;
+        }
+    }
+    if (nonfinite != 0.0) return -1;
+    return radau5_gauss_jordan_complex(m, nv, F->Wre, F->Wim, F->Xre, F->Xim);
+#else
     for (int i = 0; i < m; ++i)
         for (int j = 0; j < m; ++j)
-            lu[(size_t)i * m + j] = -J[(size_t)(m + i) * n + m + j] - J[(size_t)(m + i) * n + j] * cinv + (i == j ? c : 0.0);
-    return radau5_lu_complex(m, lu, piv);
+            F->lu_c[(size_t)i * m + j] = -J[(size_t)(m + i) * n + m + j] - J[(size_t)(m + i) * n + j] * cinv
+                                         + (i == j ? c : 0.0);
+    return radau5_lu_complex(m, F->lu_c, F->piv_c);
+#endif
 }
 
-BEAMGEN_INLINE void radau5_solve_real(int n, double c, const double *lu, const int *piv, double *b, int reduced, const double *A)
+/* Solve (MU_REAL/h I - J) x = b in place. Reduced (y = (q, qd), J = [[0, I], [A, B]]):
+       S z2 = b2 + A b1 / c,   z1 = (b1 + z2) / c. */
+BEAMGEN_INLINE void radau5_solve_real(int n, const radau5_factors *F, double *b)
 {
-    if (!reduced) { radau5_lu_solve_real(n, lu, piv, b); return; }
+    if (!F->reduced) { radau5_lu_solve_real(n, F->lu_r, F->piv_r, b); return; }
     const int m = n / 2;
-    const double cinv = 1.0 / c;
+    const double cinv = 1.0 / F->cr;
+#ifdef RADAU5_VECTOR_SOLVE
+    const int nv = (m + 3) / 4;
+    beamgen_v4d r[nv], z[nv];
+    for (int v = 0; v < nv; ++v) { r[v] = (beamgen_v4d){0.0, 0.0, 0.0, 0.0}; z[v] = r[v]; }
+    for (int j = 0; j < m; ++j) { /* r = A b1 */
+        const double bj = b[j];
+        const beamgen_v4d *col = F->AT + (size_t)j * nv;
+        for (int v = 0; v < nv; ++v) r[v] += col[v] * bj;
+    }
+    for (int i = 0; i < m; ++i) RADAU5_EL(r, nv, 0, i) = b[m + i] + RADAU5_EL(r, nv, 0, i) * cinv;
+    for (int j = 0; j < m; ++j) { /* z = S^-1 r */
+        const double rj = RADAU5_EL(r, nv, 0, j);
+        const beamgen_v4d *col = F->X + (size_t)j * nv;
+        for (int v = 0; v < nv; ++v) z[v] += col[v] * rj;
+    }
+    for (int i = 0; i < m; ++i) {
+        const double z2 = RADAU5_EL(z, nv, 0, i);
+        b[m + i] = z2;
+        b[i] = (b[i] + z2) * cinv;
+    }
+#else
     for (int i = 0; i < m; ++i) {
         double s = 0.0;
-        for (int j = 0; j < m; ++j) s += A[(size_t)i * m + j] * b[j];
+        for (int j = 0; j < m; ++j) s += F->A[(size_t)i * m + j] * b[j];
         b[m + i] += s * cinv;
     }
-    radau5_lu_solve_real(m, lu, piv, b + m);
+    radau5_lu_solve_real(m, F->lu_r, F->piv_r, b + m);
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
+#endif
 }
 
-BEAMGEN_INLINE void radau5_solve_complex(int n, double complex c, const double complex *lu, const int *piv,
-                                 double complex *b, int reduced, const double *A)
+/* Solve (MU_COMPLEX/h I - J) x = b in place (reduced as radau5_solve_real). */
+BEAMGEN_INLINE void radau5_solve_complex(int n, const radau5_factors *F, double complex *b)
 {
-    if (!reduced) { radau5_lu_solve_complex(n, lu, piv, b); return; }
+    if (!F->reduced) { radau5_lu_solve_complex(n, F->lu_c, F->piv_c, b); return; }
     const int m = n / 2;
-    const double complex cinv = radau5_cinv(c);
+    const double complex cinv = radau5_cinv(F->cc);
+#ifdef RADAU5_VECTOR_SOLVE
+    const int nv = (m + 3) / 4;
+    const double cr = creal(cinv), ci = cimag(cinv);
+    beamgen_v4d tr[nv], ti[nv], zr[nv], zi[nv];
+    for (int v = 0; v < nv; ++v) {
+        tr[v] = (beamgen_v4d){0.0, 0.0, 0.0, 0.0};
+        ti[v] = tr[v]; zr[v] = tr[v]; zi[v] = tr[v];
+    }
+    for (int j = 0; j < m; ++j) { /* t = A b1 */
+        const double br = creal(b[j]), bi = cimag(b[j]);
+        const beamgen_v4d *col = F->AT + (size_t)j * nv;
+        for (int v = 0; v < nv; ++v) { tr[v] += col[v] * br; ti[v] += col[v] * bi; }
+    }
+    for (int i = 0; i < m; ++i) { /* r = b2 + t / c, into t */
+        const double a = RADAU5_EL(tr, nv, 0, i), e = RADAU5_EL(ti, nv, 0, i);
+        RADAU5_EL(tr, nv, 0, i) = creal(b[m + i]) + (a * cr - e * ci);
+        RADAU5_EL(ti, nv, 0, i) = cimag(b[m + i]) + (a * ci + e * cr);
+    }
+    for (int j = 0; j < m; ++j) { /* z = S^-1 r */
+        const double rr = RADAU5_EL(tr, nv, 0, j), ri = RADAU5_EL(ti, nv, 0, j);
+        const beamgen_v4d *cr_ = F->Xre + (size_t)j * nv, *ci_ = F->Xim + (size_t)j * nv;
+        for (int v = 0; v < nv; ++v) {
+            zr[v] += cr_[v] * rr - ci_[v] * ri;
+            zi[v] += cr_[v] * ri + ci_[v] * rr;
+        }
+    }
+    for (int i = 0; i < m; ++i) {
+        const double complex z2 = RADAU5_EL(zr, nv, 0, i) + I * RADAU5_EL(zi, nv, 0, i);
+        b[m + i] = z2;
+        b[i] = (b[i] + z2) * cinv;
+    }
+#else
     for (int i = 0; i < m; ++i) {
         double complex s = 0.0;
-        for (int j = 0; j < m; ++j) s += A[(size_t)i * m + j] * b[j];
+        for (int j = 0; j < m; ++j) s += F->A[(size_t)i * m + j] * b[j];
         b[m + i] += s * cinv;
     }
-    radau5_lu_solve_complex(m, lu, piv, b + m);
+    radau5_lu_solve_complex(m, F->lu_c, F->piv_c, b + m);
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
+#endif
 }
 
 /* x^k for a small k >= 0 (libm's pow costs more than the whole Newton test it serves) */
@@ -664,8 +882,15 @@ BEAMGEN_INLINE int bg_cl_5_5__simply_supported_4fc271c8d9_radau5_run(int n, cons
     const size_t n_dbl = 11 * (size_t)n      /* y, y_new, f, f_new, scale, tmp, err, ZE, y_old, fr, spare */
                          + 6 * 3 * (size_t)n /* Z, Z0, W, dW, F, Q */
                          + 2 * nn;           /* J, LU_real */
+#ifdef RADAU5_VECTOR_SOLVE
+    const int nv = (n / 2 + 3) / 4;                  /* vectors per row of the reduced inverses */
+    const size_t n_vec = 7 * (size_t)(n / 2) * nv;   /* X, AT, Xre, Xim and the scratch W, Wre, Wim */
+#else
+    const size_t n_vec = 0;
+#endif
     const size_t bytes = nn * sizeof(double complex) + (size_t)n * sizeof(double complex)
-                         + n_dbl * sizeof(double) + 2 * (size_t)n * sizeof(int);
+                         + n_dbl * sizeof(double) + 2 * (size_t)n * sizeof(int)
+                         + (n_vec ? n_vec * sizeof(beamgen_v4d) + 32 : 0); /* + 32: room to align them */
     void *block = malloc(bytes);
     if (!block) return RADAU5_NO_MEMORY;
     double complex *LUc = (double complex *)block; /* complex first: strictest alignment */
@@ -690,13 +915,24 @@ BEAMGEN_INLINE int bg_cl_5_5__simply_supported_4fc271c8d9_radau5_run(int n, cons
     double *Q = d; d += 3 * n;
     double *J = d; d += nn;
     double *LUr = d; d += nn;
-    /* with the second-order reduction the real factors use m*m = nn/4 of LUr; A's copy goes behind them */
-    double *A_fact = LUr + nn / 4;
-    int reduced = 0;
-    double lu_mr = 0.0;
-    double complex lu_mc = 0.0;
-    int *piv_r = (int *)d;
-    int *piv_c = piv_r + n;
+    radau5_factors fac;
+    fac.reduced = 0;
+    fac.cr = 0.0;
+    fac.cc = 0.0;
+    fac.lu_r = LUr;
+    fac.A = LUr + nn / 4; /* with the reduction the real factors use m*m = nn/4 of LUr; A's copy goes behind */
+    fac.lu_c = LUc;
+    fac.piv_r = (int *)d;
+    fac.piv_c = fac.piv_r + n;
+    fac.X = fac.AT = fac.Xre = fac.Xim = fac.W = fac.Wre = fac.Wim = NULL;
+#ifdef RADAU5_VECTOR_SOLVE
+    {
+        const size_t mv = (size_t)(n / 2) * nv;
+        beamgen_v4d *v = (beamgen_v4d *)(((uintptr_t)(fac.piv_c + n) + 31) & ~(uintptr_t)31);
+        fac.X = v; fac.AT = v + mv; fac.Xre = v + 2 * mv; fac.Xim = v + 3 * mv;
+        fac.W = v + 4 * mv; fac.Wre = v + 5 * mv; fac.Wim = v + 6 * mv;
+    }
+#endif
 
     const double MU_REAL = radau5_mu_real();
     const double complex MU_COMPLEX = radau5_mu_complex();
@@ -758,7 +994,7 @@ BEAMGEN_INLINE int bg_cl_5_5__simply_supported_4fc271c8d9_radau5_run(int n, cons
     const double newton_tol = fmax(10.0 * RADAU5_EPS / rtol, fmin(0.03, sqrt(rtol)));
 
     bg_cl_5_5__simply_supported_4fc271c8d9_radau5_jacobian(t, y, motion_kind, motion_par, par, J);
-    reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
+    fac.reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
     ++njev;
     int current_jac = 1;
     int lu_valid = 0;  /* LU_real / LU_complex not None */
@@ -809,11 +1045,11 @@ BEAMGEN_INLINE int bg_cl_5_5__simply_supported_4fc271c8d9_radau5_run(int n, cons
             int newton_nonfinite = 0;
             while (!converged) {
                 if (!lu_valid) {
-                    lu_mr = MU_REAL / h;
-                    lu_mc = MU_COMPLEX / h;
-                    int rc = radau5_factor_real(n, J, lu_mr, LUr, piv_r, reduced, A_fact);
+                    fac.cr = MU_REAL / h;
+                    fac.cc = MU_COMPLEX / h;
+                    int rc = radau5_factor_real(n, J, &fac);
                     ++nlu;
-                    if (rc == 0) { rc = radau5_factor_complex(n, J, lu_mc, LUc, piv_c, reduced); ++nlu; }
+                    if (rc == 0) { rc = radau5_factor_complex(n, J, &fac); ++nlu; }
                     if (rc != 0) { code = rc < 0 ? RADAU5_NONFINITE : RADAU5_SINGULAR; goto done; }
                     lu_valid = 1;
                 }
@@ -870,8 +1106,8 @@ BEAMGEN_INLINE int bg_cl_5_5__simply_supported_4fc271c8d9_radau5_run(int n, cons
                             fc[i] = (F0 * TI_COMPLEX[0] + F1 * TI_COMPLEX[1] + F2 * TI_COMPLEX[2])
                                     - M_complex * (W[n + i] + I * W[2 * n + i]);
                         }
-                        radau5_solve_real(n, lu_mr, LUr, piv_r, fr, reduced, A_fact);
-                        radau5_solve_complex(n, lu_mc, LUc, piv_c, fc, reduced, A_fact);
+                        radau5_solve_real(n, &fac, fr);
+                        radau5_solve_complex(n, &fac, fc);
                         for (int i = 0; i < n; ++i) {
                             dW[i] = fr[i];
                             dW[n + i] = creal(fc[i]);
@@ -905,7 +1141,7 @@ BEAMGEN_INLINE int bg_cl_5_5__simply_supported_4fc271c8d9_radau5_run(int n, cons
                     if (newton_nonfinite) nonfinite_seen = 1;
                     if (current_jac) break;
                     bg_cl_5_5__simply_supported_4fc271c8d9_radau5_jacobian(t, y, motion_kind, motion_par, par, J);
-                    reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
+                    fac.reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
                     ++njev;
                     current_jac = 1;
                     lu_valid = 0;
@@ -924,7 +1160,7 @@ BEAMGEN_INLINE int bg_cl_5_5__simply_supported_4fc271c8d9_radau5_run(int n, cons
                 ZE[i] = (Z[i] * radau5_E[0] + Z[n + i] * radau5_E[1] + Z[2 * n + i] * radau5_E[2]) / h;
                 err[i] = f[i] + ZE[i];
             }
-            radau5_solve_real(n, lu_mr, LUr, piv_r, err, reduced, A_fact);
+            radau5_solve_real(n, &fac, err);
             for (int i = 0; i < n; ++i) {
                 const double ay = fabs(y[i]), ayn = fabs(y_new[i]);
                 scale[i] = atol + (ay > ayn ? ay : ayn) * rtol;
@@ -937,7 +1173,7 @@ BEAMGEN_INLINE int bg_cl_5_5__simply_supported_4fc271c8d9_radau5_run(int n, cons
                 bg_cl_5_5__simply_supported_4fc271c8d9_radau5_fun(t, tmp, motion_kind, motion_par, par, f_new);
                 ++nfev;
                 for (int i = 0; i < n; ++i) err[i] = f_new[i] + ZE[i];
-                radau5_solve_real(n, lu_mr, LUr, piv_r, err, reduced, A_fact);
+                radau5_solve_real(n, &fac, err);
                 error_norm = radau5_rms_scaled(err, scale, n, n);
             }
 
@@ -976,7 +1212,7 @@ BEAMGEN_INLINE int bg_cl_5_5__simply_supported_4fc271c8d9_radau5_run(int n, cons
         ++nfev;
         if (recompute_jac) {
             bg_cl_5_5__simply_supported_4fc271c8d9_radau5_jacobian(t_new, y_new, motion_kind, motion_par, par, J);
-            reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
+            fac.reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
             ++njev;
             current_jac = 1;
         } else {

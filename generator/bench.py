@@ -23,11 +23,15 @@ import sys
 import time
 from pathlib import Path
 
-#: rtol sweep (five decades); atol = ATOL_FACTOR * rtol. States are modal amplitudes of O(0.01-1) m, so this is
-#: relative control down to amplitudes of 1e-3 of the largest; it keeps the sweep one-parameter.
-#: Four decades for every path; the native path is cheap enough for every decade and one more.
+#: rtol sweeps; atol = ATOL_FACTOR * rtol. States are modal amplitudes of O(0.01-1) m, so this is relative
+#: control down to amplitudes of 1e-3 of the largest; it keeps the sweep one-parameter.
+#: Every Radau path, the baseline's and the project's, native or scipy, runs the same grid: every decade from
+#: 1e-4 to 1e-8 and 5e-5, the point closest to the 1e-6 m target (all of them run the same Radau IIA steps, so
+#: a grid finer for one path than for another would credit that path with the grid). The native path adds
+#: 1e-9. BDF and LSODA crawl on this lightly damped system (10-20 s per run, or the time cap): every other decade.
+RADAU_TOLERANCES = (1e-4, 5e-5, 1e-5, 1e-6, 1e-7, 1e-8)
 TOLERANCES = (1e-4, 1e-6, 1e-8)
-NATIVE_TOLERANCES = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
+NATIVE_TOLERANCES = RADAU_TOLERANCES + (1e-9,)
 ATOL_FACTOR = 1e-3
 #: Explicit methods: the axial modes make the system stiff, so the step is set by stability, not accuracy: DOP853
 #: at rtol 1e-6 already takes ~6e5 right-hand sides (~90 s) and is accurate to ~1e-11 m. With ``--explicit`` it
@@ -277,7 +281,8 @@ def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bo
     if explicit and case.counts == STUDY[case.name][0]:
         paths.append(("c", "dop853"))
     for backend, integrator in paths:
-        tols = {"native": NATIVE_TOLERANCES, "dop853": EXPLICIT_TOLERANCES}.get(integrator, tolerances)
+        tols = {"native": NATIVE_TOLERANCES, "radau": RADAU_TOLERANCES,
+                "dop853": EXPLICIT_TOLERANCES}.get(integrator, tolerances)
         rows += _sweep(case, f"project:{backend}", "mixed", integrator,
                        lambda i, r, a, b=backend: case.project(b, i, r, a), tols, repeats)
     notes["explicit"] = ("rk45 skipped; dop853 only with --explicit, at rtol 1e-6 and the default counts: the stiff "
@@ -286,7 +291,8 @@ def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bo
     case.setup["hand_setup_s"] = hand.setup_s
     for integrator in BASELINE_INTEGRATORS:
         rows += _sweep(case, "baseline:hand-numpy", "mixed", integrator,
-                       lambda i, r, a: hand.integrate(case.t_out, i, r, a, TIMEOUT_S), tolerances, repeats)
+                       lambda i, r, a: hand.integrate(case.t_out, i, r, a, TIMEOUT_S),
+                       RADAU_TOLERANCES if integrator == "radau" else tolerances, repeats)
     if quick:
         notes["lambdify"] = "skipped in --quick (~10 s setup and ~2.6 ms per call: the full study runs it)"
     elif lambdify and max(case.counts) <= 6:
@@ -297,9 +303,9 @@ def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bo
         lam = LambdifyBaseline(case.scene, case.counts, meta)
         case.setup["lambdify_setup_s"] = lam.setup_s
         notes["lambdify_expression_chars"] = str(lam.chars)
-        # ~2.6 ms per call at n = 5: one repeat, and only the tolerances that bracket the error target
+        # ~2.6 ms per call at n = 5: one repeat, at the grid's two points around the error target
         rows += _sweep(case, "baseline:sympy-lambdify", "mixed", "radau",
-                       lambda i, r, a: lam.integrate(case.t_out, i, r, a, LAMBDIFY_TIMEOUT_S), (1e-6,), 1)
+                       lambda i, r, a: lam.integrate(case.t_out, i, r, a, LAMBDIFY_TIMEOUT_S), (1e-4, 5e-5), 1)
     elif lambdify:
         notes["lambdify"] = ("skipped above n = 6: the substituted f without CSE grows ~n^4 in size; at n = 5 one "
                              "call already costs ~2.6 ms, and one solve takes minutes beyond that")
@@ -347,7 +353,8 @@ def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit
 
     order = [(scene, STUDY[scene][w]) for scene, w in (ORDER[:1] if quick else ORDER)] if cases is None else cases
     result = {"rows": [], "speedup_at_1e-6": {}, "summary": {}, "cases": [],
-              "settings": {"tolerances": list(TOLERANCES), "native_tolerances": list(NATIVE_TOLERANCES),
+              "settings": {"tolerances": list(TOLERANCES), "radau_tolerances": list(RADAU_TOLERANCES),
+                           "native_tolerances": list(NATIVE_TOLERANCES),
                            "atol_factor": ATOL_FACTOR, "repeats": repeats, "error_target_m": ERROR_TARGET,
                            "dt_out": 0.01, "quick": quick, "cap_s": CAP_S, "single_run_s": SINGLE_RUN_S,
                            "timeout_s": TIMEOUT_S, "lambdify_timeout_s": LAMBDIFY_TIMEOUT_S},

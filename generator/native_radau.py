@@ -8,6 +8,7 @@ contract in docs/architecture.md), it adds ``<prefix>_motion`` and ``<prefix>_in
 from __future__ import annotations
 
 import ctypes
+
 import numpy as np
 
 TEMPLATE_NAME = "radau5.c.j2"

@@ -88,6 +88,52 @@ def test_stage_batched_and_avx2_builds_give_bitwise_the_scalar_results(cache_env
         {k: st_s[k] for k in ("n_accepted", "nfev", "njev", "nlu")}
 
 
+def test_explicit_inverse_solves_agree_with_lu_solves(cache_env):
+    """The reduced Newton systems are solved with explicit inverses (Gauss-Jordan, four-lane vectors) unless
+    built with -DRADAU5_NO_VECTOR_SOLVE (LU factors and triangular solves). They differ only in rounding, so
+    over 30 s at rtol 1e-6 u2 agrees to rtol * max|u2| (measured: 1.9e-9 m, about the method's own error).
+    The Newton fixed point does not depend on the matrix, but its convergence does: a wrong inverse would
+    show as more iterations, so rhs calls and steps must agree to 5 %."""
+    from generator import build
+    from generator.kernel import kernel_sources
+    from generator.native_radau import NativeRadau
+
+    scene = builtin("cantilever")
+    meta, sources, _ = kernel_sources("mixed", COUNTS, scene, specialize=True)
+    prefix = "bg_" + meta["kernel"]
+    t = simulate.output_times(30.0, 0.01)
+    par = parameter_values(meta, scene)
+    runs = []
+    for extra in ((), ("-DRADAU5_NO_VECTOR_SOLVE",)):
+        path = build.build_library(sources["c"], meta["kernel"], list(build.DEFAULT_CFLAGS) + list(extra))
+        lib = build.load_library(path)
+        solver = NativeRadau(lib, prefix)
+        code, rows, st = solver.integrate(np.zeros(meta["states"]), t, 1e-6, 1e-9, scene.motion.code,
+                                          [scene.motion.Omega_s, scene.motion.T_s], par)
+        assert code == 0 and rows.shape == (len(t), meta["states"])
+        out = np.empty(2)
+        u2 = np.array([build_out(lib, prefix, y, scene.motion.inputs(tk), par, out) for tk, y in zip(t, rows)])
+        runs.append((u2, st))
+    (u2_v, st_v), (u2_l, st_l) = runs
+    scale = np.max(np.abs(u2_l))
+    assert scale > 0.5  # the full spin-up: the beam has deflected by about 0.58 m
+    assert 0.0 < np.max(np.abs(u2_v - u2_l)) < 1e-6 * scale  # different rounding, the same solution
+    for key in ("n_accepted", "nfev"):
+        assert abs(st_v[key] - st_l[key]) <= 0.05 * st_l[key], (key, st_v[key], st_l[key])
+
+
+def build_out(lib, prefix: str, y, u, par, out):
+    """u2 from the library's output function (kernel contract: out(y, u, par, out))."""
+    import ctypes
+
+    fn = getattr(lib, f"{prefix}_out")
+    dp = ctypes.POINTER(ctypes.c_double)
+    fn.argtypes, fn.restype = [dp, dp, dp, dp], None
+    y, u = np.ascontiguousarray(y, dtype=float), np.ascontiguousarray(u, dtype=float)
+    fn(y.ctypes.data_as(dp), u.ctypes.data_as(dp), par.ctypes.data_as(dp), out.ctypes.data_as(dp))
+    return out[1]
+
+
 def test_native_radau_error_shrinks_with_the_tolerance(cantilever):
     """Against a rtol 1e-11 reference, the 0-10 s error drops by at least 100x from rtol 1e-5 to 1e-8."""
     scene, kernel, par = cantilever

@@ -1435,32 +1435,28 @@ done:
     return code;
 }
 
-/* The step loop, built for any n and for n = 20 with every size a compile-time constant
-   (fixed trip counts the compiler can unroll and vectorise); BEAMGEN_CLONES adds an AVX2 build of each. */
-BEAMGEN_CLONES static int bg_cl_5_5__cantilever_59e1f636c7_radau5_run_any(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
-        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
-        int *n_done, double *stats)
-{
-    return bg_cl_5_5__cantilever_59e1f636c7_radau5_run(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
-                                    y_out, n_done, stats);
-}
+/* The step loop as one function, with n = 20 (the kernel's state count) a compile-time constant:
+   fixed trip counts the compiler can unroll and vectorise. BEAMGEN_CLONES adds an AVX2 build beside the
+   baseline one. */
 
-BEAMGEN_CLONES static int bg_cl_5_5__cantilever_59e1f636c7_radau5_run_fixed(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
-        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
-        int *n_done, double *stats)
+
+BEAMGEN_CLONES static int bg_cl_5_5__cantilever_59e1f636c7_radau5_run_sized(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+    double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+    int *n_done, double *stats)
 {
-    return bg_cl_5_5__cantilever_59e1f636c7_radau5_run(20, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
-                                    y_out, n_done, stats);
+    return bg_cl_5_5__cantilever_59e1f636c7_radau5_run(20, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
+                                    par, y_out, n_done, stats);
 }
 
 int bg_cl_5_5__cantilever_59e1f636c7_integrate(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
-        double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
-        int *n_done, double *stats)
+    double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+    int *n_done, double *stats)
 {
-    if (n == 20)
-        return bg_cl_5_5__cantilever_59e1f636c7_radau5_run_fixed(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
-                                    y_out, n_done, stats);
-    return bg_cl_5_5__cantilever_59e1f636c7_radau5_run_any(n, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par, par,
-                                    y_out, n_done, stats);
+    if (n != 20) { /* this kernel's state count only */
+        if (n_done) *n_done = 0;
+        return RADAU5_BAD_INPUT;
+    }
+    return bg_cl_5_5__cantilever_59e1f636c7_radau5_run_sized(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
+                                    par, y_out, n_done, stats);
 }
 

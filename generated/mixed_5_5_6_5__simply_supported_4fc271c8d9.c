@@ -437,11 +437,12 @@ void bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_energy(const double *restrict
 
 /* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
  * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
- * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension): the Radau stages in one rhs call
- *                  (define BEAMGEN_NO_STAGES to evaluate them one by one with the scalar rhs).
- * BEAMGEN_CLONES   on x86-64 Linux with GCC, an AVX2 build of a function beside the baseline one, picked at
- *                  load time (target_clones). Both run the same IEEE operations: target "avx2" does not
- *                  enable FMA, so results are bitwise the same. Define BEAMGEN_NO_CLONES to build one ISA. */
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension).
+ * BEAMGEN_AVX2     on x86-64 Linux with GCC: the attribute of a function built for AVX2, beside a baseline
+ *                  build of the Radau loop; `integrate` picks one when it is called. Target "avx2" does not
+ *                  enable FMA, so both builds do the same IEEE operations. With it, the Radau stages are
+ *                  evaluated in one vector call (`<prefix>_rhs_stages`; define BEAMGEN_NO_STAGES to keep them
+ *                  scalar). Define BEAMGEN_NO_AVX2 for the baseline build alone. */
 #ifndef BEAMGEN_VECTOR_DEFINED
 #define BEAMGEN_VECTOR_DEFINED
 #if defined(__GNUC__)
@@ -453,20 +454,18 @@ typedef double beamgen_v4d __attribute__((vector_size(32)));
 typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is compiled only with the extension */
 #endif
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
-    && !defined(BEAMGEN_NO_CLONES)
-#define BEAMGEN_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define BEAMGEN_CLONES
+    && !defined(BEAMGEN_NO_AVX2)
+#define BEAMGEN_AVX2 __attribute__((target("avx2")))
 #endif
 #endif /* BEAMGEN_VECTOR_DEFINED */
 
 
-#if defined(BEAMGEN_HAVE_V4D) && !defined(BEAMGEN_NO_STAGES)
+#if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
 #define bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES 1
 /* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
-   of bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs on vectors, so each lane is bitwise what bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs gives. The Radau step
-   evaluates its three stages with it. */
-BEAMGEN_CLONES static void bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out)
+   of bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs on vectors, so each lane is bitwise what bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs gives. The AVX2 build of the
+   Radau step evaluates its three stages with it. */
+BEAMGEN_AVX2 static void bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out)
 {
     (void)y; (void)u; (void)par;
     const beamgen_v4d t0 = y[5]*y[5];
@@ -806,10 +805,11 @@ BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 
 /* The factorisations for one step size: the real Newton matrix MU_REAL/h I - J and the complex one
    MU_COMPLEX/h I - J (Hairer & Wanner IV.8), reduced to m = n/2 when J has the second-order structure.
-   Reduced, with GNU C, they are kept as explicit inverses in four-lane vectors (RADAU5_VECTOR_SOLVE): each
-   Newton iteration then costs a few short matrix-vector products with no chain of dependent divisions,
-   where triangular solves are bound by latency at these sizes. Otherwise LU factors with partial pivoting. */
-#if defined(BEAMGEN_HAVE_V4D) && !defined(RADAU5_NO_VECTOR_SOLVE)
+   Reduced, the AVX2 build keeps them as explicit inverses in four-lane vectors (RADAU5_VECTOR_SOLVE): each
+   Newton iteration then costs a few short matrix-vector products with no chain of dependent operations,
+   where triangular solves are bound by latency at these sizes. Otherwise, and in the baseline build (where
+   four-lane vectors are emulated and slower than LU), LU factors with partial pivoting. */
+#if defined(BEAMGEN_AVX2) && !defined(RADAU5_NO_VECTOR_SOLVE)
 #define RADAU5_VECTOR_SOLVE 1
 #endif
 typedef struct {
@@ -918,8 +918,9 @@ BEAMGEN_INLINE int radau5_gauss_jordan_complex(int m, int nv, beamgen_v4d *Wr, b
 
 /* Factor MU_REAL/h I - J (F->cr). Reduced: the Schur complement S = c I - B - A/c, with A kept beside it.
    0 ok, 1 singular, -1 non-finite entries. */
-BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, radau5_factors *F)
+BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, radau5_factors *F, int vector)
 {
+    (void)vector; /* 1: the inverse path (AVX2 build) */
     const double c = F->cr;
     if (!F->reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) F->lu_r[ij] = -J[ij];
@@ -928,23 +929,25 @@ BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, radau5_factors *F)
     }
     const int m = n / 2;
 #ifdef RADAU5_VECTOR_SOLVE
-    const int nv = (m + 3) / 4;
-    const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0};
-    for (size_t k = 0; k < (size_t)m * nv; ++k) { F->W[k] = zero; F->X[k] = zero; F->AT[k] = zero; }
-    double nonfinite = 0.0; /* becomes NaN if any entry is Inf or NaN */
-    for (int i = 0; i < m; ++i) {
-        RADAU5_EL(F->X, nv, i, i) = 1.0;
-        for (int j = 0; j < m; ++j) {
-            const double a = J[(size_t)(m + i) * n + j];
-            const double s = -J[(size_t)(m + i) * n + m + j] - a / c + (i == j ? c : 0.0);
-            nonfinite += s * 0.0;
-            RADAU5_EL(F->AT, nv, j, i) = a;
-            RADAU5_EL(F->W, nv, j, i) = s; /* W = S^T, so X = (S^T)^-1 has the columns of S^-1 as rows */
+    if (vector) {
+        const int nv = (m + 3) / 4;
+        const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0};
+        for (size_t k = 0; k < (size_t)m * nv; ++k) { F->W[k] = zero; F->X[k] = zero; F->AT[k] = zero; }
+        double nonfinite = 0.0; /* becomes NaN if any entry is Inf or NaN */
+        for (int i = 0; i < m; ++i) {
+            RADAU5_EL(F->X, nv, i, i) = 1.0;
+            for (int j = 0; j < m; ++j) {
+                const double a = J[(size_t)(m + i) * n + j];
+                const double s = -J[(size_t)(m + i) * n + m + j] - a / c + (i == j ? c : 0.0);
+                nonfinite += s * 0.0;
+                RADAU5_EL(F->AT, nv, j, i) = a;
+                RADAU5_EL(F->W, nv, j, i) = s; /* W = S^T, so X = (S^T)^-1 has the columns of S^-1 as rows */
+            }
         }
+        if (nonfinite != 0.0) return -1;
+        return radau5_gauss_jordan_real(m, nv, F->W, F->X);
     }
-    if (nonfinite != 0.0) return -1;
-    return radau5_gauss_jordan_real(m, nv, F->W, F->X);
-#else
+#endif
     for (int i = 0; i < m; ++i)
         for (int j = 0; j < m; ++j) {
             const double a = J[(size_t)(m + i) * n + j];
@@ -952,12 +955,12 @@ BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, radau5_factors *F)
             F->lu_r[(size_t)i * m + j] = -J[(size_t)(m + i) * n + m + j] - a / c + (i == j ? c : 0.0);
         }
     return radau5_lu_real(m, F->lu_r, F->piv_r);
-#endif
 }
 
 /* Factor MU_COMPLEX/h I - J (F->cc); reduced, it uses the A that radau5_factor_real stored. */
-BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, radau5_factors *F)
+BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, radau5_factors *F, int vector)
 {
+    (void)vector; /* 1: the inverse path (AVX2 build) */
     const double complex c = F->cc;
     if (!F->reduced) {
         for (size_t ij = 0; ij < (size_t)n * n; ++ij) F->lu_c[ij] = -J[ij];
@@ -967,63 +970,68 @@ BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, radau5_factors 
     const int m = n / 2;
     const double complex cinv = radau5_cinv(c);
 #ifdef RADAU5_VECTOR_SOLVE
-    const int nv = (m + 3) / 4;
-    const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0};
-    for (size_t k = 0; k < (size_t)m * nv; ++k) {
-        F->Wre[k] = zero; F->Wim[k] = zero; F->Xre[k] = zero; F->Xim[k] = zero;
-    }
-    const double kr = creal(cinv), ki = cimag(cinv);
-    double nonfinite = 0.0; /* becomes NaN if any entry is Inf or NaN */
-    for (int i = 0; i < m; ++i) {
-        RADAU5_EL(F->Xre, nv, i, i) = 1.0;
-        for (int j = 0; j < m; ++j) {
-            const double a = J[(size_t)(m + i) * n + j];
-            const double sr = -J[(size_t)(m + i) * n + m + j] - a * kr + (i == j ? creal(c) : 0.0);
-            const double si = -(a * ki) + (i == j ? cimag(c) : 0.0);
-            nonfinite += (sr + si) * 0.0;
-            RADAU5_EL(F->Wre, nv, j, i) = sr;
-            RADAU5_EL(F->Wim, nv, j, i) = si;
+    if (vector) {
+        const int nv = (m + 3) / 4;
+        const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0};
+        for (size_t k = 0; k < (size_t)m * nv; ++k) {
+            F->Wre[k] = zero; F->Wim[k] = zero; F->Xre[k] = zero; F->Xim[k] = zero;
         }
+        const double kr = creal(cinv), ki = cimag(cinv);
+        double nonfinite = 0.0; /* becomes NaN if any entry is Inf or NaN */
+        for (int i = 0; i < m; ++i) {
+            RADAU5_EL(F->Xre, nv, i, i) = 1.0;
+            for (int j = 0; j < m; ++j) {
+                const double a = J[(size_t)(m + i) * n + j];
+                const double sr = -J[(size_t)(m + i) * n + m + j] - a * kr + (i == j ? creal(c) : 0.0);
+                const double si = -(a * ki) + (i == j ? cimag(c) : 0.0);
+                nonfinite += (sr + si) * 0.0;
+                RADAU5_EL(F->Wre, nv, j, i) = sr;
+                RADAU5_EL(F->Wim, nv, j, i) = si;
+            }
+        }
+        if (nonfinite != 0.0) return -1;
+        return radau5_gauss_jordan_complex(m, nv, F->Wre, F->Wim, F->Xre, F->Xim);
     }
-    if (nonfinite != 0.0) return -1;
-    return radau5_gauss_jordan_complex(m, nv, F->Wre, F->Wim, F->Xre, F->Xim);
-#else
+#endif
     for (int i = 0; i < m; ++i)
         for (int j = 0; j < m; ++j)
             F->lu_c[(size_t)i * m + j] = -J[(size_t)(m + i) * n + m + j] - J[(size_t)(m + i) * n + j] * cinv
                                          + (i == j ? c : 0.0);
     return radau5_lu_complex(m, F->lu_c, F->piv_c);
-#endif
 }
 
 /* Solve (MU_REAL/h I - J) x = b in place. Reduced (y = (q, qd), J = [[0, I], [A, B]]):
        S z2 = b2 + A b1 / c,   z1 = (b1 + z2) / c. */
-BEAMGEN_INLINE void radau5_solve_real(int n, const radau5_factors *F, double *b)
+BEAMGEN_INLINE void radau5_solve_real(int n, const radau5_factors *F, double *b, int vector)
 {
+    (void)vector; /* 1: the inverse path (AVX2 build) */
     if (!F->reduced) { radau5_lu_solve_real(n, F->lu_r, F->piv_r, b); return; }
     const int m = n / 2;
     const double cinv = 1.0 / F->cr;
 #ifdef RADAU5_VECTOR_SOLVE
-    const int nv = (m + 3) / 4;
-    beamgen_v4d r[nv], z[nv];
-    for (int v = 0; v < nv; ++v) { r[v] = (beamgen_v4d){0.0, 0.0, 0.0, 0.0}; z[v] = r[v]; }
-    for (int j = 0; j < m; ++j) { /* r = A b1 */
-        const double bj = b[j];
-        const beamgen_v4d *col = F->AT + (size_t)j * nv;
-        for (int v = 0; v < nv; ++v) r[v] += col[v] * bj;
+    if (vector) {
+        const int nv = (m + 3) / 4;
+        beamgen_v4d r[nv], z[nv];
+        for (int v = 0; v < nv; ++v) { r[v] = (beamgen_v4d){0.0, 0.0, 0.0, 0.0}; z[v] = r[v]; }
+        for (int j = 0; j < m; ++j) { /* r = A b1 */
+            const double bj = b[j];
+            const beamgen_v4d *col = F->AT + (size_t)j * nv;
+            for (int v = 0; v < nv; ++v) r[v] += col[v] * bj;
+        }
+        for (int i = 0; i < m; ++i) RADAU5_EL(r, nv, 0, i) = b[m + i] + RADAU5_EL(r, nv, 0, i) * cinv;
+        for (int j = 0; j < m; ++j) { /* z = S^-1 r */
+            const double rj = RADAU5_EL(r, nv, 0, j);
+            const beamgen_v4d *col = F->X + (size_t)j * nv;
+            for (int v = 0; v < nv; ++v) z[v] += col[v] * rj;
+        }
+        for (int i = 0; i < m; ++i) {
+            const double z2 = RADAU5_EL(z, nv, 0, i);
+            b[m + i] = z2;
+            b[i] = (b[i] + z2) * cinv;
+        }
+        return;
     }
-    for (int i = 0; i < m; ++i) RADAU5_EL(r, nv, 0, i) = b[m + i] + RADAU5_EL(r, nv, 0, i) * cinv;
-    for (int j = 0; j < m; ++j) { /* z = S^-1 r */
-        const double rj = RADAU5_EL(r, nv, 0, j);
-        const beamgen_v4d *col = F->X + (size_t)j * nv;
-        for (int v = 0; v < nv; ++v) z[v] += col[v] * rj;
-    }
-    for (int i = 0; i < m; ++i) {
-        const double z2 = RADAU5_EL(z, nv, 0, i);
-        b[m + i] = z2;
-        b[i] = (b[i] + z2) * cinv;
-    }
-#else
+#endif
     for (int i = 0; i < m; ++i) {
         double s = 0.0;
         for (int j = 0; j < m; ++j) s += F->A[(size_t)i * m + j] * b[j];
@@ -1031,47 +1039,50 @@ BEAMGEN_INLINE void radau5_solve_real(int n, const radau5_factors *F, double *b)
     }
     radau5_lu_solve_real(m, F->lu_r, F->piv_r, b + m);
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
-#endif
 }
 
 /* Solve (MU_COMPLEX/h I - J) x = b in place (reduced as radau5_solve_real). */
-BEAMGEN_INLINE void radau5_solve_complex(int n, const radau5_factors *F, double complex *b)
+BEAMGEN_INLINE void radau5_solve_complex(int n, const radau5_factors *F, double complex *b, int vector)
 {
+    (void)vector; /* 1: the inverse path (AVX2 build) */
     if (!F->reduced) { radau5_lu_solve_complex(n, F->lu_c, F->piv_c, b); return; }
     const int m = n / 2;
     const double complex cinv = radau5_cinv(F->cc);
 #ifdef RADAU5_VECTOR_SOLVE
-    const int nv = (m + 3) / 4;
-    const double cr = creal(cinv), ci = cimag(cinv);
-    beamgen_v4d tr[nv], ti[nv], zr[nv], zi[nv];
-    for (int v = 0; v < nv; ++v) {
-        tr[v] = (beamgen_v4d){0.0, 0.0, 0.0, 0.0};
-        ti[v] = tr[v]; zr[v] = tr[v]; zi[v] = tr[v];
-    }
-    for (int j = 0; j < m; ++j) { /* t = A b1 */
-        const double br = creal(b[j]), bi = cimag(b[j]);
-        const beamgen_v4d *col = F->AT + (size_t)j * nv;
-        for (int v = 0; v < nv; ++v) { tr[v] += col[v] * br; ti[v] += col[v] * bi; }
-    }
-    for (int i = 0; i < m; ++i) { /* r = b2 + t / c, into t */
-        const double a = RADAU5_EL(tr, nv, 0, i), e = RADAU5_EL(ti, nv, 0, i);
-        RADAU5_EL(tr, nv, 0, i) = creal(b[m + i]) + (a * cr - e * ci);
-        RADAU5_EL(ti, nv, 0, i) = cimag(b[m + i]) + (a * ci + e * cr);
-    }
-    for (int j = 0; j < m; ++j) { /* z = S^-1 r */
-        const double rr = RADAU5_EL(tr, nv, 0, j), ri = RADAU5_EL(ti, nv, 0, j);
-        const beamgen_v4d *cr_ = F->Xre + (size_t)j * nv, *ci_ = F->Xim + (size_t)j * nv;
+    if (vector) {
+        const int nv = (m + 3) / 4;
+        const double cr = creal(cinv), ci = cimag(cinv);
+        beamgen_v4d tr[nv], ti[nv], zr[nv], zi[nv];
         for (int v = 0; v < nv; ++v) {
-            zr[v] += cr_[v] * rr - ci_[v] * ri;
-            zi[v] += cr_[v] * ri + ci_[v] * rr;
+            tr[v] = (beamgen_v4d){0.0, 0.0, 0.0, 0.0};
+            ti[v] = tr[v]; zr[v] = tr[v]; zi[v] = tr[v];
         }
+        for (int j = 0; j < m; ++j) { /* t = A b1 */
+            const double br = creal(b[j]), bi = cimag(b[j]);
+            const beamgen_v4d *col = F->AT + (size_t)j * nv;
+            for (int v = 0; v < nv; ++v) { tr[v] += col[v] * br; ti[v] += col[v] * bi; }
+        }
+        for (int i = 0; i < m; ++i) { /* r = b2 + t / c, into t */
+            const double a = RADAU5_EL(tr, nv, 0, i), e = RADAU5_EL(ti, nv, 0, i);
+            RADAU5_EL(tr, nv, 0, i) = creal(b[m + i]) + (a * cr - e * ci);
+            RADAU5_EL(ti, nv, 0, i) = cimag(b[m + i]) + (a * ci + e * cr);
+        }
+        for (int j = 0; j < m; ++j) { /* z = S^-1 r */
+            const double rr = RADAU5_EL(tr, nv, 0, j), ri = RADAU5_EL(ti, nv, 0, j);
+            const beamgen_v4d *cr_ = F->Xre + (size_t)j * nv, *ci_ = F->Xim + (size_t)j * nv;
+            for (int v = 0; v < nv; ++v) {
+                zr[v] += cr_[v] * rr - ci_[v] * ri;
+                zi[v] += cr_[v] * ri + ci_[v] * rr;
+            }
+        }
+        for (int i = 0; i < m; ++i) {
+            const double complex z2 = RADAU5_EL(zr, nv, 0, i) + I * RADAU5_EL(zi, nv, 0, i);
+            b[m + i] = z2;
+            b[i] = (b[i] + z2) * cinv;
+        }
+        return;
     }
-    for (int i = 0; i < m; ++i) {
-        const double complex z2 = RADAU5_EL(zr, nv, 0, i) + I * RADAU5_EL(zi, nv, 0, i);
-        b[m + i] = z2;
-        b[i] = (b[i] + z2) * cinv;
-    }
-#else
+#endif
     for (int i = 0; i < m; ++i) {
         double complex s = 0.0;
         for (int j = 0; j < m; ++j) s += F->A[(size_t)i * m + j] * b[j];
@@ -1079,7 +1090,6 @@ BEAMGEN_INLINE void radau5_solve_complex(int n, const radau5_factors *F, double 
     }
     radau5_lu_solve_complex(m, F->lu_c, F->piv_c, b + m);
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
-#endif
 }
 
 /* x^k for a small k >= 0 (libm's pow costs more than the whole Newton test it serves) */
@@ -1169,11 +1179,12 @@ BEAMGEN_INLINE void bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_jacobia
    first_step <= 0 means choose automatically (scipy's select_initial_step with order 3).
    max_step <= 0 means unlimited. max_steps <= 0 means unlimited.
    bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_integrate (below) runs this loop. */
-BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(int n, const double *y0, const double *t_out, int n_out,
+BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(int n, int avx2_build, const double *y0, const double *t_out, int n_out,
                                            double rtol, double atol, double first_step, double max_step,
                                            long max_steps, int motion_kind, const double *motion_par,
                                            const double *par, double *y_out, int *n_done, double *stats)
 {
+    (void)avx2_build; /* 1 in the AVX2 build: vector stages and inverse solves */
     long n_acc = 0, n_rej = 0, nfev = 0, njev = 0, nlu = 0;
     int k_out = 0;
     int code = RADAU5_OK;
@@ -1209,8 +1220,8 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(int 
                          + 6 * 3 * (size_t)n /* Z, Z0, W, dW, F, Q */
                          + 2 * nn;           /* J, LU_real */
 #ifdef RADAU5_VECTOR_SOLVE
-    const int nv = (n / 2 + 3) / 4;                  /* vectors per row of the reduced inverses */
-    const size_t n_vec = 7 * (size_t)(n / 2) * nv;   /* X, AT, Xre, Xim and the scratch W, Wre, Wim */
+    const int nv = (n / 2 + 3) / 4;                                 /* vectors per row of the inverses */
+    const size_t n_vec = avx2_build ? 7 * (size_t)(n / 2) * nv : 0; /* X, AT, Xre, Xim; scratch W, Wre, Wim */
 #else
     const size_t n_vec = 0;
 #endif
@@ -1252,7 +1263,7 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(int 
     fac.piv_c = fac.piv_r + n;
     fac.X = fac.AT = fac.Xre = fac.Xim = fac.W = fac.Wre = fac.Wim = NULL;
 #ifdef RADAU5_VECTOR_SOLVE
-    {
+    if (avx2_build) {
         const size_t mv = (size_t)(n / 2) * nv;
         beamgen_v4d *v = (beamgen_v4d *)(((uintptr_t)(fac.piv_c + n) + 31) & ~(uintptr_t)31);
         fac.X = v; fac.AT = v + mv; fac.Xre = v + 2 * mv; fac.Xim = v + 3 * mv;
@@ -1373,9 +1384,9 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(int 
                 if (!lu_valid) {
                     fac.cr = MU_REAL / h;
                     fac.cc = MU_COMPLEX / h;
-                    int rc = radau5_factor_real(n, J, &fac);
+                    int rc = radau5_factor_real(n, J, &fac, avx2_build);
                     ++nlu;
-                    if (rc == 0) { rc = radau5_factor_complex(n, J, &fac); ++nlu; }
+                    if (rc == 0) { rc = radau5_factor_complex(n, J, &fac, avx2_build); ++nlu; }
                     if (rc != 0) { code = rc < 0 ? RADAU5_NONFINITE : RADAU5_SINGULAR; goto done; }
                     lu_valid = 1;
                 }
@@ -1399,30 +1410,31 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(int 
                     for (int s = 0; s < 3; ++s)
                         bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_motion(t + h * radau5_C[s], motion_kind, motion_par, u_stage[s]);
 #ifdef bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
-                    for (int j = 0; j < 6; ++j)
-                        u_lanes[j] = (beamgen_v4d){u_stage[0][j], u_stage[1][j], u_stage[2][j], u_stage[2][j]};
+                    if (avx2_build)
+                        for (int j = 0; j < 6; ++j)
+                            u_lanes[j] = (beamgen_v4d){u_stage[0][j], u_stage[1][j], u_stage[2][j], u_stage[2][j]};
 #endif
                     for (k = 0; k < RADAU5_NEWTON_MAXITER; ++k) {
 #ifdef bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
-                        /* the three stages in one call, lane s = stage s (lane 3 repeats stage 2) */
-                        for (int i = 0; i < n; ++i) {
-                            const double z2 = y[i] + Z[2 * n + i];
-                            y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
-                        }
-                        bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs_stages(y_lanes, u_lanes, par, f_lanes);
-                        for (int i = 0; i < n; ++i) {
-                            F[i] = f_lanes[i][0];
-                            F[n + i] = f_lanes[i][1];
-                            F[2 * n + i] = f_lanes[i][2];
-                        }
-                        nfev += 3;
-#else
+                        if (avx2_build) { /* the three stages in one call, lane s = stage s (lane 3 repeats 2) */
+                            for (int i = 0; i < n; ++i) {
+                                const double z2 = y[i] + Z[2 * n + i];
+                                y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
+                            }
+                            bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs_stages(y_lanes, u_lanes, par, f_lanes);
+                            for (int i = 0; i < n; ++i) {
+                                F[i] = f_lanes[i][0];
+                                F[n + i] = f_lanes[i][1];
+                                F[2 * n + i] = f_lanes[i][2];
+                            }
+                            nfev += 3;
+                        } else
+#endif
                         for (int s = 0; s < 3; ++s) {
                             for (int i = 0; i < n; ++i) tmp[i] = y[i] + Z[s * n + i];
                             bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs(tmp, u_stage[s], par, F + s * n);
                             ++nfev;
                         }
-#endif
                         if (!radau5_all_finite(F, 3 * n)) { newton_nonfinite = 1; break; }
 
                         for (int i = 0; i < n; ++i) {
@@ -1432,8 +1444,8 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(int 
                             fc[i] = (F0 * TI_COMPLEX[0] + F1 * TI_COMPLEX[1] + F2 * TI_COMPLEX[2])
                                     - M_complex * (W[n + i] + I * W[2 * n + i]);
                         }
-                        radau5_solve_real(n, &fac, fr);
-                        radau5_solve_complex(n, &fac, fc);
+                        radau5_solve_real(n, &fac, fr, avx2_build);
+                        radau5_solve_complex(n, &fac, fc, avx2_build);
                         for (int i = 0; i < n; ++i) {
                             dW[i] = fr[i];
                             dW[n + i] = creal(fc[i]);
@@ -1486,7 +1498,7 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(int 
                 ZE[i] = (Z[i] * radau5_E[0] + Z[n + i] * radau5_E[1] + Z[2 * n + i] * radau5_E[2]) / h;
                 err[i] = f[i] + ZE[i];
             }
-            radau5_solve_real(n, &fac, err);
+            radau5_solve_real(n, &fac, err, avx2_build);
             for (int i = 0; i < n; ++i) {
                 const double ay = fabs(y[i]), ayn = fabs(y_new[i]);
                 scale[i] = atol + (ay > ayn ? ay : ayn) * rtol;
@@ -1499,7 +1511,7 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(int 
                 bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_fun(t, tmp, motion_kind, motion_par, par, f_new);
                 ++nfev;
                 for (int i = 0; i < n; ++i) err[i] = f_new[i] + ZE[i];
-                radau5_solve_real(n, &fac, err);
+                radau5_solve_real(n, &fac, err, avx2_build);
                 error_norm = radau5_rms_scaled(err, scale, n, n);
             }
 
@@ -1586,18 +1598,28 @@ done:
     return code;
 }
 
-/* The step loop as one function, with n = 20 (the kernel's state count) a compile-time constant:
-   fixed trip counts the compiler can unroll and vectorise. BEAMGEN_CLONES adds an AVX2 build beside the
-   baseline one. */
+/* The step loop, built twice with n = 20 (the kernel's state count) a compile-time constant, so
+   every loop has a fixed trip count: for the baseline ISA and, where BEAMGEN_AVX2 is defined, for AVX2 with the
+   stages in one vector call. `integrate` picks the AVX2 build when the CPU has it. */
 
 
-BEAMGEN_CLONES static int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run_sized(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+
+static int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run_base(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
     double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
     int *n_done, double *stats)
 {
-    return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(20, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
+    return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(20, 0, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
                                     par, y_out, n_done, stats);
 }
+#ifdef BEAMGEN_AVX2
+BEAMGEN_AVX2 static int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run_avx2(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+    double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+    int *n_done, double *stats)
+{
+    return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(20, 1, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
+                                    par, y_out, n_done, stats);
+}
+#endif
 
 int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_integrate(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
     double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
@@ -1607,7 +1629,13 @@ int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_integrate(int n, const double 
         if (n_done) *n_done = 0;
         return RADAU5_BAD_INPUT;
     }
-    return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run_sized(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
+#ifdef BEAMGEN_AVX2
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2"))
+        return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run_avx2(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
+                                    par, y_out, n_done, stats);
+#endif
+    return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run_base(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
                                     par, y_out, n_done, stats);
 }
 

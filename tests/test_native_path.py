@@ -60,57 +60,56 @@ def test_native_radau_agrees_with_scipy_radau_to_the_tolerance(cantilever):
     assert stats["njev"] > 0 and stats["nlu"] >= stats["njev"]  # it is the implicit method, with its own Jacobian
 
 
-def test_stage_batched_and_avx2_builds_give_bitwise_the_scalar_results(cache_env):
-    """The Radau step evaluates its three stages in one vector call (``<prefix>_rhs_stages``) and runs an AVX2
-    clone where the CPU has one. Both do the scalar path's IEEE operations lane by lane, with no FMA, so a
-    30 s run at rtol 1e-6 gives bitwise the same rows and the same step statistics as a build with both
-    switched off (-DBEAMGEN_NO_STAGES -DBEAMGEN_NO_CLONES)."""
+def _native_run(sources: dict, meta: dict, scene, extra_flags=(), rtol: float = 1e-6):
+    """(rows, stats, library, prefix) of a 30 s native run of a kernel built with extra C flags."""
     from generator import build
-    from generator.kernel import kernel_sources
     from generator.native_radau import NativeRadau
+
+    path = build.build_library(sources["c"], meta["kernel"], list(build.DEFAULT_CFLAGS) + list(extra_flags))
+    lib, prefix = build.load_library(path), "bg_" + meta["kernel"]
+    t = simulate.output_times(30.0, 0.01)
+    code, rows, st = NativeRadau(lib, prefix).integrate(
+        np.zeros(meta["states"]), t, rtol, rtol * 1e-3, scene.motion.code,
+        [scene.motion.Omega_s, scene.motion.T_s], parameter_values(meta, scene))
+    assert code == 0 and rows.shape == (len(t), meta["states"])
+    return rows, st, lib, prefix
+
+
+@pytest.mark.parametrize("flags_a, flags_b", [
+    ((), ("-DBEAMGEN_NO_STAGES",)),  # the three stages in one vector call against three scalar calls
+    (("-DBEAMGEN_NO_AVX2",), ("-DBEAMGEN_NO_STAGES", "-DRADAU5_NO_VECTOR_SOLVE")),  # baseline ISA against AVX2
+], ids=["vector-stages", "avx2-build"])
+def test_vectorised_builds_give_bitwise_the_same_results(cache_env, flags_a, flags_b):
+    """The vector stage call does the scalar rhs's IEEE operations lane by lane, and the AVX2 build of the
+    step loop the baseline build's (target "avx2" enables no FMA). So each pair gives bitwise the same rows
+    and the same step statistics over a 30 s run at rtol 1e-6."""
+    from generator.kernel import kernel_sources
 
     scene = builtin("cantilever")
     meta, sources, _ = kernel_sources("mixed", COUNTS, scene, specialize=True)
-    prefix = "bg_" + meta["kernel"]
-    assert f"{prefix}_rhs_stages(" in sources["c"]  # the batched path is generated for this kernel
-    t = simulate.output_times(30.0, 0.01)
-    par = parameter_values(meta, scene)
-    runs = []
-    for extra in ((), ("-DBEAMGEN_NO_STAGES", "-DBEAMGEN_NO_CLONES")):
-        path = build.build_library(sources["c"], meta["kernel"], list(build.DEFAULT_CFLAGS) + list(extra))
-        solver = NativeRadau(build.load_library(path), prefix)
-        runs.append(solver.integrate(np.zeros(meta["states"]), t, 1e-6, 1e-9, scene.motion.code,
-                                     [scene.motion.Omega_s, scene.motion.T_s], par))
-    (code_v, rows_v, st_v), (code_s, rows_s, st_s) = runs
-    assert code_v == code_s == 0 and rows_v.shape == (len(t), meta["states"])
-    assert np.array_equal(rows_v, rows_s)
-    assert {k: st_v[k] for k in ("n_accepted", "nfev", "njev", "nlu")} == \
-        {k: st_s[k] for k in ("n_accepted", "nfev", "njev", "nlu")}
+    assert f"bg_{meta['kernel']}_rhs_stages(" in sources["c"]  # the batched path is generated for this kernel
+    rows_a, st_a, _, _ = _native_run(sources, meta, scene, flags_a)
+    rows_b, st_b, _, _ = _native_run(sources, meta, scene, flags_b)
+    assert np.array_equal(rows_a, rows_b)
+    keys = ("n_accepted", "nfev", "njev", "nlu")
+    assert {k: st_a[k] for k in keys} == {k: st_b[k] for k in keys}
 
 
 def test_explicit_inverse_solves_agree_with_lu_solves(cache_env):
-    """The reduced Newton systems are solved with explicit inverses (Gauss-Jordan, four-lane vectors) unless
-    built with -DRADAU5_NO_VECTOR_SOLVE (LU factors and triangular solves). They differ only in rounding, so
-    over 30 s at rtol 1e-6 u2 agrees to rtol * max|u2| (measured: 1.9e-9 m, about the method's own error).
-    The Newton fixed point does not depend on the matrix, but its convergence does: a wrong inverse would
-    show as more iterations, so rhs calls and steps must agree to 5 %."""
-    from generator import build
+    """The AVX2 build solves the reduced Newton systems with explicit inverses (Gauss-Jordan, four-lane
+    vectors) unless built with -DRADAU5_NO_VECTOR_SOLVE (LU factors and triangular solves). They differ only in
+    rounding, so over 30 s at rtol 1e-6 u2 agrees to rtol * max|u2| (measured: 1.9e-9 m, about the method's
+    own error). The Newton fixed point does not depend on the matrix, but its convergence does: a wrong
+    inverse would show as more iterations, so rhs calls and steps must agree to 5 %."""
     from generator.kernel import kernel_sources
-    from generator.native_radau import NativeRadau
 
     scene = builtin("cantilever")
     meta, sources, _ = kernel_sources("mixed", COUNTS, scene, specialize=True)
-    prefix = "bg_" + meta["kernel"]
     t = simulate.output_times(30.0, 0.01)
     par = parameter_values(meta, scene)
     runs = []
     for extra in ((), ("-DRADAU5_NO_VECTOR_SOLVE",)):
-        path = build.build_library(sources["c"], meta["kernel"], list(build.DEFAULT_CFLAGS) + list(extra))
-        lib = build.load_library(path)
-        solver = NativeRadau(lib, prefix)
-        code, rows, st = solver.integrate(np.zeros(meta["states"]), t, 1e-6, 1e-9, scene.motion.code,
-                                          [scene.motion.Omega_s, scene.motion.T_s], par)
-        assert code == 0 and rows.shape == (len(t), meta["states"])
+        rows, st, lib, prefix = _native_run(sources, meta, scene, extra)
         out = np.empty(2)
         u2 = np.array([build_out(lib, prefix, y, scene.motion.inputs(tk), par, out) for tk, y in zip(t, rows)])
         runs.append((u2, st))

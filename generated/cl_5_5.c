@@ -698,12 +698,14 @@ typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is c
 
 #if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
 #define bg_cl_5_5_HAVE_RHS_STAGES 1
+#define bg_cl_5_5_RHS_STAGES_WORK 0 /* vectors of workspace the caller provides */
+
 /* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
    of bg_cl_5_5_rhs on vectors, so each lane is bitwise what bg_cl_5_5_rhs gives. The AVX2 build of the
-   Radau step evaluates its three stages with it. */
-BEAMGEN_AVX2 static void bg_cl_5_5_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out)
+   Radau step evaluates its three stages with it. w: bg_cl_5_5_RHS_STAGES_WORK vectors (none: NULL). */
+BEAMGEN_AVX2 static void bg_cl_5_5_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out, beamgen_v4d *restrict w)
 {
-    (void)y; (void)u; (void)par;
+    (void)y; (void)u; (void)par; (void)w;
     const beamgen_v4d t0 = par[2]*y[1];
     const beamgen_v4d t1 = par[3]*y[2];
     const beamgen_v4d t2 = par[4]*y[3];
@@ -1071,13 +1073,15 @@ BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 
 /* The factorisations for one step size: the real Newton matrix MU_REAL/h I - J and the complex one
    MU_COMPLEX/h I - J (Hairer & Wanner IV.8), reduced to m = n/2 when J has the second-order structure.
-   Reduced, the AVX2 build keeps them as explicit inverses in four-lane vectors (RADAU5_VECTOR_SOLVE): each
+   Reduced, the AVX2 build keeps them (m <= RADAU5_VECTOR_MAX_M) as explicit inverses in four-lane vectors: each
    Newton iteration then costs a few short matrix-vector products with no chain of dependent operations,
    where triangular solves are bound by latency at these sizes. Otherwise, and in the baseline build (where
    four-lane vectors are emulated and slower than LU), LU factors with partial pivoting. */
 #if defined(BEAMGEN_AVX2) && !defined(RADAU5_NO_VECTOR_SOLVE)
 #define RADAU5_VECTOR_SOLVE 1
 #endif
+/* Largest m for the inverses: measured side by side, 10 % faster than LU at m = 10, 10 % slower at m = 20 */
+#define RADAU5_VECTOR_MAX_M 12
 typedef struct {
     int reduced;
     double cr;         /* MU_REAL / h of the factors */
@@ -1487,10 +1491,18 @@ BEAMGEN_INLINE int bg_cl_5_5_radau5_run(int n, int avx2_build, const double *y0,
                          + 2 * nn;           /* J, LU_real */
 #ifdef RADAU5_VECTOR_SOLVE
     const int nv = (n / 2 + 3) / 4;                                 /* vectors per row of the inverses */
-    const size_t n_vec = avx2_build ? 7 * (size_t)(n / 2) * nv : 0; /* X, AT, Xre, Xim; scratch W, Wre, Wim */
+    const int vector = avx2_build && n / 2 <= RADAU5_VECTOR_MAX_M; /* solve by inverses, not LU */
+    const size_t n_inv = vector ? 7 * (size_t)(n / 2) * nv : 0;      /* X, AT, Xre, Xim; scratch W, Wre, Wim */
 #else
-    const size_t n_vec = 0;
+    const int vector = 0;
+    const size_t n_inv = 0;
 #endif
+#ifdef bg_cl_5_5_HAVE_RHS_STAGES
+    const size_t n_work = avx2_build ? (size_t)bg_cl_5_5_RHS_STAGES_WORK : 0; /* a split rhs's workspace */
+#else
+    const size_t n_work = 0;
+#endif
+    const size_t n_vec = n_inv + n_work;
     const size_t bytes = nn * sizeof(double complex) + (size_t)n * sizeof(double complex)
                          + n_dbl * sizeof(double) + 2 * (size_t)n * sizeof(int)
                          + (n_vec ? n_vec * sizeof(beamgen_v4d) + 32 : 0); /* + 32: room to align them */
@@ -1528,13 +1540,17 @@ BEAMGEN_INLINE int bg_cl_5_5_radau5_run(int n, int avx2_build, const double *y0,
     fac.piv_r = (int *)d;
     fac.piv_c = fac.piv_r + n;
     fac.X = fac.AT = fac.Xre = fac.Xim = fac.W = fac.Wre = fac.Wim = NULL;
+    beamgen_v4d *vectors = (beamgen_v4d *)(((uintptr_t)(fac.piv_c + n) + 31) & ~(uintptr_t)31);
+    (void)vectors;
 #ifdef RADAU5_VECTOR_SOLVE
-    if (avx2_build) {
+    if (n_inv) {
         const size_t mv = (size_t)(n / 2) * nv;
-        beamgen_v4d *v = (beamgen_v4d *)(((uintptr_t)(fac.piv_c + n) + 31) & ~(uintptr_t)31);
-        fac.X = v; fac.AT = v + mv; fac.Xre = v + 2 * mv; fac.Xim = v + 3 * mv;
-        fac.W = v + 4 * mv; fac.Wre = v + 5 * mv; fac.Wim = v + 6 * mv;
+        fac.X = vectors; fac.AT = vectors + mv; fac.Xre = vectors + 2 * mv; fac.Xim = vectors + 3 * mv;
+        fac.W = vectors + 4 * mv; fac.Wre = vectors + 5 * mv; fac.Wim = vectors + 6 * mv;
     }
+#endif
+#ifdef bg_cl_5_5_HAVE_RHS_STAGES
+    beamgen_v4d *stage_work = n_work ? vectors + n_inv : NULL;
 #endif
 
     const double MU_REAL = radau5_mu_real();
@@ -1650,9 +1666,9 @@ BEAMGEN_INLINE int bg_cl_5_5_radau5_run(int n, int avx2_build, const double *y0,
                 if (!lu_valid) {
                     fac.cr = MU_REAL / h;
                     fac.cc = MU_COMPLEX / h;
-                    int rc = radau5_factor_real(n, J, &fac, avx2_build);
+                    int rc = radau5_factor_real(n, J, &fac, vector);
                     ++nlu;
-                    if (rc == 0) { rc = radau5_factor_complex(n, J, &fac, avx2_build); ++nlu; }
+                    if (rc == 0) { rc = radau5_factor_complex(n, J, &fac, vector); ++nlu; }
                     if (rc != 0) { code = rc < 0 ? RADAU5_NONFINITE : RADAU5_SINGULAR; goto done; }
                     lu_valid = 1;
                 }
@@ -1687,7 +1703,7 @@ BEAMGEN_INLINE int bg_cl_5_5_radau5_run(int n, int avx2_build, const double *y0,
                                 const double z2 = y[i] + Z[2 * n + i];
                                 y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
                             }
-                            bg_cl_5_5_rhs_stages(y_lanes, u_lanes, par, f_lanes);
+                            bg_cl_5_5_rhs_stages(y_lanes, u_lanes, par, f_lanes, stage_work);
                             for (int i = 0; i < n; ++i) {
                                 F[i] = f_lanes[i][0];
                                 F[n + i] = f_lanes[i][1];
@@ -1710,8 +1726,8 @@ BEAMGEN_INLINE int bg_cl_5_5_radau5_run(int n, int avx2_build, const double *y0,
                             fc[i] = (F0 * TI_COMPLEX[0] + F1 * TI_COMPLEX[1] + F2 * TI_COMPLEX[2])
                                     - M_complex * (W[n + i] + I * W[2 * n + i]);
                         }
-                        radau5_solve_real(n, &fac, fr, avx2_build);
-                        radau5_solve_complex(n, &fac, fc, avx2_build);
+                        radau5_solve_real(n, &fac, fr, vector);
+                        radau5_solve_complex(n, &fac, fc, vector);
                         for (int i = 0; i < n; ++i) {
                             dW[i] = fr[i];
                             dW[n + i] = creal(fc[i]);
@@ -1764,7 +1780,7 @@ BEAMGEN_INLINE int bg_cl_5_5_radau5_run(int n, int avx2_build, const double *y0,
                 ZE[i] = (Z[i] * radau5_E[0] + Z[n + i] * radau5_E[1] + Z[2 * n + i] * radau5_E[2]) / h;
                 err[i] = f[i] + ZE[i];
             }
-            radau5_solve_real(n, &fac, err, avx2_build);
+            radau5_solve_real(n, &fac, err, vector);
             for (int i = 0; i < n; ++i) {
                 const double ay = fabs(y[i]), ayn = fabs(y_new[i]);
                 scale[i] = atol + (ay > ayn ? ay : ayn) * rtol;
@@ -1777,7 +1793,7 @@ BEAMGEN_INLINE int bg_cl_5_5_radau5_run(int n, int avx2_build, const double *y0,
                 bg_cl_5_5_radau5_fun(t, tmp, motion_kind, motion_par, par, f_new);
                 ++nfev;
                 for (int i = 0; i < n; ++i) err[i] = f_new[i] + ZE[i];
-                radau5_solve_real(n, &fac, err, avx2_build);
+                radau5_solve_real(n, &fac, err, vector);
                 error_norm = radau5_rms_scaled(err, scale, n, n);
             }
 

@@ -1279,6 +1279,320 @@ typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is c
 #endif /* BEAMGEN_VECTOR_DEFINED */
 
 
+#if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
+#define bg_mixed_5_5_6_5_HAVE_RHS_STAGES 1
+#define bg_mixed_5_5_6_5_RHS_STAGES_WORK 413 /* vectors of workspace the caller provides */
+
+BEAMGEN_AVX2 __attribute__((noinline)) static void bg_mixed_5_5_6_5_rhs_stages_part1(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict w)
+{
+    (void)y; (void)u; (void)par;
+    w[0] = 0.5*(y[5]*y[5]);
+    w[1] = 0.5*(y[6]*y[6]);
+    w[2] = 0.5*(y[7]*y[7]);
+    w[3] = 0.5*(y[8]*y[8]);
+    w[4] = 0.5*(y[9]*y[9]);
+    w[5] = par[31]*y[6];
+    w[6] = par[32]*y[7];
+    w[7] = par[33]*y[8];
+    w[8] = par[34]*y[9];
+    w[9] = par[36]*y[7];
+    w[10] = par[37]*y[8];
+    w[11] = par[38]*y[9];
+    w[12] = par[40]*y[8];
+    w[13] = par[41]*y[9];
+    w[14] = par[43]*y[9];
+    w[15] = par[46]*y[6];
+    w[16] = par[47]*y[7];
+    w[17] = par[48]*y[8];
+    w[18] = par[49]*y[9];
+    w[19] = par[51]*y[7];
+    w[20] = par[52]*y[8];
+    w[21] = par[53]*y[9];
+    w[22] = par[55]*y[8];
+    w[23] = par[56]*y[9];
+    w[24] = par[58]*y[9];
+    w[25] = par[61]*y[6];
+    w[26] = par[62]*y[7];
+    w[27] = par[63]*y[8];
+    w[28] = par[64]*y[9];
+    w[29] = par[66]*y[7];
+    w[30] = par[67]*y[8];
+    w[31] = par[68]*y[9];
+    w[32] = par[70]*y[8];
+    w[33] = par[71]*y[9];
+    w[34] = par[73]*y[9];
+    w[35] = par[76]*y[6];
+    w[36] = par[77]*y[7];
+    w[37] = par[78]*y[8];
+    w[38] = par[79]*y[9];
+    w[39] = par[81]*y[7];
+    w[40] = par[82]*y[8];
+    w[41] = par[83]*y[9];
+    w[42] = par[85]*y[8];
+    w[43] = par[86]*y[9];
+    w[44] = par[88]*y[9];
+    w[45] = par[91]*y[6];
+    w[46] = par[92]*y[7];
+    w[47] = par[93]*y[8];
+    w[48] = par[94]*y[9];
+    w[49] = par[96]*y[7];
+    w[50] = par[97]*y[8];
+    w[51] = par[98]*y[9];
+    w[52] = par[100]*y[8];
+    w[53] = par[101]*y[9];
+    w[54] = par[103]*y[9];
+    w[55] = par[106]*y[6];
+    w[56] = par[107]*y[7];
+    w[57] = par[108]*y[8];
+    w[58] = par[109]*y[9];
+    w[59] = par[111]*y[7];
+    w[60] = par[112]*y[8];
+    w[61] = par[113]*y[9];
+    w[62] = par[115]*y[8];
+    w[63] = par[116]*y[9];
+    w[64] = par[118]*y[9];
+    w[65] = 2.0*y[15];
+    w[66] = 2.0*y[16];
+    w[67] = 2.0*y[17];
+    w[68] = 2.0*y[18];
+    w[69] = 2.0*y[19];
+    w[70] = par[249]*y[5];
+    w[71] = par[250]*y[6];
+    w[72] = par[251]*y[7];
+    w[73] = par[252]*y[8];
+    w[74] = par[253]*y[9];
+    w[75] = u[0]*u[0];
+    w[76] = par[235]*y[1];
+    w[77] = par[236]*y[2];
+    w[78] = par[237]*y[3];
+    w[79] = par[238]*y[4];
+    w[80] = par[254]*y[5];
+    w[81] = par[255]*y[6];
+    w[82] = par[256]*y[7];
+    w[83] = par[257]*y[8];
+    w[84] = par[258]*y[9];
+    w[85] = par[240]*y[2];
+    w[86] = par[241]*y[3];
+    w[87] = par[242]*y[4];
+    w[88] = par[259]*y[5];
+    w[89] = par[260]*y[6];
+    w[90] = par[261]*y[7];
+    w[91] = par[262]*y[8];
+    w[92] = par[263]*y[9];
+    w[93] = par[244]*y[3];
+    w[94] = par[245]*y[4];
+    w[95] = par[264]*y[5];
+    w[96] = par[265]*y[6];
+    w[97] = par[266]*y[7];
+    w[98] = par[267]*y[8];
+    w[99] = par[268]*y[9];
+    w[100] = par[247]*y[4];
+    w[101] = par[269]*y[5];
+    w[102] = par[270]*y[6];
+    w[103] = par[271]*y[7];
+    w[104] = par[272]*y[8];
+    w[105] = par[273]*y[9];
+    w[106] = 2.0*y[10];
+    w[107] = 2.0*y[11];
+    w[108] = 2.0*y[12];
+    w[109] = 2.0*y[13];
+    w[110] = 2.0*y[14];
+    w[111] = par[249]*y[0];
+    w[112] = par[254]*y[1];
+    w[113] = par[259]*y[2];
+    w[114] = par[264]*y[3];
+    w[115] = par[269]*y[4];
+    w[116] = par[275]*y[6];
+    w[117] = par[276]*y[7];
+    w[118] = par[277]*y[8];
+    w[119] = par[278]*y[9];
+    w[120] = par[30]*y[5];
+    w[121] = par[45]*y[5];
+    w[122] = par[60]*y[5];
+    w[123] = par[75]*y[5];
+    w[124] = par[90]*y[5];
+    w[125] = par[105]*y[5];
+    w[126] = u[0]*u[2];
+    w[127] = par[250]*y[0];
+    w[128] = par[255]*y[1];
+    w[129] = par[260]*y[2];
+    w[130] = par[265]*y[3];
+    w[131] = par[270]*y[4];
+    w[132] = par[280]*y[7];
+    w[133] = par[281]*y[8];
+    w[134] = par[282]*y[9];
+    w[135] = par[31]*y[5];
+    w[136] = par[35]*y[6];
+    w[137] = par[46]*y[5];
+    w[138] = par[50]*y[6];
+    w[139] = par[61]*y[5];
+    w[140] = par[65]*y[6];
+    w[141] = par[76]*y[5];
+    w[142] = par[80]*y[6];
+    w[143] = par[91]*y[5];
+    w[144] = par[95]*y[6];
+    w[145] = par[106]*y[5];
+    w[146] = par[110]*y[6];
+    w[147] = par[251]*y[0];
+    w[148] = par[256]*y[1];
+    w[149] = par[261]*y[2];
+    w[150] = par[266]*y[3];
+    w[151] = par[271]*y[4];
+    w[152] = par[284]*y[8];
+    w[153] = par[285]*y[9];
+    w[154] = par[32]*y[5];
+    w[155] = par[36]*y[6];
+    w[156] = par[39]*y[7];
+    w[157] = par[47]*y[5];
+    w[158] = par[51]*y[6];
+    w[159] = par[54]*y[7];
+    w[160] = par[62]*y[5];
+    w[161] = par[66]*y[6];
+    w[162] = par[69]*y[7];
+    w[163] = par[77]*y[5];
+    w[164] = par[81]*y[6];
+    w[165] = par[84]*y[7];
+    w[166] = par[92]*y[5];
+    w[167] = par[96]*y[6];
+    w[168] = par[99]*y[7];
+    w[169] = par[107]*y[5];
+    w[170] = par[111]*y[6];
+    w[171] = par[114]*y[7];
+    w[172] = par[252]*y[0];
+    w[173] = par[257]*y[1];
+    w[174] = par[262]*y[2];
+    w[175] = par[267]*y[3];
+    w[176] = par[272]*y[4];
+    w[177] = par[287]*y[9];
+    w[178] = par[33]*y[5];
+    w[179] = par[37]*y[6];
+    w[180] = par[40]*y[7];
+    w[181] = par[42]*y[8];
+    w[182] = par[48]*y[5];
+    w[183] = par[52]*y[6];
+    w[184] = par[55]*y[7];
+    w[185] = par[57]*y[8];
+    w[186] = par[63]*y[5];
+    w[187] = par[67]*y[6];
+    w[188] = par[70]*y[7];
+    w[189] = par[72]*y[8];
+    w[190] = par[78]*y[5];
+    w[191] = par[82]*y[6];
+    w[192] = par[85]*y[7];
+    w[193] = par[87]*y[8];
+    w[194] = par[93]*y[5];
+    w[195] = par[97]*y[6];
+    w[196] = par[100]*y[7];
+    w[197] = par[102]*y[8];
+    w[198] = par[108]*y[5];
+    w[199] = par[112]*y[6];
+    w[200] = par[115]*y[7];
+    w[201] = par[117]*y[8];
+    w[202] = par[253]*y[0];
+    w[203] = par[258]*y[1];
+    w[204] = par[263]*y[2];
+    w[205] = par[268]*y[3];
+    w[206] = par[273]*y[4];
+    w[207] = par[34]*y[5];
+    w[208] = par[38]*y[6];
+    w[209] = par[41]*y[7];
+    w[210] = par[43]*y[8];
+    w[211] = par[44]*y[9];
+    w[212] = par[49]*y[5];
+    w[213] = par[53]*y[6];
+    w[214] = par[56]*y[7];
+    w[215] = par[58]*y[8];
+    w[216] = par[59]*y[9];
+    w[217] = par[64]*y[5];
+    w[218] = par[68]*y[6];
+    w[219] = par[71]*y[7];
+    w[220] = par[73]*y[8];
+    w[221] = par[74]*y[9];
+    w[222] = par[79]*y[5];
+    w[223] = par[83]*y[6];
+    w[224] = par[86]*y[7];
+    w[225] = par[88]*y[8];
+    w[226] = par[89]*y[9];
+    w[227] = par[94]*y[5];
+    w[228] = par[98]*y[6];
+    w[229] = par[101]*y[7];
+    w[230] = par[103]*y[8];
+    w[231] = par[104]*y[9];
+    w[232] = par[109]*y[5];
+    w[233] = par[113]*y[6];
+    w[234] = par[116]*y[7];
+    w[235] = par[118]*y[8];
+    w[236] = par[119]*y[9];
+    w[334] = par[0]*y[0] + par[1]*y[1] + par[2]*y[2] + par[3]*y[3] + par[4]*y[4] + par[30]*w[0] + par[35]*w[1] + par[39]*w[2] + par[42]*w[3] + par[44]*w[4] + y[5]*w[5] + y[5]*w[6] + y[5]*w[7] + y[5]*w[8] + y[6]*w[10] + y[6]*w[11] + y[6]*w[9] + y[7]*w[12] + y[7]*w[13] + y[8]*w[14];
+    w[335] = par[5]*y[0] + par[6]*y[1] + par[7]*y[2] + par[8]*y[3] + par[9]*y[4] + par[45]*w[0] + par[50]*w[1] + par[54]*w[2] + par[57]*w[3] + par[59]*w[4] + y[5]*w[15] + y[5]*w[16] + y[5]*w[17] + y[5]*w[18] + y[6]*w[19] + y[6]*w[20] + y[6]*w[21] + y[7]*w[22] + y[7]*w[23] + y[8]*w[24];
+    w[336] = par[10]*y[0] + par[11]*y[1] + par[12]*y[2] + par[13]*y[3] + par[14]*y[4] + par[60]*w[0] + par[65]*w[1] + par[69]*w[2] + par[72]*w[3] + par[74]*w[4] + y[5]*w[25] + y[5]*w[26] + y[5]*w[27] + y[5]*w[28] + y[6]*w[29] + y[6]*w[30] + y[6]*w[31] + y[7]*w[32] + y[7]*w[33] + y[8]*w[34];
+    w[337] = par[15]*y[0] + par[16]*y[1] + par[17]*y[2] + par[18]*y[3] + par[19]*y[4] + par[75]*w[0] + par[80]*w[1] + par[84]*w[2] + par[87]*w[3] + par[89]*w[4] + y[5]*w[35] + y[5]*w[36] + y[5]*w[37] + y[5]*w[38] + y[6]*w[39] + y[6]*w[40] + y[6]*w[41] + y[7]*w[42] + y[7]*w[43] + y[8]*w[44];
+    w[338] = par[20]*y[0] + par[21]*y[1] + par[22]*y[2] + par[23]*y[3] + par[24]*y[4] + par[90]*w[0] + par[95]*w[1] + par[99]*w[2] + par[102]*w[3] + par[104]*w[4] + y[5]*w[45] + y[5]*w[46] + y[5]*w[47] + y[5]*w[48] + y[6]*w[49] + y[6]*w[50] + y[6]*w[51] + y[7]*w[52] + y[7]*w[53] + y[8]*w[54];
+    w[339] = par[25]*y[0] + par[26]*y[1] + par[27]*y[2] + par[28]*y[3] + par[29]*y[4] + par[105]*w[0] + par[110]*w[1] + par[114]*w[2] + par[117]*w[3] + par[119]*w[4] + y[5]*w[55] + y[5]*w[56] + y[5]*w[57] + y[5]*w[58] + y[6]*w[59] + y[6]*w[60] + y[6]*w[61] + y[7]*w[62] + y[7]*w[63] + y[8]*w[64];
+    w[340] = par[160]*w[334] + par[161]*w[335] + par[162]*w[336] + par[163]*w[337] + par[164]*w[338] + par[165]*w[339];
+    w[341] = par[161]*w[334] + par[166]*w[335] + par[167]*w[336] + par[168]*w[337] + par[169]*w[338] + par[170]*w[339];
+    w[342] = par[162]*w[334] + par[167]*w[335] + par[171]*w[336] + par[172]*w[337] + par[173]*w[338] + par[174]*w[339];
+    w[343] = par[163]*w[334] + par[168]*w[335] + par[172]*w[336] + par[175]*w[337] + par[176]*w[338] + par[177]*w[339];
+    w[344] = par[164]*w[334] + par[169]*w[335] + par[173]*w[336] + par[176]*w[337] + par[178]*w[338] + par[179]*w[339];
+    w[345] = par[165]*w[334] + par[170]*w[335] + par[174]*w[336] + par[177]*w[337] + par[179]*w[338] + par[180]*w[339];
+    w[392] = par[120]*y[5] + par[121]*y[6] + par[122]*y[7] + par[123]*y[8] + par[124]*y[9];
+}
+
+BEAMGEN_AVX2 __attribute__((noinline)) static void bg_mixed_5_5_6_5_rhs_stages_part2(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict w)
+{
+    (void)y; (void)u; (void)par;
+    w[393] = par[125]*y[5] + par[126]*y[6] + par[127]*y[7] + par[128]*y[8] + par[129]*y[9];
+    w[394] = par[130]*y[5] + par[131]*y[6] + par[132]*y[7] + par[133]*y[8] + par[134]*y[9];
+    w[395] = par[135]*y[5] + par[136]*y[6] + par[137]*y[7] + par[138]*y[8] + par[139]*y[9];
+    w[396] = par[140]*y[5] + par[141]*y[6] + par[142]*y[7] + par[143]*y[8] + par[144]*y[9];
+    w[397] = par[145]*w[392] + par[146]*w[393] + par[147]*w[394] + par[148]*w[395] + par[149]*w[396];
+    w[398] = par[146]*w[392] + par[150]*w[393] + par[151]*w[394] + par[152]*w[395] + par[153]*w[396];
+    w[399] = par[147]*w[392] + par[151]*w[393] + par[154]*w[394] + par[155]*w[395] + par[156]*w[396];
+    w[400] = par[148]*w[392] + par[152]*w[393] + par[155]*w[394] + par[157]*w[395] + par[158]*w[396];
+    w[401] = par[149]*w[392] + par[153]*w[393] + par[156]*w[394] + par[158]*w[395] + par[159]*w[396];
+    w[403] = -par[0]*w[340] - par[5]*w[341] - par[10]*w[342] - par[15]*w[343] - par[20]*w[344] - par[25]*w[345] + par[213]*u[0]*u[3] - par[213]*u[4] + u[0]*(par[249]*w[65] + par[250]*w[66] + par[251]*w[67] + par[252]*w[68] + par[253]*w[69]) + u[1]*(w[70] + w[71] + w[72] + w[73] + w[74]) + w[75]*(par[224] + par[234]*y[0] + w[76] + w[77] + w[78] + w[79]);
+    w[404] = -par[1]*w[340] - par[6]*w[341] - par[11]*w[342] - par[16]*w[343] - par[21]*w[344] - par[26]*w[345] + par[214]*u[0]*u[3] - par[214]*u[4] + u[0]*(par[254]*w[65] + par[255]*w[66] + par[256]*w[67] + par[257]*w[68] + par[258]*w[69]) + u[1]*(w[80] + w[81] + w[82] + w[83] + w[84]) + w[75]*(par[225] + par[235]*y[0] + par[239]*y[1] + w[85] + w[86] + w[87]);
+    w[405] = -par[2]*w[340] - par[7]*w[341] - par[12]*w[342] - par[17]*w[343] - par[22]*w[344] - par[27]*w[345] + par[215]*u[0]*u[3] - par[215]*u[4] + u[0]*(par[259]*w[65] + par[260]*w[66] + par[261]*w[67] + par[262]*w[68] + par[263]*w[69]) + u[1]*(w[88] + w[89] + w[90] + w[91] + w[92]) + w[75]*(par[226] + par[236]*y[0] + par[240]*y[1] + par[243]*y[2] + w[93] + w[94]);
+    w[406] = -par[3]*w[340] - par[8]*w[341] - par[13]*w[342] - par[18]*w[343] - par[23]*w[344] - par[28]*w[345] + par[216]*u[0]*u[3] - par[216]*u[4] + u[0]*(par[264]*w[65] + par[265]*w[66] + par[266]*w[67] + par[267]*w[68] + par[268]*w[69]) + u[1]*(w[95] + w[96] + w[97] + w[98] + w[99]) + w[75]*(par[227] + par[237]*y[0] + par[241]*y[1] + par[244]*y[2] + par[246]*y[3] + w[100]);
+    w[407] = -par[4]*w[340] - par[9]*w[341] - par[14]*w[342] - par[19]*w[343] - par[24]*w[344] - par[29]*w[345] + par[217]*u[0]*u[3] - par[217]*u[4] + u[0]*(par[269]*w[65] + par[270]*w[66] + par[271]*w[67] + par[272]*w[68] + par[273]*w[69]) + u[1]*(w[101] + w[102] + w[103] + w[104] + w[105]) + w[75]*(par[228] + par[238]*y[0] + par[242]*y[1] + par[245]*y[2] + par[247]*y[3] + par[248]*y[4]);
+    w[408] = -par[120]*w[397] - par[125]*w[398] - par[130]*w[399] - par[135]*w[400] - par[140]*w[401] - par[218]*w[126] - par[218]*u[5] + u[0]*(-par[249]*w[106] - par[254]*w[107] - par[259]*w[108] - par[264]*w[109] - par[269]*w[110]) + u[1]*(-par[229] - w[111] - w[112] - w[113] - w[114] - w[115]) - w[340]*w[120] - w[340]*w[5] - w[340]*w[6] - w[340]*w[7] - w[340]*w[8] - w[341]*w[121] - w[341]*w[15] - w[341]*w[16] - w[341]*w[17] - w[341]*w[18] - w[342]*w[122] - w[342]*w[25] - w[342]*w[26] - w[342]*w[27] - w[342]*w[28] - w[343]*w[123] - w[343]*w[35] - w[343]*w[36] - w[343]*w[37] - w[343]*w[38] - w[344]*w[124] - w[344]*w[45] - w[344]*w[46] - w[344]*w[47] - w[344]*w[48] - w[345]*w[125] - w[345]*w[55] - w[345]*w[56] - w[345]*w[57] - w[345]*w[58] + w[75]*(par[274]*y[5] + w[116] + w[117] + w[118] + w[119]);
+    w[409] = -par[121]*w[397] - par[126]*w[398] - par[131]*w[399] - par[136]*w[400] - par[141]*w[401] - par[219]*w[126] - par[219]*u[5] + u[0]*(-par[250]*w[106] - par[255]*w[107] - par[260]*w[108] - par[265]*w[109] - par[270]*w[110]) + u[1]*(-par[230] - w[127] - w[128] - w[129] - w[130] - w[131]) - w[340]*w[10] - w[340]*w[11] - w[340]*w[135] - w[340]*w[136] - w[340]*w[9] - w[341]*w[137] - w[341]*w[138] - w[341]*w[19] - w[341]*w[20] - w[341]*w[21] - w[342]*w[139] - w[342]*w[140] - w[342]*w[29] - w[342]*w[30] - w[342]*w[31] - w[343]*w[141] - w[343]*w[142] - w[343]*w[39] - w[343]*w[40] - w[343]*w[41] - w[344]*w[143] - w[344]*w[144] - w[344]*w[49] - w[344]*w[50] - w[344]*w[51] - w[345]*w[145] - w[345]*w[146] - w[345]*w[59] - w[345]*w[60] - w[345]*w[61] + w[75]*(par[275]*y[5] + par[279]*y[6] + w[132] + w[133] + w[134]);
+    w[410] = -par[122]*w[397] - par[127]*w[398] - par[132]*w[399] - par[137]*w[400] - par[142]*w[401] - par[220]*w[126] - par[220]*u[5] + u[0]*(-par[251]*w[106] - par[256]*w[107] - par[261]*w[108] - par[266]*w[109] - par[271]*w[110]) + u[1]*(-par[231] - w[147] - w[148] - w[149] - w[150] - w[151]) - w[340]*w[12] - w[340]*w[13] - w[340]*w[154] - w[340]*w[155] - w[340]*w[156] - w[341]*w[157] - w[341]*w[158] - w[341]*w[159] - w[341]*w[22] - w[341]*w[23] - w[342]*w[160] - w[342]*w[161] - w[342]*w[162] - w[342]*w[32] - w[342]*w[33] - w[343]*w[163] - w[343]*w[164] - w[343]*w[165] - w[343]*w[42] - w[343]*w[43] - w[344]*w[166] - w[344]*w[167] - w[344]*w[168] - w[344]*w[52] - w[344]*w[53] - w[345]*w[169] - w[345]*w[170] - w[345]*w[171] - w[345]*w[62] - w[345]*w[63] + w[75]*(par[276]*y[5] + par[280]*y[6] + par[283]*y[7] + w[152] + w[153]);
+    w[411] = -par[123]*w[397] - par[128]*w[398] - par[133]*w[399] - par[138]*w[400] - par[143]*w[401] - par[221]*w[126] - par[221]*u[5] + u[0]*(-par[252]*w[106] - par[257]*w[107] - par[262]*w[108] - par[267]*w[109] - par[272]*w[110]) + u[1]*(-par[232] - w[172] - w[173] - w[174] - w[175] - w[176]) - w[340]*w[14] - w[340]*w[178] - w[340]*w[179] - w[340]*w[180] - w[340]*w[181] - w[341]*w[182] - w[341]*w[183] - w[341]*w[184] - w[341]*w[185] - w[341]*w[24] - w[342]*w[186] - w[342]*w[187] - w[342]*w[188] - w[342]*w[189] - w[342]*w[34] - w[343]*w[190] - w[343]*w[191] - w[343]*w[192] - w[343]*w[193] - w[343]*w[44] - w[344]*w[194] - w[344]*w[195] - w[344]*w[196] - w[344]*w[197] - w[344]*w[54] - w[345]*w[198] - w[345]*w[199] - w[345]*w[200] - w[345]*w[201] - w[345]*w[64] + w[75]*(par[277]*y[5] + par[281]*y[6] + par[284]*y[7] + par[286]*y[8] + w[177]);
+    w[412] = -par[124]*w[397] - par[129]*w[398] - par[134]*w[399] - par[139]*w[400] - par[144]*w[401] - par[222]*w[126] - par[222]*u[5] + u[0]*(-par[253]*w[106] - par[258]*w[107] - par[263]*w[108] - par[268]*w[109] - par[273]*w[110]) + u[1]*(-par[233] - w[202] - w[203] - w[204] - w[205] - w[206]) - w[340]*w[207] - w[340]*w[208] - w[340]*w[209] - w[340]*w[210] - w[340]*w[211] - w[341]*w[212] - w[341]*w[213] - w[341]*w[214] - w[341]*w[215] - w[341]*w[216] - w[342]*w[217] - w[342]*w[218] - w[342]*w[219] - w[342]*w[220] - w[342]*w[221] - w[343]*w[222] - w[343]*w[223] - w[343]*w[224] - w[343]*w[225] - w[343]*w[226] - w[344]*w[227] - w[344]*w[228] - w[344]*w[229] - w[344]*w[230] - w[344]*w[231] - w[345]*w[232] - w[345]*w[233] - w[345]*w[234] - w[345]*w[235] - w[345]*w[236] + w[75]*(par[278]*y[5] + par[282]*y[6] + par[285]*y[7] + par[287]*y[8] + par[288]*y[9]);
+}
+
+/* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
+   of bg_mixed_5_5_6_5_rhs on vectors, so each lane is bitwise what bg_mixed_5_5_6_5_rhs gives. The AVX2 build of the
+   Radau step evaluates its three stages with it. w: bg_mixed_5_5_6_5_RHS_STAGES_WORK vectors (none: NULL). */
+BEAMGEN_AVX2 static void bg_mixed_5_5_6_5_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out, beamgen_v4d *restrict w)
+{
+    (void)y; (void)u; (void)par; (void)w;
+    bg_mixed_5_5_6_5_rhs_stages_part1(y, u, par, w);
+    bg_mixed_5_5_6_5_rhs_stages_part2(y, u, par, w);
+    out[0] = y[10];
+    out[1] = y[11];
+    out[2] = y[12];
+    out[3] = y[13];
+    out[4] = y[14];
+    out[5] = y[15];
+    out[6] = y[16];
+    out[7] = y[17];
+    out[8] = y[18];
+    out[9] = y[19];
+    out[10] = par[184]*w[403] + par[185]*w[404] + par[186]*w[405] + par[187]*w[406] + par[188]*w[407];
+    out[11] = par[185]*w[403] + par[189]*w[404] + par[190]*w[405] + par[191]*w[406] + par[192]*w[407];
+    out[12] = par[186]*w[403] + par[190]*w[404] + par[193]*w[405] + par[194]*w[406] + par[195]*w[407];
+    out[13] = par[187]*w[403] + par[191]*w[404] + par[194]*w[405] + par[196]*w[406] + par[197]*w[407];
+    out[14] = par[188]*w[403] + par[192]*w[404] + par[195]*w[405] + par[197]*w[406] + par[198]*w[407];
+    out[15] = par[199]*w[412] + par[200]*w[408] + par[201]*w[409] + par[202]*w[410] + par[203]*w[411];
+    out[16] = par[201]*w[408] + par[204]*w[412] + par[205]*w[409] + par[206]*w[410] + par[207]*w[411];
+    out[17] = par[202]*w[408] + par[206]*w[409] + par[208]*w[412] + par[209]*w[410] + par[210]*w[411];
+    out[18] = par[203]*w[408] + par[207]*w[409] + par[210]*w[410] + par[211]*w[412] + par[212]*w[411];
+    out[19] = par[183]*w[412] + par[199]*w[408] + par[204]*w[409] + par[208]*w[410] + par[211]*w[411];
+}
+#endif
+
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------
@@ -1511,13 +1825,15 @@ BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 
 /* The factorisations for one step size: the real Newton matrix MU_REAL/h I - J and the complex one
    MU_COMPLEX/h I - J (Hairer & Wanner IV.8), reduced to m = n/2 when J has the second-order structure.
-   Reduced, the AVX2 build keeps them as explicit inverses in four-lane vectors (RADAU5_VECTOR_SOLVE): each
+   Reduced, the AVX2 build keeps them (m <= RADAU5_VECTOR_MAX_M) as explicit inverses in four-lane vectors: each
    Newton iteration then costs a few short matrix-vector products with no chain of dependent operations,
    where triangular solves are bound by latency at these sizes. Otherwise, and in the baseline build (where
    four-lane vectors are emulated and slower than LU), LU factors with partial pivoting. */
 #if defined(BEAMGEN_AVX2) && !defined(RADAU5_NO_VECTOR_SOLVE)
 #define RADAU5_VECTOR_SOLVE 1
 #endif
+/* Largest m for the inverses: measured side by side, 10 % faster than LU at m = 10, 10 % slower at m = 20 */
+#define RADAU5_VECTOR_MAX_M 12
 typedef struct {
     int reduced;
     double cr;         /* MU_REAL / h of the factors */
@@ -1927,10 +2243,18 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_radau5_run(int n, int avx2_build, const doub
                          + 2 * nn;           /* J, LU_real */
 #ifdef RADAU5_VECTOR_SOLVE
     const int nv = (n / 2 + 3) / 4;                                 /* vectors per row of the inverses */
-    const size_t n_vec = avx2_build ? 7 * (size_t)(n / 2) * nv : 0; /* X, AT, Xre, Xim; scratch W, Wre, Wim */
+    const int vector = avx2_build && n / 2 <= RADAU5_VECTOR_MAX_M; /* solve by inverses, not LU */
+    const size_t n_inv = vector ? 7 * (size_t)(n / 2) * nv : 0;      /* X, AT, Xre, Xim; scratch W, Wre, Wim */
 #else
-    const size_t n_vec = 0;
+    const int vector = 0;
+    const size_t n_inv = 0;
 #endif
+#ifdef bg_mixed_5_5_6_5_HAVE_RHS_STAGES
+    const size_t n_work = avx2_build ? (size_t)bg_mixed_5_5_6_5_RHS_STAGES_WORK : 0; /* a split rhs's workspace */
+#else
+    const size_t n_work = 0;
+#endif
+    const size_t n_vec = n_inv + n_work;
     const size_t bytes = nn * sizeof(double complex) + (size_t)n * sizeof(double complex)
                          + n_dbl * sizeof(double) + 2 * (size_t)n * sizeof(int)
                          + (n_vec ? n_vec * sizeof(beamgen_v4d) + 32 : 0); /* + 32: room to align them */
@@ -1968,13 +2292,17 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_radau5_run(int n, int avx2_build, const doub
     fac.piv_r = (int *)d;
     fac.piv_c = fac.piv_r + n;
     fac.X = fac.AT = fac.Xre = fac.Xim = fac.W = fac.Wre = fac.Wim = NULL;
+    beamgen_v4d *vectors = (beamgen_v4d *)(((uintptr_t)(fac.piv_c + n) + 31) & ~(uintptr_t)31);
+    (void)vectors;
 #ifdef RADAU5_VECTOR_SOLVE
-    if (avx2_build) {
+    if (n_inv) {
         const size_t mv = (size_t)(n / 2) * nv;
-        beamgen_v4d *v = (beamgen_v4d *)(((uintptr_t)(fac.piv_c + n) + 31) & ~(uintptr_t)31);
-        fac.X = v; fac.AT = v + mv; fac.Xre = v + 2 * mv; fac.Xim = v + 3 * mv;
-        fac.W = v + 4 * mv; fac.Wre = v + 5 * mv; fac.Wim = v + 6 * mv;
+        fac.X = vectors; fac.AT = vectors + mv; fac.Xre = vectors + 2 * mv; fac.Xim = vectors + 3 * mv;
+        fac.W = vectors + 4 * mv; fac.Wre = vectors + 5 * mv; fac.Wim = vectors + 6 * mv;
     }
+#endif
+#ifdef bg_mixed_5_5_6_5_HAVE_RHS_STAGES
+    beamgen_v4d *stage_work = n_work ? vectors + n_inv : NULL;
 #endif
 
     const double MU_REAL = radau5_mu_real();
@@ -2090,9 +2418,9 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_radau5_run(int n, int avx2_build, const doub
                 if (!lu_valid) {
                     fac.cr = MU_REAL / h;
                     fac.cc = MU_COMPLEX / h;
-                    int rc = radau5_factor_real(n, J, &fac, avx2_build);
+                    int rc = radau5_factor_real(n, J, &fac, vector);
                     ++nlu;
-                    if (rc == 0) { rc = radau5_factor_complex(n, J, &fac, avx2_build); ++nlu; }
+                    if (rc == 0) { rc = radau5_factor_complex(n, J, &fac, vector); ++nlu; }
                     if (rc != 0) { code = rc < 0 ? RADAU5_NONFINITE : RADAU5_SINGULAR; goto done; }
                     lu_valid = 1;
                 }
@@ -2127,7 +2455,7 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_radau5_run(int n, int avx2_build, const doub
                                 const double z2 = y[i] + Z[2 * n + i];
                                 y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
                             }
-                            bg_mixed_5_5_6_5_rhs_stages(y_lanes, u_lanes, par, f_lanes);
+                            bg_mixed_5_5_6_5_rhs_stages(y_lanes, u_lanes, par, f_lanes, stage_work);
                             for (int i = 0; i < n; ++i) {
                                 F[i] = f_lanes[i][0];
                                 F[n + i] = f_lanes[i][1];
@@ -2150,8 +2478,8 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_radau5_run(int n, int avx2_build, const doub
                             fc[i] = (F0 * TI_COMPLEX[0] + F1 * TI_COMPLEX[1] + F2 * TI_COMPLEX[2])
                                     - M_complex * (W[n + i] + I * W[2 * n + i]);
                         }
-                        radau5_solve_real(n, &fac, fr, avx2_build);
-                        radau5_solve_complex(n, &fac, fc, avx2_build);
+                        radau5_solve_real(n, &fac, fr, vector);
+                        radau5_solve_complex(n, &fac, fc, vector);
                         for (int i = 0; i < n; ++i) {
                             dW[i] = fr[i];
                             dW[n + i] = creal(fc[i]);
@@ -2204,7 +2532,7 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_radau5_run(int n, int avx2_build, const doub
                 ZE[i] = (Z[i] * radau5_E[0] + Z[n + i] * radau5_E[1] + Z[2 * n + i] * radau5_E[2]) / h;
                 err[i] = f[i] + ZE[i];
             }
-            radau5_solve_real(n, &fac, err, avx2_build);
+            radau5_solve_real(n, &fac, err, vector);
             for (int i = 0; i < n; ++i) {
                 const double ay = fabs(y[i]), ayn = fabs(y_new[i]);
                 scale[i] = atol + (ay > ayn ? ay : ayn) * rtol;
@@ -2217,7 +2545,7 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_radau5_run(int n, int avx2_build, const doub
                 bg_mixed_5_5_6_5_radau5_fun(t, tmp, motion_kind, motion_par, par, f_new);
                 ++nfev;
                 for (int i = 0; i < n; ++i) err[i] = f_new[i] + ZE[i];
-                radau5_solve_real(n, &fac, err, avx2_build);
+                radau5_solve_real(n, &fac, err, vector);
                 error_norm = radau5_rms_scaled(err, scale, n, n);
             }
 

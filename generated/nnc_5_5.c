@@ -1662,6 +1662,537 @@ typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is c
 #endif /* BEAMGEN_VECTOR_DEFINED */
 
 
+#if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
+#define bg_nnc_5_5_HAVE_RHS_STAGES 1
+#define bg_nnc_5_5_RHS_STAGES_WORK 633 /* vectors of workspace the caller provides */
+
+BEAMGEN_AVX2 __attribute__((noinline)) static void bg_nnc_5_5_rhs_stages_part1(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict w)
+{
+    (void)y; (void)u; (void)par;
+    w[0] = par[147]*y[1];
+    w[1] = par[148]*y[2];
+    w[2] = par[149]*y[3];
+    w[3] = par[150]*y[4];
+    w[4] = y[5]*y[5];
+    w[5] = 0.5*w[4];
+    w[6] = y[6]*y[6];
+    w[7] = 0.5*w[6];
+    w[8] = y[7]*y[7];
+    w[9] = 0.5*w[8];
+    w[10] = y[8]*y[8];
+    w[11] = 0.5*w[10];
+    w[12] = y[9]*y[9];
+    w[13] = 0.5*w[12];
+    w[14] = 2.0*y[15];
+    w[15] = 2.0*y[16];
+    w[16] = 2.0*y[17];
+    w[17] = 2.0*y[18];
+    w[18] = 2.0*y[19];
+    w[19] = par[243]*y[5];
+    w[20] = par[244]*y[6];
+    w[21] = par[245]*y[7];
+    w[22] = par[246]*y[8];
+    w[23] = par[247]*y[9];
+    w[24] = u[0]*u[0];
+    w[25] = par[229]*y[1];
+    w[26] = par[230]*y[2];
+    w[27] = par[231]*y[3];
+    w[28] = par[232]*y[4];
+    w[29] = par[1]*y[6];
+    w[30] = y[5]*w[29];
+    w[31] = par[2]*y[7];
+    w[32] = y[5]*w[31];
+    w[33] = par[3]*y[8];
+    w[34] = y[5]*w[33];
+    w[35] = par[4]*y[9];
+    w[36] = y[5]*w[35];
+    w[37] = par[6]*y[7];
+    w[38] = y[6]*w[37];
+    w[39] = par[7]*y[8];
+    w[40] = y[6]*w[39];
+    w[41] = par[8]*y[9];
+    w[42] = y[6]*w[41];
+    w[43] = par[10]*y[8];
+    w[44] = y[7]*w[43];
+    w[45] = par[11]*y[9];
+    w[46] = y[7]*w[45];
+    w[47] = par[13]*y[9];
+    w[48] = y[8]*w[47];
+    w[49] = par[152]*y[2];
+    w[50] = par[153]*y[3];
+    w[51] = par[154]*y[4];
+    w[52] = par[248]*y[5];
+    w[53] = par[249]*y[6];
+    w[54] = par[250]*y[7];
+    w[55] = par[251]*y[8];
+    w[56] = par[252]*y[9];
+    w[57] = par[234]*y[2];
+    w[58] = par[235]*y[3];
+    w[59] = par[236]*y[4];
+    w[60] = par[16]*y[6];
+    w[61] = y[5]*w[60];
+    w[62] = par[17]*y[7];
+    w[63] = y[5]*w[62];
+    w[64] = par[18]*y[8];
+    w[65] = y[5]*w[64];
+    w[66] = par[19]*y[9];
+    w[67] = y[5]*w[66];
+    w[68] = par[21]*y[7];
+    w[69] = y[6]*w[68];
+    w[70] = par[22]*y[8];
+    w[71] = y[6]*w[70];
+    w[72] = par[23]*y[9];
+    w[73] = y[6]*w[72];
+    w[74] = par[25]*y[8];
+    w[75] = y[7]*w[74];
+    w[76] = par[26]*y[9];
+    w[77] = y[7]*w[76];
+    w[78] = par[28]*y[9];
+    w[79] = y[8]*w[78];
+    w[80] = par[156]*y[3];
+    w[81] = par[157]*y[4];
+    w[82] = par[253]*y[5];
+    w[83] = par[254]*y[6];
+    w[84] = par[255]*y[7];
+    w[85] = par[256]*y[8];
+    w[86] = par[257]*y[9];
+    w[87] = par[238]*y[3];
+    w[88] = par[239]*y[4];
+    w[89] = par[31]*y[6];
+    w[90] = y[5]*w[89];
+    w[91] = par[32]*y[7];
+    w[92] = y[5]*w[91];
+    w[93] = par[33]*y[8];
+    w[94] = y[5]*w[93];
+    w[95] = par[34]*y[9];
+    w[96] = y[5]*w[95];
+    w[97] = par[36]*y[7];
+    w[98] = y[6]*w[97];
+    w[99] = par[37]*y[8];
+    w[100] = y[6]*w[99];
+    w[101] = par[38]*y[9];
+    w[102] = y[6]*w[101];
+    w[103] = par[40]*y[8];
+    w[104] = y[7]*w[103];
+    w[105] = par[41]*y[9];
+    w[106] = y[7]*w[105];
+    w[107] = par[43]*y[9];
+    w[108] = y[8]*w[107];
+    w[109] = par[159]*y[4];
+    w[110] = par[258]*y[5];
+    w[111] = par[259]*y[6];
+    w[112] = par[260]*y[7];
+    w[113] = par[261]*y[8];
+    w[114] = par[262]*y[9];
+    w[115] = par[241]*y[4];
+    w[116] = par[46]*y[6];
+    w[117] = y[5]*w[116];
+    w[118] = par[47]*y[7];
+    w[119] = y[5]*w[118];
+    w[120] = par[48]*y[8];
+    w[121] = y[5]*w[120];
+    w[122] = par[49]*y[9];
+    w[123] = y[5]*w[122];
+    w[124] = par[51]*y[7];
+    w[125] = y[6]*w[124];
+    w[126] = par[52]*y[8];
+    w[127] = y[6]*w[126];
+    w[128] = par[53]*y[9];
+    w[129] = y[6]*w[128];
+    w[130] = par[55]*y[8];
+    w[131] = y[7]*w[130];
+    w[132] = par[56]*y[9];
+    w[133] = y[7]*w[132];
+    w[134] = par[58]*y[9];
+    w[135] = y[8]*w[134];
+    w[136] = par[263]*y[5];
+    w[137] = par[264]*y[6];
+    w[138] = par[265]*y[7];
+    w[139] = par[266]*y[8];
+    w[140] = par[267]*y[9];
+    w[141] = par[61]*y[6];
+    w[142] = y[5]*w[141];
+    w[143] = par[62]*y[7];
+    w[144] = y[5]*w[143];
+    w[145] = par[63]*y[8];
+    w[146] = y[5]*w[145];
+    w[147] = par[64]*y[9];
+    w[148] = y[5]*w[147];
+    w[149] = par[66]*y[7];
+    w[150] = y[6]*w[149];
+    w[151] = par[67]*y[8];
+    w[152] = y[6]*w[151];
+    w[153] = par[68]*y[9];
+    w[154] = y[6]*w[153];
+    w[155] = par[70]*y[8];
+    w[156] = y[7]*w[155];
+    w[157] = par[71]*y[9];
+    w[158] = y[7]*w[157];
+    w[159] = par[73]*y[9];
+    w[160] = y[8]*w[159];
+    w[161] = par[162]*y[6];
+    w[162] = par[163]*y[7];
+    w[163] = par[164]*y[8];
+    w[164] = par[165]*y[9];
+    w[165] = 0.5*(y[5]*y[5]*y[5]);
+    w[166] = 0.5*(y[6]*y[6]*y[6]);
+    w[167] = par[90]*w[166];
+    w[168] = 0.5*(y[7]*y[7]*y[7]);
+    w[169] = par[100]*w[168];
+    w[170] = 0.5*(y[8]*y[8]*y[8]);
+    w[171] = par[106]*w[170];
+    w[172] = 0.5*(y[9]*y[9]*y[9]);
+    w[173] = par[109]*w[172];
+    w[174] = 2.0*y[10];
+    w[175] = 2.0*y[11];
+    w[176] = 2.0*y[12];
+    w[177] = 2.0*y[13];
+    w[178] = 2.0*y[14];
+    w[179] = par[243]*y[0];
+    w[180] = par[248]*y[1];
+    w[181] = par[253]*y[2];
+    w[182] = par[258]*y[3];
+    w[183] = par[263]*y[4];
+    w[184] = par[269]*y[6];
+    w[185] = par[270]*y[7];
+    w[186] = par[271]*y[8];
+    w[187] = par[272]*y[9];
+    w[188] = par[0]*y[5];
+    w[189] = par[15]*y[5];
+    w[190] = par[30]*y[5];
+    w[191] = par[45]*y[5];
+    w[192] = par[60]*y[5];
+    w[193] = u[0]*u[2];
+    w[194] = 1.5*w[4];
+    w[195] = par[76]*w[194];
+    w[196] = par[77]*w[194];
+    w[197] = par[78]*w[194];
+    w[198] = par[79]*w[194];
+    w[199] = 1.5*w[6];
+    w[200] = par[80]*w[199];
+    w[201] = 1.5*w[8];
+    w[202] = par[84]*w[201];
+    w[203] = 1.5*w[10];
+    w[204] = par[87]*w[203];
+    w[205] = 1.5*w[12];
+    w[206] = par[89]*w[205];
+    w[207] = par[91]*w[199];
+    w[208] = y[7]*w[207];
+    w[209] = par[92]*w[199];
+    w[210] = y[8]*w[209];
+    w[211] = par[93]*w[199];
+    w[212] = y[9]*w[211];
+    w[213] = par[94]*w[201];
+    w[214] = y[6]*w[213];
+    w[215] = par[97]*w[203];
+    w[216] = y[6]*w[215];
+    w[217] = par[99]*w[205];
+    w[218] = y[6]*w[217];
+    w[219] = par[101]*w[201];
+    w[220] = y[8]*w[219];
+    w[221] = par[102]*w[201];
+    w[222] = y[9]*w[221];
+    w[223] = par[103]*w[203];
+    w[224] = y[7]*w[223];
+    w[225] = par[105]*w[205];
+    w[226] = y[7]*w[225];
+    w[227] = par[107]*w[203];
+    w[228] = y[9]*w[227];
+    w[229] = par[108]*w[205];
+    w[230] = y[8]*w[229];
+    w[231] = 3.0*y[5];
+    w[232] = y[6]*w[231];
+    w[233] = par[81]*y[7];
+    w[234] = par[82]*w[232];
+    w[235] = par[83]*w[232];
+    w[236] = y[7]*w[231];
+    w[237] = par[85]*y[8];
+    w[238] = par[86]*w[236];
+    w[239] = y[8]*w[231];
+    w[240] = par[88]*y[9];
+    w[241] = 3.0*y[6];
+    w[242] = y[8]*w[241];
+    w[243] = par[95]*w[242];
+    w[244] = y[9]*w[241];
+    w[245] = par[96]*w[244];
+    w[246] = par[98]*w[242];
+    w[247] = 3.0*y[7];
+    w[248] = y[9]*w[247];
+    w[249] = par[104]*w[248];
+}
+
+BEAMGEN_AVX2 __attribute__((noinline)) static void bg_nnc_5_5_rhs_stages_part2(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict w)
+{
+    (void)y; (void)u; (void)par;
+    w[250] = par[167]*y[7];
+    w[251] = par[168]*y[8];
+    w[252] = par[169]*y[9];
+    w[253] = par[76]*w[165];
+    w[254] = par[120]*w[168];
+    w[255] = par[126]*w[170];
+    w[256] = par[129]*w[172];
+    w[257] = par[244]*y[0];
+    w[258] = par[249]*y[1];
+    w[259] = par[254]*y[2];
+    w[260] = par[259]*y[3];
+    w[261] = par[264]*y[4];
+    w[262] = par[274]*y[7];
+    w[263] = par[275]*y[8];
+    w[264] = par[276]*y[9];
+    w[265] = par[1]*y[5];
+    w[266] = par[5]*y[6];
+    w[267] = par[16]*y[5];
+    w[268] = par[20]*y[6];
+    w[269] = par[31]*y[5];
+    w[270] = par[35]*y[6];
+    w[271] = par[46]*y[5];
+    w[272] = par[50]*y[6];
+    w[273] = par[61]*y[5];
+    w[274] = par[65]*y[6];
+    w[275] = par[80]*w[194];
+    w[276] = par[81]*w[194];
+    w[277] = y[7]*w[276];
+    w[278] = par[82]*w[194];
+    w[279] = y[8]*w[278];
+    w[280] = par[83]*w[194];
+    w[281] = y[9]*w[280];
+    w[282] = par[90]*w[199];
+    w[283] = par[111]*w[199];
+    w[284] = par[112]*w[199];
+    w[285] = par[113]*w[199];
+    w[286] = par[114]*w[201];
+    w[287] = par[117]*w[203];
+    w[288] = par[119]*w[205];
+    w[289] = par[121]*w[201];
+    w[290] = y[8]*w[289];
+    w[291] = par[122]*w[201];
+    w[292] = y[9]*w[291];
+    w[293] = par[123]*w[203];
+    w[294] = y[7]*w[293];
+    w[295] = par[125]*w[205];
+    w[296] = y[7]*w[295];
+    w[297] = par[127]*w[203];
+    w[298] = y[9]*w[297];
+    w[299] = par[128]*w[205];
+    w[300] = y[8]*w[299];
+    w[301] = par[91]*w[232];
+    w[302] = par[92]*w[232];
+    w[303] = par[93]*w[232];
+    w[304] = par[95]*w[236];
+    w[305] = par[96]*w[236];
+    w[306] = par[98]*w[239];
+    w[307] = par[115]*w[242];
+    w[308] = par[116]*w[244];
+    w[309] = par[118]*w[242];
+    w[310] = par[124]*w[248];
+    w[311] = par[171]*y[8];
+    w[312] = par[172]*y[9];
+    w[313] = par[77]*w[165];
+    w[314] = par[111]*w[166];
+    w[315] = par[136]*w[170];
+    w[316] = par[139]*w[172];
+    w[317] = par[245]*y[0];
+    w[318] = par[250]*y[1];
+    w[319] = par[255]*y[2];
+    w[320] = par[260]*y[3];
+    w[321] = par[265]*y[4];
+    w[322] = par[278]*y[8];
+    w[323] = par[279]*y[9];
+    w[324] = par[2]*y[5];
+    w[325] = par[6]*y[6];
+    w[326] = par[9]*y[7];
+    w[327] = par[17]*y[5];
+    w[328] = par[21]*y[6];
+    w[329] = par[24]*y[7];
+    w[330] = par[32]*y[5];
+    w[331] = par[36]*y[6];
+    w[332] = par[39]*y[7];
+    w[333] = par[47]*y[5];
+    w[334] = par[51]*y[6];
+    w[335] = par[54]*y[7];
+    w[336] = par[62]*y[5];
+    w[337] = par[66]*y[6];
+    w[338] = par[69]*y[7];
+    w[339] = par[84]*w[194];
+    w[340] = par[85]*w[194];
+    w[341] = y[8]*w[340];
+    w[342] = par[86]*w[194];
+    w[343] = y[9]*w[342];
+    w[344] = par[100]*w[201];
+    w[345] = par[114]*w[199];
+    w[346] = par[115]*w[199];
+    w[347] = y[8]*w[346];
+    w[348] = par[116]*w[199];
+    w[349] = y[9]*w[348];
+    w[350] = par[120]*w[201];
+    w[351] = par[131]*w[201];
+    w[352] = par[132]*w[201];
+    w[353] = par[133]*w[203];
+    w[354] = par[135]*w[205];
+    w[355] = par[137]*w[203];
+    w[356] = y[9]*w[355];
+    w[357] = par[138]*w[205];
+    w[358] = y[8]*w[357];
+    w[359] = par[94]*w[232];
+    w[360] = par[95]*w[232];
+    w[361] = y[8]*w[360];
+    w[362] = par[96]*w[232];
+    w[363] = y[9]*w[362];
+    w[364] = par[101]*w[236];
+    w[365] = par[102]*w[236];
+    w[366] = par[104]*w[239];
+    w[367] = par[121]*w[242];
+    w[368] = par[122]*w[244];
+    w[369] = par[124]*w[242];
+    w[370] = y[9]*w[369];
+    w[371] = par[134]*w[248];
+    w[372] = par[174]*y[9];
+    w[373] = par[78]*w[165];
+    w[374] = par[112]*w[166];
+    w[375] = par[131]*w[168];
+    w[376] = par[143]*w[172];
+    w[377] = par[246]*y[0];
+    w[378] = par[251]*y[1];
+    w[379] = par[256]*y[2];
+    w[380] = par[261]*y[3];
+    w[381] = par[266]*y[4];
+    w[382] = par[281]*y[9];
+    w[383] = par[3]*y[5];
+    w[384] = par[7]*y[6];
+    w[385] = par[10]*y[7];
+    w[386] = par[12]*y[8];
+    w[387] = par[18]*y[5];
+    w[388] = par[22]*y[6];
+    w[389] = par[25]*y[7];
+    w[390] = par[27]*y[8];
+    w[391] = par[33]*y[5];
+    w[392] = par[37]*y[6];
+    w[393] = par[40]*y[7];
+    w[394] = par[42]*y[8];
+    w[395] = par[48]*y[5];
+    w[396] = par[52]*y[6];
+    w[397] = par[55]*y[7];
+    w[398] = par[57]*y[8];
+    w[399] = par[63]*y[5];
+    w[400] = par[67]*y[6];
+    w[401] = par[70]*y[7];
+    w[402] = par[72]*y[8];
+    w[403] = par[87]*w[194];
+    w[404] = par[88]*w[194];
+    w[405] = y[9]*w[404];
+    w[406] = par[106]*w[203];
+    w[407] = par[117]*w[199];
+    w[408] = par[118]*w[199];
+    w[409] = y[9]*w[408];
+    w[410] = par[126]*w[203];
+    w[411] = par[133]*w[201];
+    w[412] = par[134]*w[201];
+    w[413] = y[9]*w[412];
+    w[414] = par[136]*w[203];
+    w[415] = par[141]*w[203];
+    w[416] = par[142]*w[205];
+    w[417] = par[97]*w[232];
+    w[418] = par[98]*w[232];
+    w[419] = y[9]*w[418];
+    w[420] = par[103]*w[236];
+    w[421] = par[104]*w[236];
+    w[422] = y[9]*w[421];
+    w[423] = par[107]*w[239];
+    w[424] = par[123]*w[242];
+    w[425] = par[124]*w[244];
+    w[426] = par[127]*w[242];
+    w[427] = par[137]*w[248];
+    w[428] = par[79]*w[165];
+    w[429] = par[113]*w[166];
+    w[430] = par[132]*w[168];
+    w[431] = par[141]*w[170];
+    w[432] = par[247]*y[0];
+    w[433] = par[252]*y[1];
+    w[434] = par[257]*y[2];
+    w[435] = par[262]*y[3];
+    w[436] = par[267]*y[4];
+    w[437] = par[4]*y[5];
+    w[438] = par[8]*y[6];
+    w[439] = par[11]*y[7];
+    w[440] = par[13]*y[8];
+    w[441] = par[14]*y[9];
+    w[442] = par[19]*y[5];
+    w[443] = par[23]*y[6];
+    w[444] = par[26]*y[7];
+    w[445] = par[28]*y[8];
+    w[446] = par[29]*y[9];
+    w[447] = par[34]*y[5];
+    w[448] = par[38]*y[6];
+    w[449] = par[41]*y[7];
+    w[450] = par[43]*y[8];
+    w[451] = par[44]*y[9];
+    w[452] = par[49]*y[5];
+    w[453] = par[53]*y[6];
+    w[454] = par[56]*y[7];
+    w[455] = par[58]*y[8];
+    w[456] = par[59]*y[9];
+    w[457] = par[64]*y[5];
+    w[458] = par[68]*y[6];
+    w[459] = par[71]*y[7];
+    w[460] = par[73]*y[8];
+    w[461] = par[74]*y[9];
+    w[462] = par[89]*w[194];
+    w[463] = par[109]*w[205];
+    w[464] = par[119]*w[199];
+    w[465] = par[129]*w[205];
+    w[466] = par[135]*w[201];
+    w[467] = par[139]*w[205];
+    w[468] = par[142]*w[203];
+    w[469] = par[143]*w[205];
+    w[470] = par[99]*w[232];
+    w[471] = par[105]*w[236];
+    w[472] = par[108]*w[239];
+    w[473] = par[125]*w[244];
+    w[474] = par[128]*w[242];
+    w[475] = par[138]*w[248];
+    w[623] = -par[0]*w[5] - par[5]*w[7] - par[9]*w[9] - par[12]*w[11] - par[14]*w[13] - par[146]*y[0] + par[207]*u[0]*u[3] - par[207]*u[4] + u[0]*(par[243]*w[14] + par[244]*w[15] + par[245]*w[16] + par[246]*w[17] + par[247]*w[18]) + u[1]*(w[19] + w[20] + w[21] + w[22] + w[23]) - w[0] - w[1] - w[2] + w[24]*(par[218] + par[228]*y[0] + w[25] + w[26] + w[27] + w[28]) - w[3] - w[30] - w[32] - w[34] - w[36] - w[38] - w[40] - w[42] - w[44] - w[46] - w[48];
+    w[624] = -par[15]*w[5] - par[20]*w[7] - par[24]*w[9] - par[27]*w[11] - par[29]*w[13] - par[147]*y[0] - par[151]*y[1] + par[208]*u[0]*u[3] - par[208]*u[4] + u[0]*(par[248]*w[14] + par[249]*w[15] + par[250]*w[16] + par[251]*w[17] + par[252]*w[18]) + u[1]*(w[52] + w[53] + w[54] + w[55] + w[56]) + w[24]*(par[219] + par[229]*y[0] + par[233]*y[1] + w[57] + w[58] + w[59]) - w[49] - w[50] - w[51] - w[61] - w[63] - w[65] - w[67] - w[69] - w[71] - w[73] - w[75] - w[77] - w[79];
+    w[625] = -par[30]*w[5] - par[35]*w[7] - par[39]*w[9] - par[42]*w[11] - par[44]*w[13] - par[148]*y[0] - par[152]*y[1] - par[155]*y[2] + par[209]*u[0]*u[3] - par[209]*u[4] + u[0]*(par[253]*w[14] + par[254]*w[15] + par[255]*w[16] + par[256]*w[17] + par[257]*w[18]) + u[1]*(w[82] + w[83] + w[84] + w[85] + w[86]) - w[100] - w[102] - w[104] - w[106] - w[108] + w[24]*(par[220] + par[230]*y[0] + par[234]*y[1] + par[237]*y[2] + w[87] + w[88]) - w[80] - w[81] - w[90] - w[92] - w[94] - w[96] - w[98];
+    w[626] = -par[45]*w[5] - par[50]*w[7] - par[54]*w[9] - par[57]*w[11] - par[59]*w[13] - par[149]*y[0] - par[153]*y[1] - par[156]*y[2] - par[158]*y[3] + par[210]*u[0]*u[3] - par[210]*u[4] + u[0]*(par[258]*w[14] + par[259]*w[15] + par[260]*w[16] + par[261]*w[17] + par[262]*w[18]) + u[1]*(w[110] + w[111] + w[112] + w[113] + w[114]) - w[109] - w[117] - w[119] - w[121] - w[123] - w[125] - w[127] - w[129] - w[131] - w[133] - w[135] + w[24]*(par[221] + par[231]*y[0] + par[235]*y[1] + par[238]*y[2] + par[240]*y[3] + w[115]);
+    w[627] = -par[60]*w[5] - par[65]*w[7] - par[69]*w[9] - par[72]*w[11] - par[74]*w[13] - par[150]*y[0] - par[154]*y[1] - par[157]*y[2] - par[159]*y[3] - par[160]*y[4] + par[211]*u[0]*u[3] - par[211]*u[4] + u[0]*(par[263]*w[14] + par[264]*w[15] + par[265]*w[16] + par[266]*w[17] + par[267]*w[18]) + u[1]*(w[136] + w[137] + w[138] + w[139] + w[140]) - w[142] - w[144] - w[146] - w[148] - w[150] - w[152] - w[154] - w[156] - w[158] - w[160] + w[24]*(par[222] + par[232]*y[0] + par[236]*y[1] + par[239]*y[2] + par[241]*y[3] + par[242]*y[4]);
+    w[628] = -par[75]*w[165] - par[161]*y[5] - par[212]*w[193] - par[212]*u[5] + u[0]*(-par[243]*w[174] - par[248]*w[175] - par[253]*w[176] - par[258]*w[177] - par[263]*w[178]) + u[1]*(-par[223] - w[179] - w[180] - w[181] - w[182] - w[183]) - y[0]*w[188] - y[0]*w[29] - y[0]*w[31] - y[0]*w[33] - y[0]*w[35] - y[1]*w[189] - y[1]*w[60] - y[1]*w[62] - y[1]*w[64] - y[1]*w[66] - y[2]*w[190] - y[2]*w[89] - y[2]*w[91] - y[2]*w[93] - y[2]*w[95] - y[3]*w[116] - y[3]*w[118] - y[3]*w[120] - y[3]*w[122] - y[3]*w[191] - y[4]*w[141] - y[4]*w[143] - y[4]*w[145] - y[4]*w[147] - y[4]*w[192] - y[5]*w[200] - y[5]*w[202] - y[5]*w[204] - y[5]*w[206] - y[6]*w[195] - y[7]*w[196] - y[7]*w[243] - y[7]*w[245] - y[8]*w[197] - y[8]*w[234] - y[8]*w[249] - y[9]*w[198] - y[9]*w[235] - y[9]*w[238] - y[9]*w[246] - w[161] - w[162] - w[163] - w[164] - w[167] - w[169] - w[171] - w[173] - w[208] - w[210] - w[212] - w[214] - w[216] - w[218] - w[220] - w[222] - w[224] - w[226] - w[228] - w[230] - w[232]*w[233] - w[236]*w[237] - w[239]*w[240] + w[24]*(par[268]*y[5] + w[184] + w[185] + w[186] + w[187]);
+    w[629] = -par[110]*w[166] - par[162]*y[5] - par[166]*y[6] - par[213]*w[193] - par[213]*u[5] + u[0]*(-par[244]*w[174] - par[249]*w[175] - par[254]*w[176] - par[259]*w[177] - par[264]*w[178]) + u[1]*(-par[224] - w[257] - w[258] - w[259] - w[260] - w[261]) - y[0]*w[265] - y[0]*w[266] - y[0]*w[37] - y[0]*w[39] - y[0]*w[41] - y[1]*w[267] - y[1]*w[268] - y[1]*w[68] - y[1]*w[70] - y[1]*w[72] - y[2]*w[101] - y[2]*w[269] - y[2]*w[270] - y[2]*w[97] - y[2]*w[99] - y[3]*w[124] - y[3]*w[126] - y[3]*w[128] - y[3]*w[271] - y[3]*w[272] - y[4]*w[149] - y[4]*w[151] - y[4]*w[153] - y[4]*w[273] - y[4]*w[274] - y[5]*w[213] - y[5]*w[215] - y[5]*w[217] - y[5]*w[282] - y[6]*w[275] - y[6]*w[286] - y[6]*w[287] - y[6]*w[288] - y[7]*w[283] - y[7]*w[301] - y[7]*w[307] - y[7]*w[308] - y[8]*w[284] - y[8]*w[302] - y[8]*w[304] - y[8]*w[310] - y[9]*w[285] - y[9]*w[303] - y[9]*w[305] - y[9]*w[306] - y[9]*w[309] + w[24]*(par[269]*y[5] + par[273]*y[6] + w[262] + w[263] + w[264]) - w[250] - w[251] - w[252] - w[253] - w[254] - w[255] - w[256] - w[277] - w[279] - w[281] - w[290] - w[292] - w[294] - w[296] - w[298] - w[300];
+    w[630] = -par[130]*w[168] - par[163]*y[5] - par[167]*y[6] - par[170]*y[7] - par[214]*w[193] - par[214]*u[5] + u[0]*(-par[245]*w[174] - par[250]*w[175] - par[255]*w[176] - par[260]*w[177] - par[265]*w[178]) + u[1]*(-par[225] - w[317] - w[318] - w[319] - w[320] - w[321]) - y[0]*w[324] - y[0]*w[325] - y[0]*w[326] - y[0]*w[43] - y[0]*w[45] - y[1]*w[327] - y[1]*w[328] - y[1]*w[329] - y[1]*w[74] - y[1]*w[76] - y[2]*w[103] - y[2]*w[105] - y[2]*w[330] - y[2]*w[331] - y[2]*w[332] - y[3]*w[130] - y[3]*w[132] - y[3]*w[333] - y[3]*w[334] - y[3]*w[335] - y[4]*w[155] - y[4]*w[157] - y[4]*w[336] - y[4]*w[337] - y[4]*w[338] - y[5]*w[207] - y[5]*w[223] - y[5]*w[225] - y[5]*w[344] - y[6]*w[276] - y[6]*w[293] - y[6]*w[295] - y[6]*w[350] - y[7]*w[339] - y[7]*w[345] - y[7]*w[353] - y[7]*w[354] - y[7]*w[359] - y[7]*w[367] - y[7]*w[368] - y[8]*w[351] - y[8]*w[364] - y[8]*w[371] - y[9]*w[352] - y[9]*w[365] - y[9]*w[366] + w[24]*(par[270]*y[5] + par[274]*y[6] + par[277]*y[7] + w[322] + w[323]) - w[311] - w[312] - w[313] - w[314] - w[315] - w[316] - w[341] - w[343] - w[347] - w[349] - w[356] - w[358] - w[361] - w[363] - w[370];
+    w[631] = -par[140]*w[170] - par[164]*y[5] - par[168]*y[6] - par[171]*y[7] - par[173]*y[8] - par[215]*w[193] - par[215]*u[5] + u[0]*(-par[246]*w[174] - par[251]*w[175] - par[256]*w[176] - par[261]*w[177] - par[266]*w[178]) + u[1]*(-par[226] - w[377] - w[378] - w[379] - w[380] - w[381]) - y[0]*w[383] - y[0]*w[384] - y[0]*w[385] - y[0]*w[386] - y[0]*w[47] - y[1]*w[387] - y[1]*w[388] - y[1]*w[389] - y[1]*w[390] - y[1]*w[78] - y[2]*w[107] - y[2]*w[391] - y[2]*w[392] - y[2]*w[393] - y[2]*w[394] - y[3]*w[134] - y[3]*w[395] - y[3]*w[396] - y[3]*w[397] - y[3]*w[398] - y[4]*w[159] - y[4]*w[399] - y[4]*w[400] - y[4]*w[401] - y[4]*w[402] - y[5]*w[209] - y[5]*w[219] - y[5]*w[229] - y[5]*w[406] - y[6]*w[278] - y[6]*w[289] - y[6]*w[299] - y[6]*w[410] - y[7]*w[340] - y[7]*w[346] - y[7]*w[357] - y[7]*w[360] - y[7]*w[414] - y[7]*w[424] - y[7]*w[425] - y[8]*w[403] - y[8]*w[407] - y[8]*w[411] - y[8]*w[416] - y[8]*w[417] - y[8]*w[420] - y[8]*w[427] - y[9]*w[415] - y[9]*w[423] - y[9]*w[426] + w[24]*(par[271]*y[5] + par[275]*y[6] + par[278]*y[7] + par[280]*y[8] + w[382]) - w[372] - w[373] - w[374] - w[375] - w[376] - w[405] - w[409] - w[413] - w[419] - w[422];
+    w[632] = -par[144]*w[172] - par[165]*y[5] - par[169]*y[6] - par[172]*y[7] - par[174]*y[8] - par[175]*y[9] - par[216]*w[193] - par[216]*u[5] + u[0]*(-par[247]*w[174] - par[252]*w[175] - par[257]*w[176] - par[262]*w[177] - par[267]*w[178]) + u[1]*(-par[227] - w[432] - w[433] - w[434] - w[435] - w[436]) - y[0]*w[437] - y[0]*w[438] - y[0]*w[439] - y[0]*w[440] - y[0]*w[441] - y[1]*w[442] - y[1]*w[443] - y[1]*w[444] - y[1]*w[445] - y[1]*w[446] - y[2]*w[447] - y[2]*w[448] - y[2]*w[449] - y[2]*w[450] - y[2]*w[451] - y[3]*w[452] - y[3]*w[453] - y[3]*w[454] - y[3]*w[455] - y[3]*w[456] - y[4]*w[457] - y[4]*w[458] - y[4]*w[459] - y[4]*w[460] - y[4]*w[461] - y[5]*w[211] - y[5]*w[221] - y[5]*w[227] - y[5]*w[463] - y[6]*w[280] - y[6]*w[291] - y[6]*w[297] - y[6]*w[465] - y[7]*w[342] - y[7]*w[348] - y[7]*w[355] - y[7]*w[362] - y[7]*w[369] - y[7]*w[467] - y[7]*w[473] - y[8]*w[404] - y[8]*w[408] - y[8]*w[412] - y[8]*w[418] - y[8]*w[421] - y[8]*w[469] - y[8]*w[475] - y[9]*w[462] - y[9]*w[464] - y[9]*w[466] - y[9]*w[468] - y[9]*w[470] - y[9]*w[471] - y[9]*w[472] - y[9]*w[474] + w[24]*(par[272]*y[5] + par[276]*y[6] + par[279]*y[7] + par[281]*y[8] + par[282]*y[9]) - w[428] - w[429] - w[430] - w[431];
+}
+
+/* rhs at up to four points in one call: lane s of y, u and out belongs to point s. The operations are those
+   of bg_nnc_5_5_rhs on vectors, so each lane is bitwise what bg_nnc_5_5_rhs gives. The AVX2 build of the
+   Radau step evaluates its three stages with it. w: bg_nnc_5_5_RHS_STAGES_WORK vectors (none: NULL). */
+BEAMGEN_AVX2 static void bg_nnc_5_5_rhs_stages(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par, beamgen_v4d *restrict out, beamgen_v4d *restrict w)
+{
+    (void)y; (void)u; (void)par; (void)w;
+    bg_nnc_5_5_rhs_stages_part1(y, u, par, w);
+    bg_nnc_5_5_rhs_stages_part2(y, u, par, w);
+    out[0] = y[10];
+    out[1] = y[11];
+    out[2] = y[12];
+    out[3] = y[13];
+    out[4] = y[14];
+    out[5] = y[15];
+    out[6] = y[16];
+    out[7] = y[17];
+    out[8] = y[18];
+    out[9] = y[19];
+    out[10] = par[178]*w[623] + par[179]*w[624] + par[180]*w[625] + par[181]*w[626] + par[182]*w[627];
+    out[11] = par[179]*w[623] + par[183]*w[624] + par[184]*w[625] + par[185]*w[626] + par[186]*w[627];
+    out[12] = par[180]*w[623] + par[184]*w[624] + par[187]*w[625] + par[188]*w[626] + par[189]*w[627];
+    out[13] = par[181]*w[623] + par[185]*w[624] + par[188]*w[625] + par[190]*w[626] + par[191]*w[627];
+    out[14] = par[182]*w[623] + par[186]*w[624] + par[189]*w[625] + par[191]*w[626] + par[192]*w[627];
+    out[15] = par[193]*w[632] + par[194]*w[628] + par[195]*w[629] + par[196]*w[630] + par[197]*w[631];
+    out[16] = par[195]*w[628] + par[198]*w[632] + par[199]*w[629] + par[200]*w[630] + par[201]*w[631];
+    out[17] = par[196]*w[628] + par[200]*w[629] + par[202]*w[632] + par[203]*w[630] + par[204]*w[631];
+    out[18] = par[197]*w[628] + par[201]*w[629] + par[204]*w[630] + par[205]*w[632] + par[206]*w[631];
+    out[19] = par[177]*w[632] + par[193]*w[628] + par[198]*w[629] + par[202]*w[630] + par[205]*w[631];
+}
+#endif
+
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------
@@ -1894,13 +2425,15 @@ BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 
 /* The factorisations for one step size: the real Newton matrix MU_REAL/h I - J and the complex one
    MU_COMPLEX/h I - J (Hairer & Wanner IV.8), reduced to m = n/2 when J has the second-order structure.
-   Reduced, the AVX2 build keeps them as explicit inverses in four-lane vectors (RADAU5_VECTOR_SOLVE): each
+   Reduced, the AVX2 build keeps them (m <= RADAU5_VECTOR_MAX_M) as explicit inverses in four-lane vectors: each
    Newton iteration then costs a few short matrix-vector products with no chain of dependent operations,
    where triangular solves are bound by latency at these sizes. Otherwise, and in the baseline build (where
    four-lane vectors are emulated and slower than LU), LU factors with partial pivoting. */
 #if defined(BEAMGEN_AVX2) && !defined(RADAU5_NO_VECTOR_SOLVE)
 #define RADAU5_VECTOR_SOLVE 1
 #endif
+/* Largest m for the inverses: measured side by side, 10 % faster than LU at m = 10, 10 % slower at m = 20 */
+#define RADAU5_VECTOR_MAX_M 12
 typedef struct {
     int reduced;
     double cr;         /* MU_REAL / h of the factors */
@@ -2310,10 +2843,18 @@ BEAMGEN_INLINE int bg_nnc_5_5_radau5_run(int n, int avx2_build, const double *y0
                          + 2 * nn;           /* J, LU_real */
 #ifdef RADAU5_VECTOR_SOLVE
     const int nv = (n / 2 + 3) / 4;                                 /* vectors per row of the inverses */
-    const size_t n_vec = avx2_build ? 7 * (size_t)(n / 2) * nv : 0; /* X, AT, Xre, Xim; scratch W, Wre, Wim */
+    const int vector = avx2_build && n / 2 <= RADAU5_VECTOR_MAX_M; /* solve by inverses, not LU */
+    const size_t n_inv = vector ? 7 * (size_t)(n / 2) * nv : 0;      /* X, AT, Xre, Xim; scratch W, Wre, Wim */
 #else
-    const size_t n_vec = 0;
+    const int vector = 0;
+    const size_t n_inv = 0;
 #endif
+#ifdef bg_nnc_5_5_HAVE_RHS_STAGES
+    const size_t n_work = avx2_build ? (size_t)bg_nnc_5_5_RHS_STAGES_WORK : 0; /* a split rhs's workspace */
+#else
+    const size_t n_work = 0;
+#endif
+    const size_t n_vec = n_inv + n_work;
     const size_t bytes = nn * sizeof(double complex) + (size_t)n * sizeof(double complex)
                          + n_dbl * sizeof(double) + 2 * (size_t)n * sizeof(int)
                          + (n_vec ? n_vec * sizeof(beamgen_v4d) + 32 : 0); /* + 32: room to align them */
@@ -2351,13 +2892,17 @@ BEAMGEN_INLINE int bg_nnc_5_5_radau5_run(int n, int avx2_build, const double *y0
     fac.piv_r = (int *)d;
     fac.piv_c = fac.piv_r + n;
     fac.X = fac.AT = fac.Xre = fac.Xim = fac.W = fac.Wre = fac.Wim = NULL;
+    beamgen_v4d *vectors = (beamgen_v4d *)(((uintptr_t)(fac.piv_c + n) + 31) & ~(uintptr_t)31);
+    (void)vectors;
 #ifdef RADAU5_VECTOR_SOLVE
-    if (avx2_build) {
+    if (n_inv) {
         const size_t mv = (size_t)(n / 2) * nv;
-        beamgen_v4d *v = (beamgen_v4d *)(((uintptr_t)(fac.piv_c + n) + 31) & ~(uintptr_t)31);
-        fac.X = v; fac.AT = v + mv; fac.Xre = v + 2 * mv; fac.Xim = v + 3 * mv;
-        fac.W = v + 4 * mv; fac.Wre = v + 5 * mv; fac.Wim = v + 6 * mv;
+        fac.X = vectors; fac.AT = vectors + mv; fac.Xre = vectors + 2 * mv; fac.Xim = vectors + 3 * mv;
+        fac.W = vectors + 4 * mv; fac.Wre = vectors + 5 * mv; fac.Wim = vectors + 6 * mv;
     }
+#endif
+#ifdef bg_nnc_5_5_HAVE_RHS_STAGES
+    beamgen_v4d *stage_work = n_work ? vectors + n_inv : NULL;
 #endif
 
     const double MU_REAL = radau5_mu_real();
@@ -2473,9 +3018,9 @@ BEAMGEN_INLINE int bg_nnc_5_5_radau5_run(int n, int avx2_build, const double *y0
                 if (!lu_valid) {
                     fac.cr = MU_REAL / h;
                     fac.cc = MU_COMPLEX / h;
-                    int rc = radau5_factor_real(n, J, &fac, avx2_build);
+                    int rc = radau5_factor_real(n, J, &fac, vector);
                     ++nlu;
-                    if (rc == 0) { rc = radau5_factor_complex(n, J, &fac, avx2_build); ++nlu; }
+                    if (rc == 0) { rc = radau5_factor_complex(n, J, &fac, vector); ++nlu; }
                     if (rc != 0) { code = rc < 0 ? RADAU5_NONFINITE : RADAU5_SINGULAR; goto done; }
                     lu_valid = 1;
                 }
@@ -2510,7 +3055,7 @@ BEAMGEN_INLINE int bg_nnc_5_5_radau5_run(int n, int avx2_build, const double *y0
                                 const double z2 = y[i] + Z[2 * n + i];
                                 y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
                             }
-                            bg_nnc_5_5_rhs_stages(y_lanes, u_lanes, par, f_lanes);
+                            bg_nnc_5_5_rhs_stages(y_lanes, u_lanes, par, f_lanes, stage_work);
                             for (int i = 0; i < n; ++i) {
                                 F[i] = f_lanes[i][0];
                                 F[n + i] = f_lanes[i][1];
@@ -2533,8 +3078,8 @@ BEAMGEN_INLINE int bg_nnc_5_5_radau5_run(int n, int avx2_build, const double *y0
                             fc[i] = (F0 * TI_COMPLEX[0] + F1 * TI_COMPLEX[1] + F2 * TI_COMPLEX[2])
                                     - M_complex * (W[n + i] + I * W[2 * n + i]);
                         }
-                        radau5_solve_real(n, &fac, fr, avx2_build);
-                        radau5_solve_complex(n, &fac, fc, avx2_build);
+                        radau5_solve_real(n, &fac, fr, vector);
+                        radau5_solve_complex(n, &fac, fc, vector);
                         for (int i = 0; i < n; ++i) {
                             dW[i] = fr[i];
                             dW[n + i] = creal(fc[i]);
@@ -2587,7 +3132,7 @@ BEAMGEN_INLINE int bg_nnc_5_5_radau5_run(int n, int avx2_build, const double *y0
                 ZE[i] = (Z[i] * radau5_E[0] + Z[n + i] * radau5_E[1] + Z[2 * n + i] * radau5_E[2]) / h;
                 err[i] = f[i] + ZE[i];
             }
-            radau5_solve_real(n, &fac, err, avx2_build);
+            radau5_solve_real(n, &fac, err, vector);
             for (int i = 0; i < n; ++i) {
                 const double ay = fabs(y[i]), ayn = fabs(y_new[i]);
                 scale[i] = atol + (ay > ayn ? ay : ayn) * rtol;
@@ -2600,7 +3145,7 @@ BEAMGEN_INLINE int bg_nnc_5_5_radau5_run(int n, int avx2_build, const double *y0
                 bg_nnc_5_5_radau5_fun(t, tmp, motion_kind, motion_par, par, f_new);
                 ++nfev;
                 for (int i = 0; i < n; ++i) err[i] = f_new[i] + ZE[i];
-                radau5_solve_real(n, &fac, err, avx2_build);
+                radau5_solve_real(n, &fac, err, vector);
                 error_norm = radau5_rms_scaled(err, scale, n, n);
             }
 

@@ -187,24 +187,29 @@ def _functions(kernel: Kernel, printer, chunk: int | None = None, workspace_prin
     return fns
 
 
-def _stage_function(kernel: Kernel, printer, chunk: int) -> dict | None:
-    """The rhs on four-lane vectors (``<prefix>_rhs_stages``: the Radau stages in one call), or None where the
-    scalar rhs is split into parts (its workspace would be four times larger on the stack).
+def _stage_function(kernel: Kernel, printer, workspace_printer, chunk: int) -> dict:
+    """The rhs on four-lane vectors (``<prefix>_rhs_stages``: the Radau stages in one call).
 
-    The statements are the scalar rhs's; only a constant needs spelling out as a vector."""
+    The statements are the scalar rhs's; only a constant needs spelling out as a vector. A split rhs is split
+    the same way, into parts that share a workspace of ``work`` vectors, which the integrator allocates (four
+    times the scalar workspace would not fit every thread's stack)."""
     exprs = kernel.program.blocks["rhs"]
     assigns = _needed(kernel.program, exprs)
-    if len(assigns) > chunk:
-        return None
+    split = len(assigns) > chunk
+    pr = workspace_printer if split else printer
 
     def vector(e) -> str:
-        text = printer.doprint(e)
+        text = pr.doprint(e)
         return f"(beamgen_v4d){{{text}, {text}, {text}, {text}}}" if e.is_number else text
 
+    lines = [(pr.doprint(s), vector(e)) for s, e in assigns]
+    position = {s: k for k, (s, _) in enumerate(kernel.program.assignments)}
     return {
         "size": len(exprs),
         "zero_fill": any(e == 0 for e in exprs),
-        "assignments": [(printer.doprint(s), vector(e)) for s, e in assigns],
+        "assignments": [] if split else lines,
+        "parts": [lines[i : i + chunk] for i in range(0, len(lines), chunk)] if split else [],
+        "work": max(position[s] for s, _ in assigns) + 1 if split else 0,
         "outputs": [(k, vector(e)) for k, e in enumerate(exprs) if e != 0],
     }
 
@@ -250,12 +255,12 @@ def render_c(kernel: Kernel, ysyms) -> str:
     # In split functions every assigned quantity lives in the workspace w[], indexed by program position.
     workspace = dict(symbols)
     workspace.update({s: f"w[{k}]" for k, (s, _) in enumerate(kernel.program.assignments)})
-    printer = KernelCPrinter(symbols)
-    functions = _functions(kernel, printer, C_CHUNK, KernelCPrinter(workspace))
+    printer, workspace_printer = KernelCPrinter(symbols), KernelCPrinter(workspace)
+    functions = _functions(kernel, printer, C_CHUNK, workspace_printer)
     return _templates().get_template("c/kernel.c.j2").render(
         header=_header(kernel), prefix=c_prefix(kernel), functions=functions,
         workspace_size=max(1, len(kernel.program.assignments)),
-        stages=_stage_function(kernel, printer, C_CHUNK), fixed_states=kernel.meta["states"],
+        stages=_stage_function(kernel, printer, workspace_printer, C_CHUNK), fixed_states=kernel.meta["states"],
     )
 
 

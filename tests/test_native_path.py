@@ -75,19 +75,24 @@ def _native_run(sources: dict, meta: dict, scene, extra_flags=(), rtol: float = 
     return rows, st, lib, prefix
 
 
-@pytest.mark.parametrize("flags_a, flags_b", [
-    ((), ("-DBEAMGEN_NO_STAGES",)),  # the three stages in one vector call against three scalar calls
-    (("-DBEAMGEN_NO_AVX2",), ("-DBEAMGEN_NO_STAGES", "-DRADAU5_NO_VECTOR_SOLVE")),  # baseline ISA against AVX2
-], ids=["vector-stages", "avx2-build"])
-def test_vectorised_builds_give_bitwise_the_same_results(cache_env, flags_a, flags_b):
+@pytest.mark.parametrize("method, counts, flags_a, flags_b", [
+    # the three stages in one vector call against three scalar calls; NNC's rhs is split into parts
+    ("mixed", COUNTS, (), ("-DBEAMGEN_NO_STAGES",)),
+    ("nnc", (5, 5), (), ("-DBEAMGEN_NO_STAGES",)),
+    # the baseline ISA's build against the AVX2 build doing the same operations
+    ("mixed", COUNTS, ("-DBEAMGEN_NO_AVX2",), ("-DBEAMGEN_NO_STAGES", "-DRADAU5_NO_VECTOR_SOLVE")),
+], ids=["vector-stages", "vector-stages-split", "avx2-build"])
+def test_vectorised_builds_give_bitwise_the_same_results(cache_env, method, counts, flags_a, flags_b):
     """The vector stage call does the scalar rhs's IEEE operations lane by lane, and the AVX2 build of the
     step loop the baseline build's (target "avx2" enables no FMA). So each pair gives bitwise the same rows
     and the same step statistics over a 30 s run at rtol 1e-6."""
     from generator.kernel import kernel_sources
 
     scene = builtin("cantilever")
-    meta, sources, _ = kernel_sources("mixed", COUNTS, scene, specialize=True)
+    meta, sources, _ = kernel_sources(method, counts, scene, specialize=True)
     assert f"bg_{meta['kernel']}_rhs_stages(" in sources["c"]  # the batched path is generated for this kernel
+    if method == "nnc":
+        assert f"bg_{meta['kernel']}_rhs_stages_part1(" in sources["c"]  # and split into parts
     rows_a, st_a, _, _ = _native_run(sources, meta, scene, flags_a)
     rows_b, st_b, _, _ = _native_run(sources, meta, scene, flags_b)
     assert np.array_equal(rows_a, rows_b)

@@ -566,7 +566,7 @@ def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tabl
 
     from . import build
     from .hand import HandModel
-    from .kernel import load_kernel, source_cache_dir, with_hashes, write_atomic
+    from .kernel import load_kernel, with_hashes, write_to_source_cache
     from .params import parameter_values
     from .scene import Counts, builtin, with_counts
     from .simulate import integrate, output_times
@@ -590,7 +590,7 @@ def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tabl
                 kernel, files = generate("mixed", counts, form=form)
                 gen_s = time.perf_counter() - start
                 files = with_hashes(files)
-                write_atomic(source_cache_dir(), files)
+                write_to_source_cache(kernel.name, files)
                 start = time.perf_counter()
                 build.build_library(files[f"{kernel.name}.c"], kernel.name)
                 compile_s = time.perf_counter() - start

@@ -14,6 +14,7 @@ import os
 import sys
 import tempfile
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Callable
 
@@ -86,11 +87,32 @@ def with_hashes(files: dict[str, str]) -> dict[str, str]:
     return out
 
 
-def _read_valid(directory: Path, name: str) -> tuple[dict, dict[str, str]] | None:
-    """The kernel's meta and sources if all three files exist and match their recorded hashes."""
+@lru_cache(maxsize=1)
+def generator_fingerprint() -> str:
+    """sha256 over the generator's Python sources and templates, the code that writes a kernel.
+
+    A kernel in the source cache records it (``<name>.made-by``), and is stale once the code has changed, even
+    at the same version number. generated/ is not checked this way: the golden test keeps it current."""
+    package = Path(__file__).resolve().parent
+    roots = [package] + [d for d in (package.parent / "templates",) if d.is_dir()]
+    digest = hashlib.sha256()
+    for root in roots:
+        for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".j2") and "__pycache__" not in p.parts):
+            digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+MADE_BY = "made-by"  # extension of the cache file that holds generator_fingerprint()
+
+
+def _read_valid(directory: Path, name: str, made_by: str | None = None) -> tuple[dict, dict[str, str]] | None:
+    """The kernel's meta and sources if all three files exist and match their recorded hashes, and, with
+    ``made_by``, if the entry was written by the code with that fingerprint."""
     try:
         meta = json.loads((directory / f"{name}.json").read_text())
         sources = {ext: (directory / f"{name}.{ext}").read_text() for ext in ("c", "py")}
+        if made_by is not None and (directory / f"{name}.{MADE_BY}").read_text() != made_by:
+            return None
     except (OSError, ValueError, UnicodeDecodeError):
         return None
     hashes = meta.get("sha256", {}) if isinstance(meta, dict) else {}
@@ -99,6 +121,11 @@ def _read_valid(directory: Path, name: str) -> tuple[dict, dict[str, str]] | Non
     if meta.get("generator") != __version__:  # made by another generator: its runtime may differ (tables_numpy)
         return None
     return meta, sources
+
+
+def write_to_source_cache(name: str, files: dict[str, str]) -> None:
+    """A generated kernel's files into the source cache, with the fingerprint of the code that wrote them."""
+    write_atomic(source_cache_dir(), dict(files, **{f"{name}.{MADE_BY}": generator_fingerprint()}))
 
 
 def write_atomic(directory: Path, files: dict[str, str]) -> None:
@@ -124,7 +151,7 @@ def kernel_sources(method: str, counts, scene=None, specialize: bool = False,
     form = resolve_form(method, counts, form)
     name = kernel_name(method, counts, scene_tag(scene) if (specialize and scene is not None) else None, form)
     for where, directory in (("generated", generated_dir()), ("cache", source_cache_dir())):
-        found = _read_valid(directory, name)
+        found = _read_valid(directory, name, generator_fingerprint() if where == "cache" else None)
         if found is not None:
             return found[0], found[1], where
         if (directory / f"{name}.json").exists() and where == "generated":
@@ -140,7 +167,7 @@ def kernel_sources(method: str, counts, scene=None, specialize: bool = False,
         _FRESH[name] = with_hashes(generate(method, counts, scene=scene if specialize else None, form=form)[1])
     files = _FRESH[name]
     try:
-        write_atomic(source_cache_dir(), files)  # also repairs a damaged cached copy
+        write_to_source_cache(name, files)  # also repairs a damaged cached copy
     except OSError as exc:
         print(f"warning: cannot write the kernel source cache {source_cache_dir()}: {exc.strerror}", file=sys.stderr)
     meta = json.loads(files[f"{name}.json"])

@@ -130,3 +130,20 @@ def test_a_kernel_made_by_another_generator_version_is_stale(tmp_path):
     meta["generator"] = "0.0.0"
     (tmp_path / f"{name}.json").write_text(json.dumps(meta))
     assert kmod._read_valid(tmp_path, name) is None
+
+
+def test_a_cached_kernel_written_by_other_code_is_stale(tmp_path):
+    """Templates and generator code change between versions too: a source-cache entry records the fingerprint
+    of the code that wrote it, and an entry without it, or with another, is regenerated."""
+    from generator import kernel as kmod
+
+    name = "mixed_5_5_5_5"
+    for ext in ("c", "py", "json"):
+        (tmp_path / f"{name}.{ext}").write_text((kmod.REPO_GENERATED / f"{name}.{ext}").read_text())
+    fingerprint = kmod.generator_fingerprint()
+    assert len(fingerprint) == 64
+    assert kmod._read_valid(tmp_path, name, fingerprint) is None  # no record
+    (tmp_path / f"{name}.{kmod.MADE_BY}").write_text("0" * 64)
+    assert kmod._read_valid(tmp_path, name, fingerprint) is None  # another code's
+    (tmp_path / f"{name}.{kmod.MADE_BY}").write_text(fingerprint)
+    assert kmod._read_valid(tmp_path, name, fingerprint) is not None

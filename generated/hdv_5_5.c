@@ -752,7 +752,6 @@ typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is c
 #endif
 #endif /* BEAMGEN_VECTOR_DEFINED */
 
-
 #if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
 #define bg_hdv_5_5_HAVE_RHS_STAGES 1
 #define bg_hdv_5_5_RHS_STAGES_WORK 0 /* vectors of workspace the caller provides */
@@ -927,7 +926,6 @@ BEAMGEN_AVX2 static void bg_hdv_5_5_rhs_stages(const beamgen_v4d *restrict y, co
     out[19] = par[77]*f_10 + par[93]*f_6 + par[98]*f_7 + par[102]*f_8 + par[105]*f_9;
 }
 #endif
-
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------

@@ -848,7 +848,6 @@ typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is c
 #endif
 #endif /* BEAMGEN_VECTOR_DEFINED */
 
-
 #if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
 #define bg_mixed_5_5_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES 1
 #define bg_mixed_5_5_5_5__cantilever_59e1f636c7_RHS_STAGES_WORK 0 /* vectors of workspace the caller provides */
@@ -1063,7 +1062,6 @@ BEAMGEN_AVX2 static void bg_mixed_5_5_5_5__cantilever_59e1f636c7_rhs_stages(cons
     out[19] = 0.08333333333333333*f_10;
 }
 #endif
-
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------

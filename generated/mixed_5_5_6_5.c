@@ -1278,7 +1278,6 @@ typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is c
 #endif
 #endif /* BEAMGEN_VECTOR_DEFINED */
 
-
 #if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
 #define bg_mixed_5_5_6_5_HAVE_RHS_STAGES 1
 #define bg_mixed_5_5_6_5_RHS_STAGES_WORK 413 /* vectors of workspace the caller provides */
@@ -1592,7 +1591,6 @@ BEAMGEN_AVX2 static void bg_mixed_5_5_6_5_rhs_stages(const beamgen_v4d *restrict
     out[19] = par[183]*w[412] + par[199]*w[408] + par[204]*w[409] + par[208]*w[410] + par[211]*w[411];
 }
 #endif
-
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------

@@ -459,7 +459,6 @@ typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is c
 #endif
 #endif /* BEAMGEN_VECTOR_DEFINED */
 
-
 #if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
 #define bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES 1
 #define bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_RHS_STAGES_WORK 0 /* vectors of workspace the caller provides */
@@ -574,7 +573,6 @@ BEAMGEN_AVX2 static void bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs_stage
     out[19] = 0.08333333333333334*f_10;
 }
 #endif
-
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------

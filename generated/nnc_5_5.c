@@ -1661,7 +1661,6 @@ typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is c
 #endif
 #endif /* BEAMGEN_VECTOR_DEFINED */
 
-
 #if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
 #define bg_nnc_5_5_HAVE_RHS_STAGES 1
 #define bg_nnc_5_5_RHS_STAGES_WORK 633 /* vectors of workspace the caller provides */
@@ -2192,7 +2191,6 @@ BEAMGEN_AVX2 static void bg_nnc_5_5_rhs_stages(const beamgen_v4d *restrict y, co
     out[19] = par[177]*w[632] + par[193]*w[628] + par[198]*w[629] + par[202]*w[630] + par[205]*w[631];
 }
 #endif
-
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------

@@ -1102,7 +1102,6 @@ typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is c
 #endif
 #endif /* BEAMGEN_VECTOR_DEFINED */
 
-
 #if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
 #define bg_nnc_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES 1
 #define bg_nnc_5_5__cantilever_59e1f636c7_RHS_STAGES_WORK 385 /* vectors of workspace the caller provides */
@@ -1478,7 +1477,6 @@ BEAMGEN_AVX2 static void bg_nnc_5_5__cantilever_59e1f636c7_rhs_stages(const beam
     out[19] = 0.08333333333333333*w[384];
 }
 #endif
-
 
 /* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
 /* ---------------------------------------------------------------------------------------------------------

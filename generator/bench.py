@@ -271,28 +271,31 @@ def _sweep(case: Case, path: str, method: str, integrator: str, run, tolerances,
     return rows
 
 
+def _tolerances(integrator: str) -> tuple[float, ...]:
+    """The rtol grid of an integrator's sweep: the same for every path that uses the integrator."""
+    return {"native": NATIVE_TOLERANCES, "radau": RADAU_TOLERANCES,
+            "dop853": EXPLICIT_TOLERANCES}.get(integrator, TOLERANCES)
+
+
 def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bool = False) -> tuple[list[dict], dict]:
     from .baselines import HandBaseline, LambdifyBaseline
 
-    tolerances = TOLERANCES
     rows: list[dict] = []
     notes: dict[str, str] = {}
     paths = list(PROJECT_PATHS)
     if explicit and case.counts == STUDY[case.name][0]:
         paths.append(("c", "dop853"))
     for backend, integrator in paths:
-        tols = {"native": NATIVE_TOLERANCES, "radau": RADAU_TOLERANCES,
-                "dop853": EXPLICIT_TOLERANCES}.get(integrator, tolerances)
         rows += _sweep(case, f"project:{backend}", "mixed", integrator,
-                       lambda i, r, a, b=backend: case.project(b, i, r, a), tols, repeats)
+                       lambda i, r, a, b=backend: case.project(b, i, r, a), _tolerances(integrator), repeats)
     notes["explicit"] = ("rk45 skipped; dop853 only with --explicit, at rtol 1e-6 and the default counts: the stiff "
                          "axial modes limit its step by stability (~6e5 rhs calls, ~90 s per run)")
     hand = HandBaseline(case.scene, case.counts)
     case.setup["hand_setup_s"] = hand.setup_s
     for integrator in BASELINE_INTEGRATORS:
         rows += _sweep(case, "baseline:hand-numpy", "mixed", integrator,
-                       lambda i, r, a: hand.integrate(case.t_out, i, r, a, TIMEOUT_S),
-                       RADAU_TOLERANCES if integrator == "radau" else tolerances, repeats)
+                       lambda i, r, a: hand.integrate(case.t_out, i, r, a, TIMEOUT_S), _tolerances(integrator),
+                       repeats)
     if quick:
         notes["lambdify"] = "skipped in --quick (~10 s setup and ~2.6 ms per call: the full study runs it)"
     elif lambdify and max(case.counts) <= 6:

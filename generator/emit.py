@@ -10,7 +10,6 @@ import inspect
 import json
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
 
 import sympy as sp
 from sympy.core.parameters import distribute
@@ -22,6 +21,7 @@ from .kernel import kernel_name, resolve_form, scene_tag
 from .optimize import Program, first_order_program
 from .printing import KernelCPrinter, KernelNumpyPrinter, lambdify_cse
 from .symbols import INPUTS
+from .templating import environment
 
 FUNCTIONS = {
     "rhs": "ydot = (qd, M^-1 f): the first-order right-hand side (Lagrange equations, Eqs. 19-20)",
@@ -166,52 +166,39 @@ def _symbol_map(kernel: Kernel, system_y) -> dict[sp.Symbol, str]:
 C_CHUNK = 250
 
 
-def _functions(kernel: Kernel, printer, chunk: int | None = None, workspace_printer=None) -> list[dict]:
-    fns = []
-    for name, exprs in kernel.program.blocks.items():
-        assigns = _needed(kernel.program, exprs)
-        split = chunk is not None and len(assigns) > chunk
-        pr = workspace_printer if split else printer
-        lines = [(pr.doprint(s), pr.doprint(e)) for s, e in assigns]
-        fns.append(
-            {
-                "name": name,
-                "doc": FUNCTIONS[name],
-                "size": len(exprs),
-                "zero_fill": any(e == 0 for e in exprs),
-                "assignments": [] if split else lines,
-                "parts": [lines[i : i + chunk] for i in range(0, len(lines), chunk)] if split else [],
-                "outputs": [(k, pr.doprint(e)) for k, e in enumerate(exprs) if e != 0],
-            }
-        )
-    return fns
+def _function(kernel: Kernel, name: str, printer, chunk: int, workspace_printer, literal=None) -> dict:
+    """One block of the program as C statements; split into parts sharing a workspace above ``chunk``.
 
-
-def _stage_function(kernel: Kernel, printer, workspace_printer, chunk: int) -> dict:
-    """The rhs on four-lane vectors (``<prefix>_rhs_stages``: the Radau stages in one call).
-
-    The statements are the scalar rhs's; only a constant needs spelling out as a vector. A split rhs is split
-    the same way, into parts that share a workspace of ``work`` vectors, which the integrator allocates (four
-    times the scalar workspace would not fit every thread's stack)."""
-    exprs = kernel.program.blocks["rhs"]
+    ``literal(text)`` spells a constant where the statement's type needs it (the vector stage function)."""
+    exprs = kernel.program.blocks[name]
     assigns = _needed(kernel.program, exprs)
     split = len(assigns) > chunk
     pr = workspace_printer if split else printer
 
-    def vector(e) -> str:
+    def rhs(e) -> str:
         text = pr.doprint(e)
-        return f"(beamgen_v4d){{{text}, {text}, {text}, {text}}}" if e.is_number else text
+        return literal(text) if literal is not None and e.is_number else text
 
-    lines = [(pr.doprint(s), vector(e)) for s, e in assigns]
+    lines = [(pr.doprint(s), rhs(e)) for s, e in assigns]
     position = {s: k for k, (s, _) in enumerate(kernel.program.assignments)}
     return {
+        "name": name,
+        "doc": FUNCTIONS[name],
         "size": len(exprs),
         "zero_fill": any(e == 0 for e in exprs),
         "assignments": [] if split else lines,
         "parts": [lines[i : i + chunk] for i in range(0, len(lines), chunk)] if split else [],
-        "work": max(position[s] for s, _ in assigns) + 1 if split else 0,
-        "outputs": [(k, vector(e)) for k, e in enumerate(exprs) if e != 0],
+        "work": max(position[s] for s, _ in assigns) + 1 if split else 0,  # workspace entries the parts use
+        "outputs": [(k, rhs(e)) for k, e in enumerate(exprs) if e != 0],
     }
+
+
+def _vector_literal(text: str) -> str:
+    """A constant in the rhs on four-lane vectors (``<prefix>_rhs_stages``, the Radau stages in one call).
+
+    Every other statement is the scalar rhs's. A split rhs splits the same way; the integrator allocates its
+    workspace (four times the scalar one would not fit every thread's stack)."""
+    return f"(beamgen_v4d){{{text}, {text}, {text}, {text}}}"
 
 
 def _header(kernel: Kernel) -> dict:
@@ -229,23 +216,6 @@ def _header(kernel: Kernel) -> dict:
     }
 
 
-def _templates():
-    import jinja2
-
-    root = Path(__file__).resolve().parent.parent / "templates"
-    if not root.is_dir():  # installed (non-editable): templates ship as the package generator.templates
-        from importlib.resources import files
-
-        root = Path(str(files("generator.templates")))
-    return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(root)),
-        keep_trailing_newline=True,
-        trim_blocks=False,
-        undefined=jinja2.StrictUndefined,
-        autoescape=False,
-    )
-
-
 def c_prefix(kernel: Kernel) -> str:
     return "bg_" + kernel.name
 
@@ -256,11 +226,12 @@ def render_c(kernel: Kernel, ysyms) -> str:
     workspace = dict(symbols)
     workspace.update({s: f"w[{k}]" for k, (s, _) in enumerate(kernel.program.assignments)})
     printer, workspace_printer = KernelCPrinter(symbols), KernelCPrinter(workspace)
-    functions = _functions(kernel, printer, C_CHUNK, workspace_printer)
-    return _templates().get_template("c/kernel.c.j2").render(
+    functions = [_function(kernel, name, printer, C_CHUNK, workspace_printer) for name in kernel.program.blocks]
+    return environment().get_template("c/kernel.c.j2").render(
         header=_header(kernel), prefix=c_prefix(kernel), functions=functions,
         workspace_size=max(1, len(kernel.program.assignments)),
-        stages=_stage_function(kernel, printer, workspace_printer, C_CHUNK), fixed_states=kernel.meta["states"],
+        stages=_function(kernel, "rhs", printer, C_CHUNK, workspace_printer, _vector_literal),
+        fixed_states=kernel.meta["states"],
     )
 
 
@@ -310,7 +281,7 @@ def render_numpy(kernel: Kernel, ysyms) -> str:
             "name": name, "doc": FUNCTIONS[name], "size": len(exprs), "source": source,
             "index": None if len(nonzero) == len(exprs) else repr(nonzero),
         })
-    return _templates().get_template("numpy/kernel.py.j2").render(
+    return environment().get_template("numpy/kernel.py.j2").render(
         header=_header(kernel),
         import_numpy=bool(imports),
         # a kernel without parameters (specialised) takes par but has nothing to unpack from it
@@ -337,7 +308,7 @@ def generate(method: str, counts, scene=None, form: str = "auto") -> tuple[Kerne
     if form == "tables":
         from . import emit_tables
 
-        templates = _templates()
+        templates = environment()
         files = {
             f"{kernel.name}.c": emit_tables.render_c(kernel.program, c_prefix(kernel), _header(kernel), FUNCTIONS,
                                                      templates),

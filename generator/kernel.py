@@ -93,8 +93,10 @@ def generator_fingerprint() -> str:
 
     A kernel in the source cache records it (``<name>.made-by``), and is stale once the code has changed, even
     at the same version number. generated/ is not checked this way: the golden test keeps it current."""
-    package = Path(__file__).resolve().parent
-    roots = [package] + [d for d in (package.parent / "templates",) if d.is_dir()]
+    from .templating import template_root
+
+    package, templates = Path(__file__).resolve().parent, template_root()
+    roots = [package] if package in templates.parents else [package, templates]  # installed: inside the package
     digest = hashlib.sha256()
     for root in roots:
         for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".j2") and "__pycache__" not in p.parts):

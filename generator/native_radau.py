@@ -28,16 +28,15 @@ STATS_KEYS: tuple[str, ...] = ("n_accepted", "n_rejected", "nfev", "njev", "nlu"
 """Names of ``stats[0..5]`` as returned in the wrapper's stats dict."""
 
 
-def render_radau(prefix: str, fixed_states: int | None = None) -> str:
-    """C source of the Radau integrator for the kernel functions ``<prefix>_rhs`` / ``<prefix>_jac``.
-
-    ``fixed_states``: also build the step loop with that state count as a compile-time constant."""
+def render_radau(prefix: str) -> str:
+    """C source of the Radau integrator, for any state count, for the kernel functions ``<prefix>_rhs`` /
+    ``<prefix>_jac`` (the generated kernels include the template themselves, with their state count fixed)."""
     if not isinstance(prefix, str) or not prefix.isidentifier() or not prefix.isascii():
         raise ValueError(f"prefix must be a C identifier, got {prefix!r:.60}")
-    from .emit import _templates
+    from .templating import environment
 
-    template = _templates().get_template(f"c/{TEMPLATE_NAME}")
-    return template.render(prefix=prefix, fixed_states=fixed_states, standalone=True)
+    template = environment().get_template(f"c/{TEMPLATE_NAME}")
+    return template.render(prefix=prefix, fixed_states=None, standalone=True)
 
 
 _dptr = ctypes.POINTER(ctypes.c_double)

@@ -106,6 +106,7 @@ def test_explicit_inverse_solves_agree_with_lu_solves(cache_env):
     rounding, so over 30 s at rtol 1e-6 u2 agrees to rtol * max|u2| (measured: 1.9e-9 m, about the method's
     own error). The Newton fixed point does not depend on the matrix, but its convergence does: a wrong
     inverse would show as more iterations, so rhs calls and steps must agree to 5 %."""
+    from generator import build
     from generator.kernel import kernel_sources
 
     scene = builtin("cantilever")
@@ -115,27 +116,19 @@ def test_explicit_inverse_solves_agree_with_lu_solves(cache_env):
     runs = []
     for extra in ((), ("-DRADAU5_NO_VECTOR_SOLVE",)):
         rows, st, lib, prefix = _native_run(sources, meta, scene, extra)
+        out_fn = build.c_function(lib, f"{prefix}_out", [build.DOUBLE_ARRAY] * 4)
         out = np.empty(2)
-        u2 = np.array([build_out(lib, prefix, y, scene.motion.inputs(tk), par, out) for tk, y in zip(t, rows)])
-        runs.append((u2, st))
+        u2 = []
+        for tk, y in zip(t, rows):
+            out_fn(np.ascontiguousarray(y), np.asarray(scene.motion.inputs(tk), dtype=float), par, out)
+            u2.append(out[1])
+        runs.append((np.array(u2), st))
     (u2_v, st_v), (u2_l, st_l) = runs
     scale = np.max(np.abs(u2_l))
     assert scale > 0.5  # the full spin-up: the beam has deflected by about 0.58 m
     assert 0.0 < np.max(np.abs(u2_v - u2_l)) < 1e-6 * scale  # different rounding, the same solution
     for key in ("n_accepted", "nfev"):
         assert abs(st_v[key] - st_l[key]) <= 0.05 * st_l[key], (key, st_v[key], st_l[key])
-
-
-def build_out(lib, prefix: str, y, u, par, out):
-    """u2 from the library's output function (kernel contract: out(y, u, par, out))."""
-    import ctypes
-
-    fn = getattr(lib, f"{prefix}_out")
-    dp = ctypes.POINTER(ctypes.c_double)
-    fn.argtypes, fn.restype = [dp, dp, dp, dp], None
-    y, u = np.ascontiguousarray(y, dtype=float), np.ascontiguousarray(u, dtype=float)
-    fn(y.ctypes.data_as(dp), u.ctypes.data_as(dp), par.ctypes.data_as(dp), out.ctypes.data_as(dp))
-    return out[1]
 
 
 def test_native_radau_error_shrinks_with_the_tolerance(cantilever):

@@ -1,0 +1,29 @@
+"""Where the jinja2 templates are, and the one environment that renders them (jinja2 loads only when used)."""
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+
+def template_root() -> Path:
+    """templates/ at the top of the repository, or the installed package generator.templates."""
+    root = Path(__file__).resolve().parent.parent / "templates"
+    if root.is_dir():
+        return root
+    from importlib.resources import files
+
+    return Path(str(files("generator.templates")))
+
+
+@lru_cache(maxsize=1)
+def environment():
+    """Strict (an undefined name is an error), no autoescape, trailing newlines kept: layout only."""
+    import jinja2
+
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(template_root())),
+        keep_trailing_newline=True,
+        trim_blocks=False,
+        undefined=jinja2.StrictUndefined,
+        autoescape=False,
+    )

@@ -574,7 +574,7 @@ BEAMGEN_AVX2 static void bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs_stage
 }
 #endif
 
-/* ---- compiled integration path: Radau IIA (order 5) over the kernel above ---- */
+/* ---- compiled integration paths over the kernel above: Radau IIA (order 5) and Rodas5P ---- */
 /* ---------------------------------------------------------------------------------------------------------
  * Radau IIA (order 5) integrator for the kernel bg_mixed_5_5_6_5__simply_supported_4fc271c8d9: the whole time loop in native code.
  *
@@ -1167,6 +1167,45 @@ BEAMGEN_INLINE void bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_jacobia
     bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_jac(y, u, par, J);
 }
 
+/* scipy's select_initial_step for an error estimate of the given order, from (t0, y) with f = f(t0, y); one rhs
+   call (counted in *nfev). scale, tmp and f_new are work arrays of n. */
+BEAMGEN_INLINE double bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_initial_step(int n, int order, double t0, double t_bound, const double *y,
+                                                const double *f, double rtol, double atol, double max_step,
+                                                int motion_kind, const double *motion_par, const double *par,
+                                                double *scale, double *tmp, double *f_new, long *nfev)
+{
+    const double interval_length = t_bound - t0;
+    double d0 = 0.0, d1 = 0.0, d2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+        scale[i] = atol + fabs(y[i]) * rtol;
+        d0 += (y[i] / scale[i]) * (y[i] / scale[i]);
+        d1 += (f[i] / scale[i]) * (f[i] / scale[i]);
+    }
+    d0 = sqrt(d0 / n);
+    d1 = sqrt(d1 / n);
+    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+    if (h0 > interval_length) h0 = interval_length;
+    for (int i = 0; i < n; ++i) tmp[i] = y[i] + h0 * f[i];
+    bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_fun(t0 + h0, tmp, motion_kind, motion_par, par, f_new);
+    ++*nfev;
+    for (int i = 0; i < n; ++i) {
+        double v = (f_new[i] - f[i]) / scale[i];
+        d2 += v * v;
+    }
+    d2 = sqrt(d2 / n) / h0;
+    double h1;
+    if (d1 <= 1e-15 && d2 <= 1e-15)
+        h1 = (1e-6 > h0 * 1e-3) ? 1e-6 : h0 * 1e-3;
+    else
+        h1 = pow(0.01 / (d1 > d2 ? d1 : d2), 1.0 / (order + 1));
+    double h_abs = 100.0 * h0;
+    if (h1 < h_abs) h_abs = h1;
+    if (interval_length < h_abs) h_abs = interval_length;
+    if (max_step < h_abs) h_abs = max_step;
+    if (!(h_abs > 0.0)) h_abs = 1e-6; /* non-finite f0: let the step loop handle it */
+    return h_abs;
+}
+
 /* Integrate y' = rhs(y, u(t), par) from t_out[0] (y0 given there) and write y at every t_out[k]
    (k = 0..n_out-1, non-decreasing) into y_out[k*n + i] using the dense output. The integration runs from
    t_out[0] to t_out[n_out-1]; the output grid does not influence the step sequence.
@@ -1305,41 +1344,9 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run(int 
     bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_fun(t, y, motion_kind, motion_par, par, f);
     ++nfev;
 
-    double h_abs; /* self.h_abs */
-    if (first_step > 0.0) {
-        h_abs = first_step < t_bound - t0 ? first_step : t_bound - t0;
-    } else {
-        /* select_initial_step(order = 3) */
-        const double interval_length = t_bound - t0;
-        double d0 = 0.0, d1 = 0.0, d2 = 0.0;
-        for (int i = 0; i < n; ++i) {
-            scale[i] = atol + fabs(y[i]) * rtol;
-            d0 += (y[i] / scale[i]) * (y[i] / scale[i]);
-            d1 += (f[i] / scale[i]) * (f[i] / scale[i]);
-        }
-        d0 = sqrt(d0 / n);
-        d1 = sqrt(d1 / n);
-        double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
-        if (h0 > interval_length) h0 = interval_length;
-        for (int i = 0; i < n; ++i) tmp[i] = y[i] + h0 * f[i];
-        bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_fun(t0 + h0, tmp, motion_kind, motion_par, par, f_new);
-        ++nfev;
-        for (int i = 0; i < n; ++i) {
-            double v = (f_new[i] - f[i]) / scale[i];
-            d2 += v * v;
-        }
-        d2 = sqrt(d2 / n) / h0;
-        double h1;
-        if (d1 <= 1e-15 && d2 <= 1e-15)
-            h1 = (1e-6 > h0 * 1e-3) ? 1e-6 : h0 * 1e-3;
-        else
-            h1 = pow(0.01 / (d1 > d2 ? d1 : d2), 1.0 / 4.0);
-        h_abs = 100.0 * h0;
-        if (h1 < h_abs) h_abs = h1;
-        if (interval_length < h_abs) h_abs = interval_length;
-        if (max_step < h_abs) h_abs = max_step;
-        if (!(h_abs > 0.0)) h_abs = 1e-6; /* non-finite f0: let the step loop handle it */
-    }
+    double h_abs = first_step > 0.0 ? (first_step < t_bound - t0 ? first_step : t_bound - t0) /* self.h_abs */
+                                    : bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_initial_step(n, 3, t0, t_bound, y, f, rtol, atol, max_step, motion_kind,
+                                                                motion_par, par, scale, tmp, f_new, &nfev);
     double h_abs_old_s = -1.0;     /* self.h_abs_old (None) */
     double error_norm_old_s = -1.0; /* self.error_norm_old (None) */
     const double newton_tol = fmax(10.0 * RADAU5_EPS / rtol, fmin(0.03, sqrt(rtol)));
@@ -1650,6 +1657,425 @@ int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_integrate(int n, const double 
                                     par, y_out, n_done, stats);
 #endif
     return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run_base(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
+                                    par, y_out, n_done, stats);
+}
+
+/* ---------------------------------------------------------------------------------------------------------
+ * Rodas5P (Steinebach 2023), a Rosenbrock method of order 5(4), for the kernel bg_mixed_5_5_6_5__simply_supported_4fc271c8d9: the whole time
+ * loop in native code, beside the Radau IIA loop above (whose helpers, factorisations and codes it shares).
+ *
+ * A Rosenbrock step solves eight linear systems with one matrix, W = I/(h gamma) - J, instead of a Newton
+ * iteration: one Jacobian and one factorisation per step attempt, eight rhs calls, and no convergence
+ * failures. The method is stiffly accurate and L-stable; it needs the exact Jacobian (J is evaluated at the
+ * start of every step) and df/dt, here by a central difference along du/dt of the prescribed motion (exact
+ * for an rhs quadratic in u, as Lagrange's equations with prescribed frame motion are).
+ * Coefficients: generator/rosenbrock.py (the W-transformed form, as OrdinaryDiffEq.jl's Rodas5PTableau).
+ * Step control: the embedded error k_8 in the RMS norm of the Radau loop (atol + rtol max(|y|, |y_new|)),
+ * h_new = h min(6, max(0.2, 0.9 err^(-1/5))), and no growth directly after a rejection (Hairer's rule).
+ * Dense output: the method's fourth-order interpolant.
+ * ------------------------------------------------------------------------------------------------------- */
+
+#ifndef RODAS5P_COMMON_DEFINED
+#define RODAS5P_COMMON_DEFINED
+#define RODAS5P_GAMMA 0.21193756319429014
+static const double rodas5p_a[6][8] = {
+    { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 },
+    { 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 },
+    { 2.849394379747939, 0.45842242204463923, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 },
+    { -6.954028509809101, 2.489845061869568, -10.358996098473584, 0.0, 0.0, 0.0, 0.0, 0.0 },
+    { 2.8029986275628964, 0.5072464736228206, -0.3988312541770524, -0.04721187230404641, 0.0, 0.0, 0.0, 0.0 },
+    { -7.502846399306121, 2.561846144803919, -11.627539656261098, -0.18268767659942256, 0.030198172008377946, 0.0, 0.0, 0.0 },
+};
+static const double rodas5p_C[8][8] = {
+    { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 },
+    { -14.155112264123755, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 },
+    { -17.97296035885952, -2.859693295451294, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 },
+    { 147.12150275711716, -1.41221402718213, 71.68940251302358, 0.0, 0.0, 0.0, 0.0, 0.0 },
+    { 165.43517024871676, -0.4592823456491126, 42.90938336958603, -5.961986721573306, 0.0, 0.0, 0.0, 0.0 },
+    { 24.854864614690072, -3.0009227002832186, 47.4931110020768, 5.5814197821558125, -0.6610691825249471, 0.0, 0.0, 0.0 },
+    { 30.91273214028599, -3.1208243349937974, 77.79954646070892, 34.28646028294783, -19.097331116725623, -28.087943162872662, 0.0, 0.0 },
+    { 37.80277123390563, -3.2571969029072276, 112.26918849496327, 66.9347231244047, -40.06618937091002, -54.66780262877968, -9.48861652309627, 0.0 },
+};
+static const double rodas5p_c[8] = { 0.0, 0.6358126895828704, 0.4095798393397535, 0.9769306725060716, 0.4288403609558664, 1.0, 1.0, 1.0 };
+static const double rodas5p_d[8] = { 0.21193756319429014, -0.42387512638858027, -0.3384627126235924, 1.8046452872882734, 2.325825639765069, 0.0, 0.0, 0.0 };
+static const double rodas5p_H[3][8] = {
+    { 25.948786856663858, -2.5579724845846235, 10.433815404888879, -2.3679251022685204, 0.524948541321073, 1.1241088310450404, 0.4272876194431874, -0.17202221070155493 },
+    { -9.91568850695171, -0.9689944594115154, 3.0438037242978453, -24.495224566215796, 20.176138334709044, 15.98066361424651, -6.789040303419874, -6.710236069923372 },
+    { 11.419903575922262, 2.8879645146136994, 72.92137995996029, 80.12511834622643, -52.072871366152654, -59.78993625266729, -0.15582684282751913, 4.883087185713722 },
+};
+#define RODAS5P_SAFETY 0.9
+#define RODAS5P_MIN_FACTOR 0.2
+#define RODAS5P_MAX_FACTOR 6.0
+
+/* y(t_old + theta h) from the interpolant of the last accepted step; g holds g_0, g_1, g_2 (n each). Four
+   states at a time with the vector extension (the same operations in the same order as the scalar tail). */
+BEAMGEN_INLINE void rodas5p_dense_eval(int n, double theta, const double *restrict y_old, const double *restrict y,
+                                       const double *restrict g, double *restrict out)
+{
+    const double th1 = 1.0 - theta;
+    int i = 0;
+#ifdef BEAMGEN_HAVE_V4D
+    for (; i + 4 <= n; i += 4) {
+        beamgen_v4d yo, y1, g0, g1, g2;
+        memcpy(&yo, y_old + i, sizeof yo);
+        memcpy(&y1, y + i, sizeof y1);
+        memcpy(&g0, g + i, sizeof g0);
+        memcpy(&g1, g + n + i, sizeof g1);
+        memcpy(&g2, g + 2 * n + i, sizeof g2);
+        const beamgen_v4d v = th1 * yo + theta * (y1 + th1 * (g0 + theta * (g1 + theta * g2)));
+        memcpy(out + i, &v, sizeof v);
+    }
+#endif
+    for (; i < n; ++i)
+        out[i] = th1 * y_old[i] + theta * (y[i] + th1 * (g[i] + theta * (g[n + i] + theta * g[2 * n + i])));
+}
+
+/* out = base + sum_{j<s} coef[j] x_j, x_j = x + j*n, summed in the order of j. With the vector extension, four
+   states at a time with the sum in a register (plain loops would not vectorise at -O2, or would store and
+   reload out[] for every term). */
+BEAMGEN_INLINE void rodas5p_combine(int n, int s, const double *restrict base, const double *restrict coef,
+                                    const double *restrict x, double *restrict out)
+{
+    int i = 0;
+#ifdef BEAMGEN_HAVE_V4D
+    for (; i + 4 <= n; i += 4) {
+        beamgen_v4d acc, xj;
+        memcpy(&acc, base + i, sizeof acc);
+        for (int j = 0; j < s; ++j) {
+            memcpy(&xj, x + (size_t)j * n + i, sizeof xj);
+            acc += coef[j] * xj;
+        }
+        memcpy(out + i, &acc, sizeof acc);
+    }
+#endif
+    for (; i < n; ++i) {
+        double v = base[i];
+        for (int j = 0; j < s; ++j) v += coef[j] * x[(size_t)j * n + i];
+        out[i] = v;
+    }
+}
+#endif /* RODAS5P_COMMON_DEFINED */
+
+/* u(t) as bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_motion, and du/dt = [omega3_dot, omega3_ddot, v1_dot, v2_dot, v1_ddot, v2_ddot] */
+BEAMGEN_INLINE void bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_motion_and_rate(double t, int kind, const double *mp, double *u, double *udot)
+{
+    const double two_pi = 6.283185307179586476925286766559005768394;
+    for (int i = 0; i < 6; ++i) u[i] = udot[i] = 0.0;
+    if (kind == 0) {
+        u[0] = mp[0];
+    } else if (kind == 1) {
+        const double Om = mp[0], Ts = mp[1];
+        if (t >= 0.0 && t <= Ts) {
+            const double phase = two_pi * t / Ts, sp = sin(phase), cp = cos(phase);
+            u[0] = Om / Ts * (t - Ts / two_pi * sp);
+            u[1] = Om / Ts * (1.0 - cp);
+            udot[0] = u[1];
+            udot[1] = Om / Ts * (two_pi / Ts) * sp;
+        } else if (t > Ts) {
+            u[0] = Om;
+        }
+    }
+}
+
+/* Same contract, arguments, codes and stats as the Radau loop (bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_run); stats[4] counts the
+   factorisations of W. bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rodas_integrate (below) runs this loop. */
+BEAMGEN_INLINE int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rodas5p_run(int n, int avx2_build, const double *y0, const double *t_out, int n_out,
+                                            double rtol, double atol, double first_step, double max_step,
+                                            long max_steps, int motion_kind, const double *motion_par,
+                                            const double *par, double *y_out, int *n_done, double *stats)
+{
+    (void)avx2_build; /* 1 in the AVX2 build: the three evaluations at t in one vector call, inverse solves */
+    long n_acc = 0, n_rej = 0, nfev = 0, njev = 0, nlu = 0;
+    int k_out = 0;
+    int code = RADAU5_OK;
+    double t;
+
+    if (n_done) *n_done = 0;
+    if (stats) {
+        for (int i = 0; i < 6; ++i) stats[i] = 0.0;
+        if (t_out && n_out > 0) stats[5] = t_out[0];
+    }
+    if (n <= 0 || !y0 || !t_out || n_out < 1 || !y_out || !n_done || !stats || !motion_par)
+        return RADAU5_BAD_INPUT;
+    if (!(rtol > 0.0) || !(atol >= 0.0) || !isfinite(rtol) || !isfinite(atol))
+        return RADAU5_BAD_INPUT;
+    if (motion_kind != 0 && motion_kind != 1) return RADAU5_BAD_INPUT;
+    if (motion_kind == 1 && !(motion_par[1] > 0.0)) return RADAU5_BAD_INPUT; /* T_s > 0 */
+    for (int k = 0; k < n_out; ++k) {
+        if (!isfinite(t_out[k])) return RADAU5_BAD_INPUT;
+        if (k > 0 && t_out[k] < t_out[k - 1]) return RADAU5_BAD_INPUT;
+    }
+    if (!(max_step > 0.0)) max_step = INFINITY;
+    if (rtol < 100.0 * RADAU5_EPS) rtol = 100.0 * RADAU5_EPS;
+
+#ifdef bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
+    beamgen_v4d y_lanes[n], f_lanes[n], u_lanes[6]; /* n is the kernel's state count here: small */
+#endif
+    const double t0 = t_out[0];
+    const double t_bound = t_out[n_out - 1];
+    const size_t nn = (size_t)n * (size_t)n;
+
+    /* ---- one allocation for all work arrays ---- */
+    const size_t n_dbl = 10 * (size_t)n /* y, y_new, y_old, u, f0, ft, fi, scale, tmp, zero */
+                         + 8 * (size_t)n /* K */
+                         + 3 * (size_t)n /* g (dense output) */
+                         + 2 * nn;       /* J, LU */
+#ifdef RADAU5_VECTOR_SOLVE
+    const int nv = (n / 2 + 3) / 4;
+    const int vector = avx2_build && n / 2 <= RADAU5_VECTOR_MAX_M;
+    const size_t n_inv = vector ? 3 * (size_t)(n / 2) * nv : 0; /* X, AT; scratch W */
+#else
+    const int vector = 0;
+    const size_t n_inv = 0;
+#endif
+#ifdef bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
+    const size_t n_work = avx2_build ? (size_t)bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_RHS_STAGES_WORK : 0;
+#else
+    const size_t n_work = 0;
+#endif
+    const size_t n_vec = n_inv + n_work;
+    const size_t bytes = n_dbl * sizeof(double) + (size_t)n * sizeof(int)
+                         + (n_vec ? n_vec * sizeof(beamgen_v4d) + 32 : 0);
+    void *block = malloc(bytes);
+    if (!block) return RADAU5_NO_MEMORY;
+    double *d = (double *)block;
+    double *y = d; d += n;
+    double *y_new = d; d += n;
+    double *y_old = d; d += n;
+    double *u = d; d += n;
+    double *f0 = d; d += n;
+    double *ft = d; d += n;
+    double *fi = d; d += n;
+    double *scale = d; d += n;
+    double *tmp = d; d += n;
+    double *zero = d; d += n;
+    double *K = d; d += 8 * (size_t)n;
+    double *g = d; d += 3 * (size_t)n;
+    double *J = d; d += nn;
+    double *LUr = d; d += nn;
+    radau5_factors fac;
+    fac.reduced = 0;
+    fac.cr = 0.0;
+    fac.cc = 0.0;
+    fac.lu_r = LUr;
+    fac.A = LUr + nn / 4; /* reduced, the factors use m*m = nn/4 of LUr; A's copy goes behind */
+    fac.lu_c = NULL;
+    fac.piv_r = (int *)d;
+    fac.piv_c = NULL;
+    fac.X = fac.AT = fac.Xre = fac.Xim = fac.W = fac.Wre = fac.Wim = NULL;
+    beamgen_v4d *vectors = (beamgen_v4d *)(((uintptr_t)(fac.piv_r + n) + 31) & ~(uintptr_t)31);
+    (void)vectors;
+#ifdef RADAU5_VECTOR_SOLVE
+    if (n_inv) {
+        const size_t mv = (size_t)(n / 2) * nv;
+        fac.X = vectors; fac.AT = vectors + mv; fac.W = vectors + 2 * mv;
+    }
+#endif
+#ifdef bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
+    beamgen_v4d *stage_work = n_work ? vectors + n_inv : NULL;
+#endif
+
+    memcpy(y, y0, (size_t)n * sizeof(double));
+    for (int i = 0; i < n; ++i) zero[i] = 0.0;
+    t = t0;
+    while (k_out < n_out && t_out[k_out] <= t0) {
+        memcpy(y_out + (size_t)k_out * n, y, (size_t)n * sizeof(double));
+        ++k_out;
+    }
+    if (!radau5_all_finite(y, n)) { code = RADAU5_NONFINITE; goto done; }
+    if (t == t_bound) goto done;
+
+    bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_radau5_fun(t, y, motion_kind, motion_par, par, f0);
+    ++nfev;
+    double h_abs = first_step > 0.0 ? fmin(first_step, t_bound - t0)
+                                    : bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_initial_step(n, 4, t0, t_bound, y, f0, rtol, atol, max_step,
+                                                                motion_kind, motion_par, par, scale, tmp, fi, &nfev);
+    int have_f0 = 1; /* f0 = f(t, y) is current */
+
+    /* ---- step loop ---- */
+    while (t < t_bound) {
+        if (max_steps > 0 && n_acc >= max_steps) { code = RADAU5_TOO_MANY_STEPS; goto done; }
+        const double min_step = 10.0 * fabs(nextafter(t, INFINITY) - t);
+
+        /* J, f and df/dt at (t, y): once per step, for every attempt */
+        double u0[6], udot[6];
+        bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_motion_and_rate(t, motion_kind, motion_par, u0, udot);
+        bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_jac(y, u0, par, J);
+        if (n_acc == 0 && n_rej == 0) fac.reduced = radau5_second_order(n, J); /* the kernel's code fixes it */
+        ++njev;
+        int moving = 0;
+        for (int j = 0; j < 6; ++j) moving |= udot[j] != 0.0;
+        if (moving) {
+            /* central difference along du/dt: exact (to rounding) where the rhs is at most quadratic in u */
+            const double delta = 6.0554544523933395e-06 * fmax(1.0, fabs(t)); /* cbrt(DBL_EPSILON) */
+            double up[6], um[6];
+            for (int j = 0; j < 6; ++j) { up[j] = u0[j] + delta * udot[j]; um[j] = u0[j] - delta * udot[j]; }
+#ifdef bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_HAVE_RHS_STAGES
+            if (avx2_build) { /* f(u0), f(u+), f(u-) in one call; lane s is bitwise the scalar call */
+                for (int i = 0; i < n; ++i) y_lanes[i] = (beamgen_v4d){y[i], y[i], y[i], y[i]};
+                for (int j = 0; j < 6; ++j) u_lanes[j] = (beamgen_v4d){u0[j], up[j], um[j], um[j]};
+                bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs_stages(y_lanes, u_lanes, par, f_lanes, stage_work);
+                for (int i = 0; i < n; ++i) {
+                    f0[i] = f_lanes[i][0];
+                    ft[i] = (f_lanes[i][1] - f_lanes[i][2]) / (2.0 * delta);
+                }
+                if (!have_f0) ++nfev;
+                nfev += 2;
+            } else
+#endif
+            {
+                if (!have_f0) { bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs(y, u0, par, f0); ++nfev; }
+                bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs(y, up, par, fi);
+                bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs(y, um, par, tmp);
+                nfev += 2;
+                for (int i = 0; i < n; ++i) ft[i] = (fi[i] - tmp[i]) / (2.0 * delta);
+            }
+        } else {
+            if (!have_f0) { bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs(y, u0, par, f0); ++nfev; }
+            for (int i = 0; i < n; ++i) ft[i] = 0.0;
+        }
+        have_f0 = 1;
+
+        int rejected = 0, nonfinite_seen = 0;
+        double hs = h_abs < max_step ? h_abs : max_step;
+        if (hs < min_step) hs = min_step;
+        double h = hs, t_new = t, err_norm = 0.0;
+        for (;;) { /* attempts */
+            if (hs < min_step) {
+                code = nonfinite_seen ? RADAU5_NONFINITE : RADAU5_TOO_SMALL_STEP;
+                goto done;
+            }
+            t_new = t + hs;
+            if (t_new - t_bound > 0.0) t_new = t_bound;
+            h = t_new - t;
+            hs = fabs(h);
+
+            fac.cr = 1.0 / (h * RODAS5P_GAMMA);
+            int rc = radau5_factor_real(n, J, &fac, vector);
+            ++nlu;
+            if (rc != 0) { code = rc < 0 ? RADAU5_NONFINITE : RADAU5_SINGULAR; goto done; }
+
+            /* the inputs at the stage times (the last three stages share t + h) */
+            double us[6][6];
+            for (int s = 1; s < 6; ++s) bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_motion(t + rodas5p_c[s] * h, motion_kind, motion_par, us[s]);
+            const double hinv = 1.0 / h;
+            for (int s = 0; s < 8; ++s) {
+                double *ks = K + (size_t)s * n;
+                if (s == 0) {
+                    for (int i = 0; i < n; ++i) ks[i] = f0[i] + h * rodas5p_d[0] * ft[i];
+                } else {
+                    if (s < 6) {
+                        rodas5p_combine(n, s, y, rodas5p_a[s], K, u);
+                    } else {
+                        const double *kp = K + (size_t)(s - 1) * n;
+                        for (int i = 0; i < n; ++i) u[i] += kp[i];
+                    }
+                    bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs(u, us[s < 6 ? s : 5], par, fi);
+                    ++nfev;
+                    const double ds = h * rodas5p_d[s];
+                    for (int i = 0; i < n; ++i) fi[i] += ds * ft[i];
+                    double hC[8];
+                    for (int j = 0; j < s; ++j) hC[j] = rodas5p_C[s][j] * hinv;
+                    rodas5p_combine(n, s, fi, hC, K, ks);
+                }
+                radau5_solve_real(n, &fac, ks, vector);
+            }
+            const double *k7 = K + 7 * (size_t)n;
+            for (int i = 0; i < n; ++i) {
+                y_new[i] = u[i] + k7[i];
+                const double ay = fabs(y[i]), ayn = fabs(y_new[i]);
+                scale[i] = atol + (ay > ayn ? ay : ayn) * rtol;
+            }
+            err_norm = radau5_rms_scaled(k7, scale, n, n);
+            /* a non-finite stage reaches k_8 and y_new: every C[7][j] and a[5][j] is nonzero */
+            if (!isfinite(err_norm) || !radau5_all_finite(y_new, n)) { /* a non-finite stage or solution: a failed attempt, the step halved */
+                nonfinite_seen = 1;
+                hs *= 0.5;
+                ++n_rej;
+                rejected = 1;
+                continue;
+            }
+            const double factor = err_norm > 0.0 ? RODAS5P_SAFETY * pow(err_norm, -1.0 / 5.0)
+                                                 : RODAS5P_MAX_FACTOR;
+            if (err_norm <= 1.0) {
+                double grow = factor > RODAS5P_MAX_FACTOR ? RODAS5P_MAX_FACTOR
+                              : factor < RODAS5P_MIN_FACTOR ? RODAS5P_MIN_FACTOR : factor;
+                if (rejected && grow > 1.0) grow = 1.0;
+                h_abs = hs * grow;
+                break;
+            }
+            hs *= factor > RODAS5P_MIN_FACTOR ? factor : RODAS5P_MIN_FACTOR;
+            ++n_rej;
+            rejected = 1;
+        }
+
+        /* ---- accepted ---- */
+        rodas5p_combine(n, 8, zero, rodas5p_H[0], K, g);
+        rodas5p_combine(n, 8, zero, rodas5p_H[1], K, g + n);
+        rodas5p_combine(n, 8, zero, rodas5p_H[2], K, g + 2 * (size_t)n);
+        memcpy(y_old, y, (size_t)n * sizeof(double));
+        memcpy(y, y_new, (size_t)n * sizeof(double));
+        const double t_old = t;
+        t = t_new;
+        have_f0 = 0;
+        ++n_acc;
+        while (k_out < n_out && t_out[k_out] <= t) {
+            double *row = y_out + (size_t)k_out * n;
+            if (t_out[k_out] == t)
+                memcpy(row, y, (size_t)n * sizeof(double));
+            else
+                rodas5p_dense_eval(n, (t_out[k_out] - t_old) / h, y_old, y, g, row);
+            ++k_out;
+        }
+    }
+
+done:
+    stats[0] = (double)n_acc;
+    stats[1] = (double)n_rej;
+    stats[2] = (double)nfev;
+    stats[3] = (double)njev;
+    stats[4] = (double)nlu;
+    stats[5] = t;
+    *n_done = k_out;
+    free(block);
+    return code;
+}
+
+
+
+
+static int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rodas5p_run_base(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+    double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+    int *n_done, double *stats)
+{
+    return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rodas5p_run(20, 0, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
+                                    par, y_out, n_done, stats);
+}
+#ifdef BEAMGEN_AVX2
+BEAMGEN_AVX2 static int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rodas5p_run_avx2(const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+    double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+    int *n_done, double *stats)
+{
+    return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rodas5p_run(20, 1, y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
+                                    par, y_out, n_done, stats);
+}
+#endif
+
+int bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rodas_integrate(int n, const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,
+    double max_step, long max_steps, int motion_kind, const double *motion_par, const double *par, double *y_out,
+    int *n_done, double *stats)
+{
+    if (n != 20) { /* this kernel's state count only */
+        if (n_done) *n_done = 0;
+        return RADAU5_BAD_INPUT;
+    }
+#ifdef BEAMGEN_AVX2
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2"))
+        return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rodas5p_run_avx2(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
+                                    par, y_out, n_done, stats);
+#endif
+    return bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rodas5p_run_base(y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion_kind, motion_par,
                                     par, y_out, n_done, stats);
 }
 

@@ -3,11 +3,12 @@
 For each scene and mode count the study integrates the paper's 0-30 s run along every path (backend x
 integrator) over a sweep of tolerances, and measures
 
-* wall time: the median of ``--repeats`` runs of the integration alone, with the kernel already loaded
-  (generation, compilation and loading are reported separately, under ``setup``);
+* wall time: the median of ``--repeats`` runs (more for runs of milliseconds) of the integration alone, with the
+  kernel already loaded (generation, compilation and loading are reported separately, under ``setup``);
 * error: max |u2 - u2_ref| over the output grid (dt_out = 0.01 s), where u2_ref is the same model solved by the
-  native Radau at rtol 1e-12; its change from rtol 1e-11 is reported to show that it has converged (and, with
-  ``--explicit``, scipy's DOP853 gives an independent check).
+  native Radau at rtol 1e-12; its change from rtol 1e-11 is reported to show that it has converged, and its
+  distance from the compiled Rodas5P at rtol 1e-10 checks it with another method (with ``--explicit``, scipy's
+  DOP853 gives a third).
 
 The baselines (``baselines``) run in the same process, side by side. ``--kernels`` measures instead the cost of
 one call of rhs and jac (C from C, C from Python, generated numpy, the hand form), the generation and compile
@@ -25,11 +26,11 @@ from pathlib import Path
 
 #: rtol sweeps; atol = ATOL_FACTOR * rtol. States are modal amplitudes of O(0.01-1) m, so this is relative
 #: control down to amplitudes of 1e-3 of the largest; it keeps the sweep one-parameter.
-#: Every Radau path, the baseline's and the project's, native or scipy, runs the same grid: every decade from
-#: 1e-4 to 1e-8 and 5e-5, the point closest to the 1e-6 m target (all of them run the same Radau IIA steps, so
-#: a grid finer for one path than for another would credit that path with the grid). The native path adds
-#: 1e-9. BDF and LSODA crawl on this lightly damped system (10-20 s per run, or the time cap): every other decade.
-RADAU_TOLERANCES = (1e-4, 5e-5, 1e-5, 1e-6, 1e-7, 1e-8)
+#: Every one-step implicit path, the baseline's and the project's, Radau (native or scipy) or Rodas5P, runs the
+#: same grid: every decade from 1e-4 to 1e-8, and 2e-4, 5e-5 and 2e-5 about the 1e-6 m target (a grid finer for
+#: one path than for another would credit that path with the grid). The compiled paths add 1e-9. BDF and LSODA
+#: crawl on this lightly damped system (10-20 s per run, or the time cap): every other decade.
+RADAU_TOLERANCES = (2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 1e-6, 1e-7, 1e-8)
 TOLERANCES = (1e-4, 1e-6, 1e-8)
 NATIVE_TOLERANCES = RADAU_TOLERANCES + (1e-9,)
 ATOL_FACTOR = 1e-3
@@ -38,8 +39,11 @@ ATOL_FACTOR = 1e-3
 #: runs once per scene at the default counts, an independent check of the reference; RK45 is skipped.
 EXPLICIT_TOLERANCES = (1e-6,)
 REF_RTOL, REF_ATOL = 1e-12, 1e-15
+REF_RODAS_RTOL = 1e-10  # the independent check of the reference (Rodas5P is order 5 too: ~20k steps here)
 ERROR_TARGET = 1e-6  # m, the error at which speedups are compared
-PROJECT_PATHS = (("c", "native"), ("c", "radau"), ("c", "bdf"), ("c", "lsoda"),
+#: the time loops compiled into the kernel (simulate.NATIVE): Radau IIA and Rodas5P
+COMPILED = ("native", "rodas")
+PROJECT_PATHS = (("c", "native"), ("c", "rodas"), ("c", "radau"), ("c", "bdf"), ("c", "lsoda"),
                  ("numpy", "radau"), ("numpy", "bdf"), ("numpy", "lsoda"))
 BASELINE_INTEGRATORS = ("radau", "bdf", "lsoda")
 STUDY = {"cantilever": ((5, 5, 5, 5), (10, 10, 10, 10)), "simply-supported": ((5, 5, 6, 5), (10, 10, 11, 10))}
@@ -47,6 +51,10 @@ STUDY = {"cantilever": ((5, 5, 5, 5), (10, 10, 10, 10)), "simply-supported": ((5
 ORDER = (("cantilever", 0), ("simply-supported", 0), ("cantilever", 1), ("simply-supported", 1))
 #: A run longer than this is not repeated; a path whose run exceeds CAP_S stops its sweep (tighter costs more).
 SINGLE_RUN_S = 3.0
+MIN_TIMED_S, MAX_RUNS = 0.3, 51
+#: The headline ratios re-time the two rows they compare side by side (``side_by_side``): rounds of one run of
+#: the slower path and up to SIDE_FAST_MAX runs of the faster one.
+SIDE_ROUNDS, SIDE_FAST_MAX = 7, 15
 CAP_S = 15.0
 #: A scipy run is abandoned after this much CPU time (BDF and LSODA crawl on this lightly damped system).
 TIMEOUT_S = 20.0
@@ -205,7 +213,7 @@ class Case:
         from .simulate import integrate
 
         kernel = self.kernels[backend]
-        if integrator != "native":  # the scipy paths get a wall-time cap (checked in each rhs call)
+        if integrator not in COMPILED:  # the scipy paths get a wall-time cap (checked in each rhs call)
             kernel = dataclasses.replace(kernel, rhs=with_deadline(kernel.rhs, TIMEOUT_S))
         try:
             ok, message, _, rows, stats = integrate(kernel, self.scene, self.par, self.t_out, integrator, rtol, atol)
@@ -214,12 +222,14 @@ class Case:
         return ok, message, rows, stats
 
     def _reference(self) -> dict:
-        """u2_ref from the native Radau at rtol 1e-12, and its change from rtol 1e-11 (self-convergence).
+        """u2_ref from the native Radau at rtol 1e-12; its change from rtol 1e-11 (self-convergence), and its
+        distance from the compiled Rodas5P at rtol 1e-10, a different method (independent check).
 
-        scipy's Radau is no practical second reference here: it took 141 s at rtol 1e-10 (5 modes); the
+        scipy's Radau is no practical second reference here: it took 141 s at rtol 1e-10 (5 modes); a further
         independent check is DOP853 at rtol 1e-6 in the full study (rows ``project:c dop853``).
         """
-        _log(f"reference {self.name} {self.counts}: native Radau at rtol {REF_RTOL:g} and {10 * REF_RTOL:g}")
+        _log(f"reference {self.name} {self.counts}: native Radau at rtol {REF_RTOL:g} and {10 * REF_RTOL:g}, "
+             f"Rodas5P at {REF_RODAS_RTOL:g}")
         start = time.perf_counter()
         ok, msg, rows, stats = self.project("c", "native", REF_RTOL, REF_ATOL)
         wall_native = time.perf_counter() - start
@@ -227,22 +237,27 @@ class Case:
             raise RuntimeError(f"reference run failed: {msg}")
         self.u2_ref = self.u2(rows)
         ok2, _, rows2, _ = self.project("c", "native", REF_RTOL * 10, REF_ATOL * 10)
+        ok3, _, rows3, _ = self.project("c", "rodas", REF_RODAS_RTOL, REF_RODAS_RTOL * REF_ATOL / REF_RTOL)
         np = self._np
+        deviation = lambda ok_, rows_: float(np.max(np.abs(self.u2(rows_) - self.u2_ref))) if ok_ else None
         return {
             "rtol": REF_RTOL, "atol": REF_ATOL, "native_wall_s": wall_native, "native_steps": stats.get("n_accepted"),
             "peak_u2": float(self.u2_ref[np.argmax(np.abs(self.u2_ref))]),
-            "native_vs_native_rtol_1e-11": float(np.max(np.abs(self.u2(rows2) - self.u2_ref))) if ok2 else None,
+            "native_vs_native_rtol_1e-11": deviation(ok2, rows2),
+            "rodas_rtol": REF_RODAS_RTOL, "rodas_vs_reference": deviation(ok3, rows3),
         }
 
 
 def _timed(run, repeats: int):
-    """(median wall time, median CPU time, last result, runs): one run only when a run exceeds SINGLE_RUN_S.
+    """(median wall time, median CPU time, last result, runs): one run only when a run exceeds SINGLE_RUN_S; runs
+    of milliseconds repeat until they add up to MIN_TIMED_S (at most MAX_RUNS), as a median of 3 of them carries
+    the machine's noise.
 
     The CPU time (this process) is reported beside the wall time: on a shared machine it excludes the time the
     process waited for a core, which the wall time includes.
     """
     walls, cpus, result = [], [], None
-    for _ in range(repeats):
+    while len(walls) < repeats or (sum(walls) < MIN_TIMED_S and len(walls) < MAX_RUNS):
         start, cpu = time.perf_counter(), time.process_time()
         result = run()
         walls.append(time.perf_counter() - start)
@@ -273,7 +288,7 @@ def _sweep(case: Case, path: str, method: str, integrator: str, run, tolerances,
 
 def _tolerances(integrator: str) -> tuple[float, ...]:
     """The rtol grid of an integrator's sweep: the same for every path that uses the integrator."""
-    return {"native": NATIVE_TOLERANCES, "radau": RADAU_TOLERANCES,
+    return {"native": NATIVE_TOLERANCES, "rodas": NATIVE_TOLERANCES, "radau": RADAU_TOLERANCES,
             "dop853": EXPLICIT_TOLERANCES}.get(integrator, TOLERANCES)
 
 
@@ -282,20 +297,21 @@ def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bo
 
     rows: list[dict] = []
     notes: dict[str, str] = {}
+    runners = {f"project:{b}": (lambda i, r, a, b=b: case.project(b, i, r, a)) for b in ("c", "numpy")}
     paths = list(PROJECT_PATHS)
     if explicit and case.counts == STUDY[case.name][0]:
         paths.append(("c", "dop853"))
     for backend, integrator in paths:
-        rows += _sweep(case, f"project:{backend}", "mixed", integrator,
-                       lambda i, r, a, b=backend: case.project(b, i, r, a), _tolerances(integrator), repeats)
+        rows += _sweep(case, f"project:{backend}", "mixed", integrator, runners[f"project:{backend}"],
+                       _tolerances(integrator), repeats)
     notes["explicit"] = ("rk45 skipped; dop853 only with --explicit, at rtol 1e-6 and the default counts: the stiff "
                          "axial modes limit its step by stability (~6e5 rhs calls, ~90 s per run)")
     hand = HandBaseline(case.scene, case.counts)
     case.setup["hand_setup_s"] = hand.setup_s
+    runners["baseline:hand-numpy"] = lambda i, r, a: hand.integrate(case.t_out, i, r, a, TIMEOUT_S)
     for integrator in BASELINE_INTEGRATORS:
-        rows += _sweep(case, "baseline:hand-numpy", "mixed", integrator,
-                       lambda i, r, a: hand.integrate(case.t_out, i, r, a, TIMEOUT_S), _tolerances(integrator),
-                       repeats)
+        rows += _sweep(case, "baseline:hand-numpy", "mixed", integrator, runners["baseline:hand-numpy"],
+                       _tolerances(integrator), repeats)
     if quick:
         notes["lambdify"] = "skipped in --quick (~10 s setup and ~2.6 ms per call: the full study runs it)"
     elif lambdify and max(case.counts) <= 6:
@@ -312,7 +328,37 @@ def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bo
     elif lambdify:
         notes["lambdify"] = ("skipped above n = 6: the substituted f without CSE grows ~n^4 in size; at n = 5 one "
                              "call already costs ~2.6 ms, and one solve takes minutes beyond that")
-    return rows, notes
+    return rows, notes, runners
+
+
+def side_by_side(slow, fast, rounds: int, fast_per_round: int) -> dict:
+    """Median wall and CPU times of two runs timed alternately, in rounds of one ``slow`` run and
+    ``fast_per_round`` ``fast`` runs, and their ratios: the machine's drift (up to 2x within minutes on a shared
+    machine) then reaches both alike, where the sweeps time one path after another."""
+    times = {"slow": ([], []), "fast": ([], [])}
+    for _ in range(rounds):
+        for name, run, count in (("slow", slow, 1), ("fast", fast, fast_per_round)):
+            for _ in range(count):
+                start, cpu = time.perf_counter(), time.process_time()
+                run()
+                times[name][0].append(time.perf_counter() - start)
+                times[name][1].append(time.process_time() - cpu)
+    med = {name: (statistics.median(w), statistics.median(c)) for name, (w, c) in times.items()}
+    return {"slow_wall_s": med["slow"][0], "fast_wall_s": med["fast"][0], "slow_cpu_s": med["slow"][1],
+            "fast_cpu_s": med["fast"][1], "ratio": med["slow"][0] / med["fast"][0],
+            "ratio_cpu": med["slow"][1] / med["fast"][1], "slow_runs": rounds, "fast_runs": rounds * fast_per_round}
+
+
+def _side_by_side_rows(runners: dict, slow_row: dict, fast_row: dict) -> dict:
+    """side_by_side for two rows of the sweeps (each is re-run at its rtol and atol)."""
+    run = lambda row: (lambda: runners[row["path"]](row["integrator"], row["rtol"], row["atol"]))
+    rounds = SIDE_ROUNDS if slow_row["wall_s"] <= SINGLE_RUN_S else 3
+    per_round = max(1, min(SIDE_FAST_MAX, int(slow_row["wall_s"] / max(fast_row["wall_s"], 1e-9))))
+    _log(f"  side by side: {slow_row['path']} {slow_row['integrator']} rtol {slow_row['rtol']:g} against "
+         f"{fast_row['path']} {fast_row['integrator']} rtol {fast_row['rtol']:g}, {rounds} rounds")
+    res = side_by_side(run(slow_row), run(fast_row), rounds, per_round)
+    keys = ("path", "integrator", "rtol", "err_max_u2")
+    return dict(res, slow={k: slow_row[k] for k in keys}, fast={k: fast_row[k] for k in keys})
 
 
 def _best(rows, prefix: str, target: float = ERROR_TARGET, integrators=None, key: str = "wall_s") -> dict | None:
@@ -344,8 +390,9 @@ def interpolated(rows, target: float = ERROR_TARGET, key: str = "wall_s") -> dic
     costs = {k: wall_at_error(v, target, key) for k, v in groups.items()}
     best = lambda prefix: min((c for k, c in costs.items() if k.startswith(prefix) and c is not None), default=None)
     base, proj = best("baseline:"), best("project:")
-    native = costs.get("project:c+native")
-    scipy_c = min((c for k, c in costs.items() if k.startswith("project:c+") and "native" not in k and c), default=None)
+    native = min((costs[f"project:c+{i}"] for i in COMPILED if costs.get(f"project:c+{i}")), default=None)
+    scipy_c = min((c for k, c in costs.items()
+                   if k.startswith("project:c+") and k.split("+")[1] not in COMPILED and c), default=None)
     return {"cost_at_target": costs, "speedup": base / proj if base and proj else None,
             "native_vs_scipy_c": scipy_c / native if scipy_c and native else None}
 
@@ -360,6 +407,7 @@ def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit
                            "native_tolerances": list(NATIVE_TOLERANCES),
                            "atol_factor": ATOL_FACTOR, "repeats": repeats, "error_target_m": ERROR_TARGET,
                            "dt_out": 0.01, "quick": quick, "cap_s": CAP_S, "single_run_s": SINGLE_RUN_S,
+                           "min_timed_s": MIN_TIMED_S, "max_runs": MAX_RUNS,
                            "timeout_s": TIMEOUT_S, "lambdify_timeout_s": LAMBDIFY_TIMEOUT_S},
               "machine": {"python": platform.python_version(), "platform": platform.platform(),
                           "processor": platform.processor() or platform.machine()}}
@@ -368,23 +416,27 @@ def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit
         which = 0 if counts == STUDY.get(scene_name, ((),))[0] else 1
         _log(f"{scene_name} {counts}")
         case = Case(scene_name, counts)
-        rows, notes = run_case(case, quick, repeats, lambdify, explicit)
+        rows, notes, runners = run_case(case, quick, repeats, lambdify, explicit)
         result["rows"] += rows
         key = f"{scene_name}@{','.join(map(str, counts))}"
         best_base, best_proj = _best(rows, "baseline:"), _best(rows, "project:")
-        best_native = _best(rows, "project:c", integrators=("native",))
+        best_compiled = _best(rows, "project:c", integrators=COMPILED)
         best_scipy_c = _best(rows, "project:c", integrators=("radau", "bdf", "lsoda"))
         pick = lambda r, keys=("path", "integrator", "rtol", "wall_s", "cpu_s", "err_max_u2"): r and {k: r[k] for k in keys}
         summary = {
-            "speedup_at_1e-6": _ratio(best_base, best_proj),
             "best_baseline": pick(best_base), "best_project": pick(best_proj), "best_scipy_c": pick(best_scipy_c),
-            "native_vs_scipy_c_at_1e-6": _ratio(best_scipy_c, best_native),
-            "speedup_at_1e-6_cpu": _ratio(_best(rows, "baseline:", key="cpu_s"), _best(rows, "project:", key="cpu_s"),
-                                          "cpu_s"),
-            "native_vs_scipy_c_at_1e-6_cpu": _ratio(
-                _best(rows, "project:c", integrators=("radau", "bdf", "lsoda"), key="cpu_s"),
-                _best(rows, "project:c", integrators=("native",), key="cpu_s"), "cpu_s"),
+            "best_compiled": pick(best_compiled),
+            # the same ratios from the sweeps' own timings (one path after another)
+            "speedup_at_1e-6_sweep": _ratio(best_base, best_proj),
+            "native_vs_scipy_c_at_1e-6_sweep": _ratio(best_scipy_c, best_compiled),
+            "side_by_side": {},
         }
+        for name, (slow, fast) in (("speedup_at_1e-6", (best_base, best_proj)),
+                                   ("native_vs_scipy_c_at_1e-6", (best_scipy_c, best_compiled))):
+            sbs = _side_by_side_rows(runners, slow, fast) if slow and fast else None
+            summary["side_by_side"][name] = sbs
+            summary[name] = sbs and sbs["ratio"]
+            summary[f"{name}_cpu"] = sbs and sbs["ratio_cpu"]
         summary["interpolated_at_1e-6"] = interpolated(rows)
         summary["interpolated_at_1e-6_cpu"] = interpolated(rows, key="cpu_s")
         result["summary"][key] = summary
@@ -404,22 +456,31 @@ def _fmt(x, spec: str = ".3g") -> str:
 
 def tables(result: dict) -> str:
     lines = ["# Work-precision study", "",
-             f"Error: max |u2 - u2_ref| (m) over 0-30 s at dt_out = 0.01 s; wall: median of up to "
-             f"{result['settings']['repeats']} runs (s); atol = {result['settings']['atol_factor']:g} * rtol.", ""]
+             f"Error: max |u2 - u2_ref| (m) over 0-30 s at dt_out = 0.01 s; wall: median of "
+             f"{result['settings']['repeats']} runs (s), or of more for short runs, up to "
+             f"{result['settings'].get('min_timed_s', MIN_TIMED_S):g} s in all (column runs); "
+             f"atol = {result['settings']['atol_factor']:g} * rtol.", ""]
     for case in result["cases"]:
         key = f"{case['scene']}@{','.join(map(str, case['modes']))}"
         ref, s = case["reference"], case["summary"]
         lines += [f"## {case['scene']}, counts {', '.join(map(str, case['modes']))}", "",
                   f"Reference: native Radau at rtol {ref['rtol']:g} ({ref['native_wall_s']:.3g} s); peak u2 "
                   f"{ref['peak_u2']:.4f} m; |rtol 1e-12 - rtol 1e-11|: "
-                  f"{_fmt(ref['native_vs_native_rtol_1e-11'], '.2e')} m.", "",
+                  f"{_fmt(ref['native_vs_native_rtol_1e-11'], '.2e')} m; Rodas5P (another method) at rtol "
+                  f"{ref.get('rodas_rtol', 0):g}: {_fmt(ref.get('rodas_vs_reference'), '.2e')} m.", "",
                   "Setup (one-time, s): " + ", ".join(f"{k} {v:.3g}" for k, v in case["setup"].items()), ""]
-        lines += [f"Speedup at err <= 1e-6 m (best baseline / best project): **{_fmt(s['speedup_at_1e-6'], '.0f')}x**; "
-                  f"native vs the project's scipy path with the C rhs: **{_fmt(s['native_vs_scipy_c_at_1e-6'], '.1f')}x** "
-                  f"(by CPU time: {_fmt(s['speedup_at_1e-6_cpu'], '.0f')}x and {_fmt(s['native_vs_scipy_c_at_1e-6_cpu'], '.1f')}x).", ""]
+        sbs = (s.get("side_by_side") or {}).get("speedup_at_1e-6")
+        how = (f"the two rows re-timed side by side, {sbs['slow_runs']} and {sbs['fast_runs']} runs alternately: "
+               f"{sbs['slow_wall_s']:.4g} s / {sbs['fast_wall_s']:.4g} s" if sbs else "from the sweeps")
+        lines += [f"Speedup at err <= 1e-6 m (best baseline / best project; {how}): "
+                  f"**{_fmt(s['speedup_at_1e-6'], '.0f')}x**; the best compiled time loop vs the project's scipy "
+                  f"path with the C rhs: **{_fmt(s['native_vs_scipy_c_at_1e-6'], '.1f')}x** (by CPU time: "
+                  f"{_fmt(s['speedup_at_1e-6_cpu'], '.0f')}x and {_fmt(s['native_vs_scipy_c_at_1e-6_cpu'], '.1f')}x). "
+                  f"From the sweeps' own timings: {_fmt(s.get('speedup_at_1e-6_sweep'), '.0f')}x and "
+                  f"{_fmt(s.get('native_vs_scipy_c_at_1e-6_sweep'), '.1f')}x.", ""]
         ip, ipc = s.get("interpolated_at_1e-6") or {}, s.get("interpolated_at_1e-6_cpu") or {}
         lines += [f"Interpolated to err = 1e-6 m on each path's curve (log-log between bracketing points): speedup "
-                  f"**{_fmt(ip.get('speedup'), '.0f')}x** (CPU {_fmt(ipc.get('speedup'), '.0f')}x); native vs scipy+C "
+                  f"**{_fmt(ip.get('speedup'), '.0f')}x** (CPU {_fmt(ipc.get('speedup'), '.0f')}x); compiled vs scipy+C "
                   f"**{_fmt(ip.get('native_vs_scipy_c'), '.1f')}x** (CPU {_fmt(ipc.get('native_vs_scipy_c'), '.1f')}x).", ""]
         for k, v in case["notes"].items():
             lines.append(f"- {k}: {v}")

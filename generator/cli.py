@@ -91,7 +91,7 @@ def _add_simulate(sub):
     p.add_argument("--dt-out", type=_positive_float("--dt-out"), default=0.01, help="output step in s")
     p.add_argument("--rtol", type=_positive_float("--rtol"), default=1e-6)
     p.add_argument("--atol", type=_positive_float("--atol"), default=1e-9)
-    p.add_argument("--integrator", help="native (default with C), radau, bdf, lsoda, rk45, dop853")
+    p.add_argument("--integrator", help="native (compiled Radau IIA; default with C), rodas (compiled Rodas5P), radau, bdf, lsoda, rk45, dop853")
     p.add_argument("--energy", action="store_true", help="add the columns T, V and the Jacobi integral h")
     p.add_argument("--no-specialize", action="store_true", help="use the general kernel, not one specialised to the scene")
     p.add_argument("--out", default="-", help="CSV file, or - for stdout")

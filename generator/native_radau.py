@@ -1,8 +1,10 @@
-"""Compiled Radau IIA (order 5) time loop: template rendering and a ctypes wrapper (numpy + ctypes only).
+"""Compiled time loops: template rendering and ctypes wrappers (numpy + ctypes only).
 
-``templates/c/radau5.c.j2`` is a C99 port of ``scipy.integrate._ivp.radau.Radau``. Rendered with a kernel
-``prefix`` and appended to a translation unit that defines ``<prefix>_rhs`` and ``<prefix>_jac`` (the kernel
-contract in docs/architecture.md), it adds ``<prefix>_motion`` and ``<prefix>_integrate``.
+``templates/c/radau5.c.j2`` is a C99 port of ``scipy.integrate._ivp.radau.Radau`` and
+``templates/c/rodas5p.c.j2`` the Rodas5P Rosenbrock method beside it. Rendered with a kernel ``prefix`` and
+appended to a translation unit that defines ``<prefix>_rhs`` and ``<prefix>_jac`` (the kernel contract in
+docs/architecture.md), they add ``<prefix>_motion``, ``<prefix>_integrate`` (Radau) and
+``<prefix>_rodas_integrate`` (Rodas5P), with one calling convention.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import ctypes
 
 import numpy as np
 
-TEMPLATE_NAME = "radau5.c.j2"
+TEMPLATE_NAMES = ("radau5.c.j2", "rodas5p.c.j2")
 
 RETURN_CODES: dict[int, str] = {
     0: "success",
@@ -28,15 +30,17 @@ STATS_KEYS: tuple[str, ...] = ("n_accepted", "n_rejected", "nfev", "njev", "nlu"
 """Names of ``stats[0..5]`` as returned in the wrapper's stats dict."""
 
 
-def render_radau(prefix: str) -> str:
-    """C source of the Radau integrator, for any state count, for the kernel functions ``<prefix>_rhs`` /
-    ``<prefix>_jac`` (the generated kernels include the template themselves, with their state count fixed)."""
+def render_integrators(prefix: str) -> str:
+    """C source of the Radau and Rodas5P integrators, for any state count, for the kernel functions
+    ``<prefix>_rhs`` / ``<prefix>_jac`` (the generated kernels include the templates themselves, with their
+    state count fixed)."""
     if not isinstance(prefix, str) or not prefix.isidentifier() or not prefix.isascii():
         raise ValueError(f"prefix must be a C identifier, got {prefix!r:.60}")
     from .templating import environment
 
-    template = environment().get_template(f"c/{TEMPLATE_NAME}")
-    return template.render(prefix=prefix, fixed_states=None, standalone=True)
+    env = environment()
+    return "".join(env.get_template(f"c/{name}").render(prefix=prefix, fixed_states=None, standalone=k == 0)
+                   for k, name in enumerate(TEMPLATE_NAMES))
 
 
 _dptr = ctypes.POINTER(ctypes.c_double)
@@ -53,10 +57,12 @@ def _as_f64(a, name: str, ndim: int = 1) -> np.ndarray:
 class NativeRadau:
     """ctypes wrapper around ``<prefix>_integrate`` / ``<prefix>_motion`` in a loaded shared library."""
 
+    SYMBOL = "integrate"
+
     def __init__(self, lib: ctypes.CDLL, prefix: str):
         self.lib = lib
         self.prefix = prefix
-        fn = getattr(lib, f"{prefix}_integrate")
+        fn = getattr(lib, f"{prefix}_{self.SYMBOL}")
         fn.restype = ctypes.c_int
         fn.argtypes = [
             ctypes.c_int, _dptr, _dptr, ctypes.c_int,  # n, y0, t_out, n_out
@@ -95,7 +101,7 @@ class NativeRadau:
         if par.size == 0:
             par = np.zeros(1)
         n, n_out = int(y0.size), int(t_out.size)
-        y_out = np.zeros((max(n_out, 1), max(n, 1)))
+        y_out = np.empty((max(n_out, 1), max(n, 1)))  # the loop fills the n_done rows it reports
         stats = np.zeros(6)
         n_done = ctypes.c_int(0)
         code = self._integrate(
@@ -108,4 +114,12 @@ class NativeRadau:
         info["t_reached"] = float(stats[5])
         info["n_done"] = int(n_done.value)
         info["message"] = RETURN_CODES.get(int(code), f"unknown code {code}")
+        if n_done.value == n_out and n > 0:  # every row: the buffer itself (copying it cost 5 % of a quick run)
+            return int(code), y_out, info
         return int(code), y_out[: n_done.value, :n].copy(), info
+
+
+class NativeRodas(NativeRadau):
+    """The same wrapper around ``<prefix>_rodas_integrate``, the Rodas5P loop (stats[4] counts factorisations)."""
+
+    SYMBOL = "rodas_integrate"

@@ -2,6 +2,7 @@
 
 Integrators:
 * ``native``: the compiled Radau IIA time loop inside the C kernel (analytic Jacobian, dense output);
+* ``rodas``: the compiled Rodas5P Rosenbrock loop inside the C kernel (the same, with no Newton iteration);
 * ``radau``, ``bdf``, ``lsoda``: scipy's ``solve_ivp`` with the analytic Jacobian of the kernel;
 * ``rk45``, ``dop853``: scipy's explicit methods (slow on this stiff system; there for comparison).
 """
@@ -18,8 +19,9 @@ from .errors import InputError
 from .kernel import RuntimeKernel, load_kernel
 from .params import parameter_values
 
-INTEGRATORS = ("native", "radau", "bdf", "lsoda", "rk45", "dop853")
+INTEGRATORS = ("native", "rodas", "radau", "bdf", "lsoda", "rk45", "dop853")
 BACKENDS = ("c", "numpy")
+NATIVE = {"native": "NativeRadau", "rodas": "NativeRodas"}  # compiled loops: their wrapper in native_radau
 SCIPY_METHODS = {"radau": "Radau", "bdf": "BDF", "lsoda": "LSODA", "rk45": "RK45", "dop853": "DOP853"}
 
 
@@ -93,12 +95,12 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
     n = kernel.states
     y0 = np.zeros(n) if y0 is None else np.array(y0, dtype=float)
     motion = scene.motion
-    if integrator == "native":
+    if integrator in NATIVE:
         if kernel.backend != "c" or kernel.library is None:
-            raise InputError("--integrator native needs the C backend (no working C compiler, or --backend numpy)")
-        from .native_radau import NativeRadau
+            raise InputError(f"--integrator {integrator} needs the C backend (no working C compiler, or --backend numpy)")
+        from . import native_radau
 
-        solver = NativeRadau(kernel.library, kernel.prefix)
+        solver = getattr(native_radau, NATIVE[integrator])(kernel.library, kernel.prefix)
         code, rows, info = solver.integrate(y0, t_out, rtol, atol, motion.code, _motion_par(motion), par, max_steps=max_steps)
         if code == 0 and np.all(np.isfinite(rows)):
             return True, "ok", None, rows, info

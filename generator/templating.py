@@ -20,10 +20,14 @@ def environment():
     """Strict (an undefined name is an error), no autoescape, trailing newlines kept: layout only."""
     import jinja2
 
-    return jinja2.Environment(
+    from .rosenbrock import template_values
+
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(template_root())),
         keep_trailing_newline=True,
         trim_blocks=False,
         undefined=jinja2.StrictUndefined,
         autoescape=False,
     )
+    env.globals["rodas5p"] = template_values()  # the Rosenbrock coefficients, one source (rosenbrock.py)
+    return env

@@ -1,5 +1,5 @@
-"""The compiled path: native Radau inside the C kernel against scipy's Radau, its failure reporting, and the
-imports of the run path (a ready kernel must not load SymPy or jinja2)."""
+"""The compiled paths: native Radau and Rodas5P inside the C kernel against scipy's Radau and each other, their
+builds, their failure reporting, and the imports of the run path (a ready kernel must not load SymPy or jinja2)."""
 from __future__ import annotations
 
 import os
@@ -60,29 +60,32 @@ def test_native_radau_agrees_with_scipy_radau_to_the_tolerance(cantilever):
     assert stats["njev"] > 0 and stats["nlu"] >= stats["njev"]  # it is the implicit method, with its own Jacobian
 
 
-def _native_run(sources: dict, meta: dict, scene, extra_flags=(), rtol: float = 1e-6):
-    """(rows, stats, library, prefix) of a 30 s native run of a kernel built with extra C flags."""
-    from generator import build
-    from generator.native_radau import NativeRadau
+def _native_run(sources: dict, meta: dict, scene, extra_flags=(), rtol: float = 1e-6, integrator: str = "native"):
+    """(rows, stats, library, prefix) of a 30 s run of a compiled loop (simulate.NATIVE) of a kernel built with
+    extra C flags."""
+    from generator import build, native_radau
 
     path = build.build_library(sources["c"], meta["kernel"], list(build.DEFAULT_CFLAGS) + list(extra_flags))
     lib, prefix = build.load_library(path), "bg_" + meta["kernel"]
     t = simulate.output_times(30.0, 0.01)
-    code, rows, st = NativeRadau(lib, prefix).integrate(
+    code, rows, st = getattr(native_radau, simulate.NATIVE[integrator])(lib, prefix).integrate(
         np.zeros(meta["states"]), t, rtol, rtol * 1e-3, scene.motion.code,
         [scene.motion.Omega_s, scene.motion.T_s], parameter_values(meta, scene))
     assert code == 0 and rows.shape == (len(t), meta["states"])
     return rows, st, lib, prefix
 
 
-@pytest.mark.parametrize("method, counts, flags_a, flags_b", [
+@pytest.mark.parametrize("method, counts, flags_a, flags_b, integrator", [
     # the three stages in one vector call against three scalar calls; NNC's rhs is split into parts
-    ("mixed", COUNTS, (), ("-DBEAMGEN_NO_STAGES",)),
-    ("nnc", (5, 5), (), ("-DBEAMGEN_NO_STAGES",)),
+    ("mixed", COUNTS, (), ("-DBEAMGEN_NO_STAGES",), "native"),
+    ("nnc", (5, 5), (), ("-DBEAMGEN_NO_STAGES",), "native"),
     # the baseline ISA's build against the AVX2 build doing the same operations
-    ("mixed", COUNTS, ("-DBEAMGEN_NO_AVX2",), ("-DBEAMGEN_NO_STAGES", "-DRADAU5_NO_VECTOR_SOLVE")),
-], ids=["vector-stages", "vector-stages-split", "avx2-build"])
-def test_vectorised_builds_give_bitwise_the_same_results(cache_env, method, counts, flags_a, flags_b):
+    ("mixed", COUNTS, ("-DBEAMGEN_NO_AVX2",), ("-DBEAMGEN_NO_STAGES", "-DRADAU5_NO_VECTOR_SOLVE"), "native"),
+    # Rodas5P: f and the two difference points of df/dt in one vector call against scalar calls, and the builds
+    ("mixed", COUNTS, ("-DRADAU5_NO_VECTOR_SOLVE",), ("-DBEAMGEN_NO_STAGES", "-DRADAU5_NO_VECTOR_SOLVE"), "rodas"),
+    ("mixed", COUNTS, ("-DBEAMGEN_NO_AVX2",), ("-DBEAMGEN_NO_STAGES", "-DRADAU5_NO_VECTOR_SOLVE"), "rodas"),
+], ids=["vector-stages", "vector-stages-split", "avx2-build", "rodas-vector-calls", "rodas-avx2-build"])
+def test_vectorised_builds_give_bitwise_the_same_results(cache_env, method, counts, flags_a, flags_b, integrator):
     """The vector stage call does the scalar rhs's IEEE operations lane by lane, and the AVX2 build of the
     step loop the baseline build's (target "avx2" enables no FMA). So each pair gives bitwise the same rows
     and the same step statistics over a 30 s run at rtol 1e-6."""
@@ -93,8 +96,8 @@ def test_vectorised_builds_give_bitwise_the_same_results(cache_env, method, coun
     assert f"bg_{meta['kernel']}_rhs_stages(" in sources["c"]  # the batched path is generated for this kernel
     if method == "nnc":
         assert f"bg_{meta['kernel']}_rhs_stages_part1(" in sources["c"]  # and split into parts
-    rows_a, st_a, _, _ = _native_run(sources, meta, scene, flags_a)
-    rows_b, st_b, _, _ = _native_run(sources, meta, scene, flags_b)
+    rows_a, st_a, _, _ = _native_run(sources, meta, scene, flags_a, integrator=integrator)
+    rows_b, st_b, _, _ = _native_run(sources, meta, scene, flags_b, integrator=integrator)
     assert np.array_equal(rows_a, rows_b)
     keys = ("n_accepted", "nfev", "njev", "nlu")
     assert {k: st_a[k] for k in keys} == {k: st_b[k] for k in keys}
@@ -131,6 +134,47 @@ def test_explicit_inverse_solves_agree_with_lu_solves(cache_env):
         assert abs(st_v[key] - st_l[key]) <= 0.05 * st_l[key], (key, st_v[key], st_l[key])
 
 
+def test_rodas_and_radau_agree_over_the_whole_spin_up(cantilever):
+    """Two different methods, Rodas5P (Rosenbrock: linear solves, no Newton iteration) and Radau IIA, both of
+    order 5: at rtol 1e-9 against rtol 1e-11 they agree on u2 over 0-30 s to 1e-9 * max|u2|, and the Rosenbrock
+    loop evaluates one Jacobian per step and factors once per attempt."""
+    scene, kernel, par = cantilever
+    t = simulate.output_times(30.0, 0.01)
+    ok_r, _, _, rows_r, st = simulate.integrate(kernel, scene, par, t, "rodas", 1e-9, 1e-12)
+    ok_n, _, _, rows_n, _ = simulate.integrate(kernel, scene, par, t, "native", 1e-11, 1e-14)
+    assert ok_r and ok_n
+    u2_r, u2_n = _u2(kernel, scene, par, t, rows_r), _u2(kernel, scene, par, t, rows_n)
+    scale = np.max(np.abs(u2_n))
+    assert scale > 0.5
+    assert np.max(np.abs(u2_r - u2_n)) < 1e-9 * scale
+    assert st["njev"] == st["n_accepted"] and st["nlu"] == st["n_accepted"] + st["n_rejected"]
+
+
+def test_rodas_error_shrinks_with_the_tolerance(cantilever):
+    """Against the Radau at rtol 1e-11, the Rodas5P error over 0-10 s drops by at least 100x from rtol 1e-5 to
+    1e-8, and is within 10 rtol * max|u2| at each."""
+    scene, kernel, par = cantilever
+    t = simulate.output_times(10.0, 0.01)
+    ok, _, _, rows, _ = simulate.integrate(kernel, scene, par, t, "native", 1e-11, 1e-14)
+    ref = _u2(kernel, scene, par, t, rows)
+    err = {}
+    for rtol in (1e-5, 1e-8):
+        ok, _, _, rows, _ = simulate.integrate(kernel, scene, par, t, "rodas", rtol, rtol * 1e-3)
+        assert ok
+        err[rtol] = np.max(np.abs(_u2(kernel, scene, par, t, rows) - ref))
+        assert err[rtol] < 10 * rtol * np.max(np.abs(ref))
+    assert err[1e-8] < err[1e-5] / 100
+
+
+def test_compiled_loops_need_the_c_backend(cache_env):
+    scene = builtin("cantilever")
+    kernel = load_kernel("mixed", COUNTS, "numpy")
+    par = parameter_values(kernel.meta, scene)
+    for integrator in simulate.NATIVE:
+        with pytest.raises(simulate.InputError, match=f"--integrator {integrator} needs the C backend"):
+            simulate.integrate(kernel, scene, par, simulate.output_times(1.0, 0.1), integrator, 1e-6, 1e-9)
+
+
 def test_native_radau_error_shrinks_with_the_tolerance(cantilever):
     """Against a rtol 1e-11 reference, the 0-10 s error drops by at least 100x from rtol 1e-5 to 1e-8."""
     scene, kernel, par = cantilever
@@ -144,12 +188,14 @@ def test_native_radau_error_shrinks_with_the_tolerance(cantilever):
     assert err[1e-8] < err[1e-5] / 100
 
 
-def test_native_step_limit_fails_with_the_time_reached(cantilever):
-    """A step budget far too small: the native loop stops with 'too many steps', the time it reached, and only
+@pytest.mark.parametrize("integrator", sorted(simulate.NATIVE))
+def test_native_step_limit_fails_with_the_time_reached(cantilever, integrator):
+    """A step budget far too small: the compiled loop stops with 'too many steps', the time it reached, and only
     the output rows up to that time."""
     scene, kernel, par = cantilever
     t = simulate.output_times(30.0, 0.01)
-    ok, message, t_failed, rows, info = simulate.integrate(kernel, scene, par, t, "native", 1e-6, 1e-9, max_steps=50)
+    ok, message, t_failed, rows, info = simulate.integrate(kernel, scene, par, t, integrator, 1e-6, 1e-9,
+                                                           max_steps=50)
     assert not ok and message == "too many steps"
     assert 0.0 < t_failed < 30.0
     assert len(rows) == np.searchsorted(t, t_failed, side="right") and len(rows) < len(t)

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from generator.native_radau import NativeRadau, render_radau
+from generator.native_radau import NativeRadau, render_integrators
 
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler (cc)")
 
@@ -84,7 +84,7 @@ VDP_Y0 = np.array([2.0, -0.66])
 def lib(tmp_path_factory):
     d = tmp_path_factory.mktemp("radau5")
     src = d / "src.c"
-    src.write_text(C_SYSTEMS + "".join(render_radau(p) for p in ("lin", "vdp", "nan")), encoding="utf-8")
+    src.write_text(C_SYSTEMS + "".join(render_integrators(p) for p in ("lin", "vdp", "nan")), encoding="utf-8")
     so = d / "lib.so"
     res = subprocess.run(
         ["cc", "-O2", "-std=c99", "-Wall", "-Wextra", "-shared", "-fPIC", "-o", str(so), str(src), "-lm"],

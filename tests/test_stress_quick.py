@@ -107,12 +107,14 @@ def test_native_tolerance_sweep_converges_monotonically(scene, kernel):
     assert all(e < rtol * np.abs(ref).max() for e, rtol in zip(errs, (1e-4, 1e-5, 1e-6, 1e-7)))
 
 
-def test_jacobi_integral_drift_shrinks_with_the_tolerance(scene, kernel):
-    """At constant omega the Jacobi integral h = T2 - T0 + V is conserved (y0 = 0 is not an equilibrium)."""
+@pytest.mark.parametrize("integrator", ["native", "rodas"])
+def test_jacobi_integral_drift_shrinks_with_the_tolerance(scene, kernel, integrator):
+    """At constant omega the Jacobi integral h = T2 - T0 + V is conserved (y0 = 0 is not an equilibrium). Neither
+    compiled loop (Radau IIA, Rodas5P) conserves it by construction, so its drift measures their accuracy."""
     s = dataclasses.replace(scene, motion=Motion("constant", 6.0, 15.0))
     drift = []
     for rtol in (1e-4, 1e-7):
-        h = stress.run_case(kernel, s, 2.0, 0.1, "native", rtol, rtol * 1e-3, energy=True).table[:, 5]
+        h = stress.run_case(kernel, s, 2.0, 0.1, integrator, rtol, rtol * 1e-3, energy=True).table[:, 5]
         drift.append(np.abs(h - h[0]).max() / abs(h[0]))
     assert drift[1] < 1e-2 * drift[0] and drift[1] < 1e-10
 

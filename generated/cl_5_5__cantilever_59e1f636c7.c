@@ -1736,9 +1736,10 @@ BEAMGEN_INLINE int bg_cl_5_5__cantilever_59e1f636c7_rodas5p_run(int n, int avx2_
 
     bg_cl_5_5__cantilever_59e1f636c7_radau5_fun(t, y, motion_kind, motion_par, par, f0);
     ++nfev;
-    double h_abs = first_step > 0.0 ? fmin(first_step, t_bound - t0)
-                                    : bg_cl_5_5__cantilever_59e1f636c7_initial_step(n, 4, t0, t_bound, y, f0, rtol, atol, max_step,
-                                                                motion_kind, motion_par, par, scale, tmp, fi, &nfev);
+    double h_abs = first_step > 0.0
+                       ? fmin(first_step, t_bound - t0)
+                       : bg_cl_5_5__cantilever_59e1f636c7_initial_step(n, 4, t0, t_bound, y, f0, rtol, atol, max_step, motion_kind,
+                                                   motion_par, par, scale, tmp, fi, &nfev);
     int have_f0 = 1; /* f0 = f(t, y) is current */
 
     /* ---- step loop ---- */
@@ -1836,8 +1837,9 @@ BEAMGEN_INLINE int bg_cl_5_5__cantilever_59e1f636c7_rodas5p_run(int n, int avx2_
                 scale[i] = atol + (ay > ayn ? ay : ayn) * rtol;
             }
             err_norm = radau5_rms_scaled(k7, scale, n, n);
-            /* a non-finite stage reaches k_8 and y_new: every C[7][j] and a[5][j] is nonzero */
-            if (!isfinite(err_norm) || !radau5_all_finite(y_new, n)) { /* a non-finite stage or solution: a failed attempt, the step halved */
+            /* A non-finite stage reaches k_8 and y_new (every C[7][j] and a[5][j] is nonzero): then the attempt has
+               failed, and the step is halved. */
+            if (!isfinite(err_norm) || !radau5_all_finite(y_new, n)) {
                 nonfinite_seen = 1;
                 hs *= 0.5;
                 ++n_rej;

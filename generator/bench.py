@@ -27,10 +27,11 @@ from pathlib import Path
 #: rtol sweeps; atol = ATOL_FACTOR * rtol. States are modal amplitudes of O(0.01-1) m, so this is relative
 #: control down to amplitudes of 1e-3 of the largest; it keeps the sweep one-parameter.
 #: Every one-step implicit path, the baseline's and the project's, Radau (native or scipy) or Rodas5P, runs the
-#: same grid: every decade from 1e-4 to 1e-8, and 2e-4, 5e-5 and 2e-5 about the 1e-6 m target (a grid finer for
-#: one path than for another would credit that path with the grid). The compiled paths add 1e-9. BDF and LSODA
-#: crawl on this lightly damped system (10-20 s per run, or the time cap): every other decade.
-RADAU_TOLERANCES = (2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 1e-6, 1e-7, 1e-8)
+#: same grid: every decade from 1e-4 to 1e-8, and 5e-4, 2e-4, 5e-5 and 2e-5 about the 1e-6 m target, so that
+#: each path's curve brackets it (a grid finer for one path than for another would credit that path with the
+#: grid). The compiled paths add 1e-9. BDF and LSODA crawl on this lightly damped system (10-20 s per run, or
+#: the time cap): every other decade.
+RADAU_TOLERANCES = (5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 1e-6, 1e-7, 1e-8)
 TOLERANCES = (1e-4, 1e-6, 1e-8)
 NATIVE_TOLERANCES = RADAU_TOLERANCES + (1e-9,)
 ATOL_FACTOR = 1e-3
@@ -52,9 +53,10 @@ ORDER = (("cantilever", 0), ("simply-supported", 0), ("cantilever", 1), ("simply
 #: A run longer than this is not repeated; a path whose run exceeds CAP_S stops its sweep (tighter costs more).
 SINGLE_RUN_S = 3.0
 MIN_TIMED_S, MAX_RUNS = 0.3, 51
-#: The headline ratios re-time the two rows they compare side by side (``side_by_side``): rounds of one run of
-#: the slower path and up to SIDE_FAST_MAX runs of the faster one.
-SIDE_ROUNDS, SIDE_FAST_MAX = 7, 15
+#: The headline ratios re-time the rows they compare side by side (``side_by_side``): rounds of one run of each
+#: slower row and up to SIDE_FAST_MAX runs of each faster one.
+#: Every row that meets the error target within SIDE_WITHIN of its side's best sweep time takes part.
+SIDE_ROUNDS, SIDE_FAST_MAX, SIDE_WITHIN = 7, 15, 1.5
 CAP_S = 15.0
 #: A scipy run is abandoned after this much CPU time (BDF and LSODA crawl on this lightly damped system).
 TIMEOUT_S = 20.0
@@ -331,34 +333,54 @@ def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bo
     return rows, notes, runners
 
 
-def side_by_side(slow, fast, rounds: int, fast_per_round: int) -> dict:
-    """Median wall and CPU times of two runs timed alternately, in rounds of one ``slow`` run and
-    ``fast_per_round`` ``fast`` runs, and their ratios: the machine's drift (up to 2x within minutes on a shared
-    machine) then reaches both alike, where the sweeps time one path after another."""
-    times = {"slow": ([], []), "fast": ([], [])}
+def side_by_side(runs: dict, rounds: int) -> dict:
+    """Median wall and CPU times of runs timed alternately: ``runs`` maps a name to (callable, runs per round),
+    and each of ``rounds`` rounds runs every callable its count in turn. The machine's drift (up to 2x within
+    minutes on a shared machine) then reaches all of them alike, where the sweeps time one path after another."""
+    times = {name: ([], []) for name in runs}
     for _ in range(rounds):
-        for name, run, count in (("slow", slow, 1), ("fast", fast, fast_per_round)):
+        for name, (run, count) in runs.items():
             for _ in range(count):
                 start, cpu = time.perf_counter(), time.process_time()
                 run()
                 times[name][0].append(time.perf_counter() - start)
                 times[name][1].append(time.process_time() - cpu)
-    med = {name: (statistics.median(w), statistics.median(c)) for name, (w, c) in times.items()}
-    return {"slow_wall_s": med["slow"][0], "fast_wall_s": med["fast"][0], "slow_cpu_s": med["slow"][1],
-            "fast_cpu_s": med["fast"][1], "ratio": med["slow"][0] / med["fast"][0],
-            "ratio_cpu": med["slow"][1] / med["fast"][1], "slow_runs": rounds, "fast_runs": rounds * fast_per_round}
+    return {name: {"wall_s": statistics.median(w), "cpu_s": statistics.median(c), "runs": len(w)}
+            for name, (w, c) in times.items()}
 
 
-def _side_by_side_rows(runners: dict, slow_row: dict, fast_row: dict) -> dict:
-    """side_by_side for two rows of the sweeps (each is re-run at its rtol and atol)."""
-    run = lambda row: (lambda: runners[row["path"]](row["integrator"], row["rtol"], row["atol"]))
-    rounds = SIDE_ROUNDS if slow_row["wall_s"] <= SINGLE_RUN_S else 3
-    per_round = max(1, min(SIDE_FAST_MAX, int(slow_row["wall_s"] / max(fast_row["wall_s"], 1e-9))))
-    _log(f"  side by side: {slow_row['path']} {slow_row['integrator']} rtol {slow_row['rtol']:g} against "
-         f"{fast_row['path']} {fast_row['integrator']} rtol {fast_row['rtol']:g}, {rounds} rounds")
-    res = side_by_side(run(slow_row), run(fast_row), rounds, per_round)
+def _candidates(rows, prefix: str, integrators=None, target: float = ERROR_TARGET) -> list[dict]:
+    """The rows that meet ``target`` and whose sweep time is within SIDE_WITHIN of the best such row: the sweep
+    ranks them with its noise, so the headline re-times them all."""
+    best = _best(rows, prefix, target, integrators)
+    return [r for r in rows if r["path"].startswith(prefix) and r["err_max_u2"] is not None
+            and r["err_max_u2"] <= target and (integrators is None or r["integrator"] in integrators)
+            and r["wall_s"] <= SIDE_WITHIN * best["wall_s"]] if best else []
+
+
+def _side_by_side_rows(runners: dict, slow_rows: list[dict], fast_rows: list[dict]) -> dict | None:
+    """The fastest of ``slow_rows`` against the fastest of ``fast_rows``, all re-timed side by side (each row
+    re-run at its rtol and atol): per round one run of each slow row and, of each fast row, as many as fit
+    in the time of a slow run (at most SIDE_FAST_MAX)."""
+    if not slow_rows or not fast_rows:
+        return None
+    label = lambda r: f"{r['path']}+{r['integrator']}@{r['rtol']:g}"
+    run = lambda r: (lambda: runners[r["path"]](r["integrator"], r["rtol"], r["atol"]))
+    slow_wall = min(r["wall_s"] for r in slow_rows)
+    per_round = lambda r: max(1, min(SIDE_FAST_MAX, int(slow_wall / max(r["wall_s"], 1e-9))))
+    rounds = SIDE_ROUNDS if slow_wall <= SINGLE_RUN_S else 3
+    runs = {label(r): (run(r), 1) for r in slow_rows}
+    runs.update({label(r): (run(r), per_round(r)) for r in fast_rows})
+    _log(f"  side by side, {rounds} rounds: {', '.join(runs)}")
+    times = side_by_side(runs, rounds)
+    slow = min(slow_rows, key=lambda r: times[label(r)]["wall_s"])
+    fast = min(fast_rows, key=lambda r: times[label(r)]["wall_s"])
+    ts, tf = times[label(slow)], times[label(fast)]
     keys = ("path", "integrator", "rtol", "err_max_u2")
-    return dict(res, slow={k: slow_row[k] for k in keys}, fast={k: fast_row[k] for k in keys})
+    return {"slow": {k: slow[k] for k in keys}, "fast": {k: fast[k] for k in keys},
+            "slow_wall_s": ts["wall_s"], "fast_wall_s": tf["wall_s"], "slow_cpu_s": ts["cpu_s"],
+            "fast_cpu_s": tf["cpu_s"], "slow_runs": ts["runs"], "fast_runs": tf["runs"],
+            "ratio": ts["wall_s"] / tf["wall_s"], "ratio_cpu": ts["cpu_s"] / tf["cpu_s"], "times": times}
 
 
 def _best(rows, prefix: str, target: float = ERROR_TARGET, integrators=None, key: str = "wall_s") -> dict | None:
@@ -431,9 +453,11 @@ def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit
             "native_vs_scipy_c_at_1e-6_sweep": _ratio(best_scipy_c, best_compiled),
             "side_by_side": {},
         }
-        for name, (slow, fast) in (("speedup_at_1e-6", (best_base, best_proj)),
-                                   ("native_vs_scipy_c_at_1e-6", (best_scipy_c, best_compiled))):
-            sbs = _side_by_side_rows(runners, slow, fast) if slow and fast else None
+        pairs = (("speedup_at_1e-6", _candidates(rows, "baseline:"), _candidates(rows, "project:")),
+                 ("native_vs_scipy_c_at_1e-6", _candidates(rows, "project:c", ("radau", "bdf", "lsoda")),
+                  _candidates(rows, "project:c", COMPILED)))
+        for name, slow, fast in pairs:
+            sbs = _side_by_side_rows(runners, slow, fast)
             summary["side_by_side"][name] = sbs
             summary[name] = sbs and sbs["ratio"]
             summary[f"{name}_cpu"] = sbs and sbs["ratio_cpu"]
@@ -470,8 +494,10 @@ def tables(result: dict) -> str:
                   f"{ref.get('rodas_rtol', 0):g}: {_fmt(ref.get('rodas_vs_reference'), '.2e')} m.", "",
                   "Setup (one-time, s): " + ", ".join(f"{k} {v:.3g}" for k, v in case["setup"].items()), ""]
         sbs = (s.get("side_by_side") or {}).get("speedup_at_1e-6")
-        how = (f"the two rows re-timed side by side, {sbs['slow_runs']} and {sbs['fast_runs']} runs alternately: "
-               f"{sbs['slow_wall_s']:.4g} s / {sbs['fast_wall_s']:.4g} s" if sbs else "from the sweeps")
+        how = (f"the rows near each side's best re-timed side by side ({len(sbs.get('times', {}))} rows, "
+               f"alternately): {sbs['slow']['integrator']} at rtol {sbs['slow']['rtol']:g}, {sbs['slow_wall_s']:.4g} s "
+               f"({sbs['slow_runs']} runs), against {sbs['fast']['integrator']} at rtol {sbs['fast']['rtol']:g}, "
+               f"{sbs['fast_wall_s']:.4g} s ({sbs['fast_runs']} runs)" if sbs else "from the sweeps")
         lines += [f"Speedup at err <= 1e-6 m (best baseline / best project; {how}): "
                   f"**{_fmt(s['speedup_at_1e-6'], '.0f')}x**; the best compiled time loop vs the project's scipy "
                   f"path with the C rhs: **{_fmt(s['native_vs_scipy_c_at_1e-6'], '.1f')}x** (by CPU time: "
@@ -619,7 +645,7 @@ def _state(n_states: int, seed: int = 1):
 
 
 def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tables"), unrolled_max: int = 10) -> dict:
-    """Generation + compile time, per-call costs and the native path's wall time against n (counts n,n,n,n).
+    """Generation + compile time, per-call costs and the compiled loops' wall time against n (counts n,n,n,n).
 
     Each kernel form is measured side by side at each n (the unrolled form only up to ``unrolled_max``).
     """
@@ -683,22 +709,25 @@ def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tabl
                 _log("  per call: " + ", ".join(f"{k} {v:.4g}" for k, v in cost.items() if k.endswith("_ns")))
 
                 t_out = output_times(scene.t_end, 0.01)
-                walls, cpus, res = [], [], None
-                for _ in range(max(repeats, 3)):
-                    start, cpu = time.perf_counter(), time.thread_time()
-                    res = integrate(kc, scene, par, t_out, "native", 1e-6, 1e-9)
-                    walls.append(time.perf_counter() - start)
-                    cpus.append(time.thread_time() - cpu)
-                stats = res[4]
-                wall = statistics.median(walls)
-                cpu = statistics.median(cpus)
-                row = {"n": n, "form": form, "states": kc.states, "wall_s": wall, "cpu_s": cpu, "ok": res[0],
-                       "peak_u2": float(min(kc.out(yk, scene.motion.inputs(tk), par)[1] for tk, yk in zip(t_out, res[3]))),
-                       **{k: stats[k] for k in ("n_accepted", "n_rejected", "nfev", "njev", "nlu")}}
-                row["rhs_share"] = stats["nfev"] * cost["c_from_c_rhs_ns"] * 1e-9 / cpu  # both CPU times
-                row["jac_share"] = stats["njev"] * cost["c_from_c_jac_ns"] * 1e-9 / cpu
-                scaling.append(row)
-                _log(f"  native rtol 1e-6: {wall:.4f} s, {stats}")
+                for integrator in COMPILED:
+                    walls, cpus, res = [], [], None
+                    for _ in range(max(repeats, 3)):
+                        start, cpu = time.perf_counter(), time.thread_time()
+                        res = integrate(kc, scene, par, t_out, integrator, 1e-6, 1e-9)
+                        walls.append(time.perf_counter() - start)
+                        cpus.append(time.thread_time() - cpu)
+                    stats = res[4]
+                    wall = statistics.median(walls)
+                    cpu = statistics.median(cpus)
+                    row = {"n": n, "form": form, "integrator": integrator, "states": kc.states, "wall_s": wall,
+                           "cpu_s": cpu, "ok": res[0],
+                           "peak_u2": float(min(kc.out(yk, scene.motion.inputs(tk), par)[1]
+                                                for tk, yk in zip(t_out, res[3]))),
+                           **{k: stats[k] for k in ("n_accepted", "n_rejected", "nfev", "njev", "nlu")}}
+                    row["rhs_share"] = stats["nfev"] * cost["c_from_c_rhs_ns"] * 1e-9 / cpu  # both CPU times
+                    row["jac_share"] = stats["njev"] * cost["c_from_c_jac_ns"] * 1e-9 / cpu
+                    scaling.append(row)
+                    _log(f"  {integrator} rtol 1e-6: {wall:.4f} s, {stats}")
                 if partial is not None:  # keep what is measured
                     Path(partial).write_text(json.dumps({"per_call": per_call, "generation": generation,
                                                          "scaling": scaling}, indent=1) + "\n")
@@ -708,21 +737,26 @@ def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tabl
         else:
             os.environ["BEAMGEN_CACHE_DIR"] = user_cache
     fit = {}
+    slope = lambda ns, values: float(np.polyfit(np.log(np.array(ns, dtype=float)),
+                                                np.log(np.array(values, dtype=float)), 1)[0])
     for form in forms:
-        rows = [r for r in scaling if r["form"] == form]
         gens = [g for g in generation if g["form"] == form]
         costs = [c for c in per_call if c["form"] == form]
-        if len(rows) < 2:
+        if len(costs) < 2:
             continue
-        ns = np.array([r["n"] for r in rows], dtype=float)
-        for key, values in (("wall_s", [r["wall_s"] for r in rows]), ("cpu_s", [r["cpu_s"] for r in rows]),
-                            ("per_step_cpu_s", [r["cpu_s"] / max(r["n_accepted"] + r["n_rejected"], 1) for r in rows]),
-                            ("steps", [r["n_accepted"] + r["n_rejected"] for r in rows]),
-                            ("generate_s", [g["generate_s"] for g in gens]),
-                            ("compile_s", [g["compile_s"] for g in gens]),
+        ns = [c["n"] for c in costs]
+        for key, values in (("generate_s", [g["generate_s"] for g in gens]), ("compile_s", [g["compile_s"] for g in gens]),
                             ("c_rhs_ns", [c["c_from_c_rhs_ns"] for c in costs]),
                             ("c_jac_ns", [c["c_from_c_jac_ns"] for c in costs])):
-            fit[f"{form}:{key}"] = float(np.polyfit(np.log(ns), np.log(np.array(values, dtype=float)), 1)[0])
+            fit[f"{form}:{key}"] = slope(ns, values)
+        for integrator in COMPILED:  # keys without the integrator are the Radau loop's (as before Rodas5P)
+            rows = [r for r in scaling if r["form"] == form and r.get("integrator", "native") == integrator]
+            tag = form if integrator == "native" else f"{form}+{integrator}"
+            attempts = [r["n_accepted"] + r["n_rejected"] for r in rows]
+            for key, values in (("wall_s", [r["wall_s"] for r in rows]), ("cpu_s", [r["cpu_s"] for r in rows]),
+                                ("per_step_cpu_s", [r["cpu_s"] / max(a, 1) for r, a in zip(rows, attempts)]),
+                                ("steps", attempts)):
+                fit[f"{tag}:{key}"] = slope([r["n"] for r in rows], values)
     return {"per_call": per_call, "generation": generation, "scaling": scaling, "exponents": fit,
             "startup": startup_study(), "sizes": list(sizes), "forms": list(forms)}
 
@@ -779,11 +813,12 @@ def kernel_tables(result: dict) -> str:
     for g in result["generation"]:
         lines.append(f"| {g['n']} | {g.get('form', 'unrolled')} | {g['states']} | {g['generate_s']:.3g} | {g['compile_s']:.3g} | {g['ops']['rhs']} | "
                      f"{g['ops']['jac']} | {g['c_bytes'] / 1e3:.0f} |")
-    lines += ["", "## Native Radau, 0-30 s cantilever, rtol 1e-6, atol 1e-9", "",
-              "| n | form | states | wall (s) | CPU (s) | steps | rejected | nfev | njev | nlu | rhs share | jac share | peak u2 (m) |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines += ["", "## The compiled loops (native: Radau IIA; rodas: Rodas5P), 0-30 s cantilever, rtol 1e-6, atol 1e-9", "",
+              "| n | form | loop | states | wall (s) | CPU (s) | steps | rejected | nfev | njev | nlu | rhs share | jac share | peak u2 (m) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["scaling"]:
-        lines.append(f"| {r['n']} | {r.get('form', 'unrolled')} | {r['states']} | {r['wall_s']:.4g} | {r['cpu_s']:.4g} | {r['n_accepted']} | {r['n_rejected']} | "
+        lines.append(f"| {r['n']} | {r.get('form', 'unrolled')} | {r.get('integrator', 'native')} | {r['states']} | "
+                     f"{r['wall_s']:.4g} | {r['cpu_s']:.4g} | {r['n_accepted']} | {r['n_rejected']} | "
                      f"{r['nfev']} | {r['njev']} | {r['nlu']} | {r['rhs_share']:.0%} | {r['jac_share']:.0%} | "
                      f"{_fmt(r.get('peak_u2'), '.6f')} |")
     lines += ["", "Fitted exponents p (quantity ~ n^p): " +

@@ -31,7 +31,14 @@ def test_the_best_row_meets_the_target_and_failed_rows_never_count():
 
 def test_side_by_side_alternates_the_runs_and_reports_their_counts():
     order = []
-    res = bench.side_by_side(lambda: order.append("slow"), lambda: order.append("fast"), rounds=3, fast_per_round=4)
+    times = bench.side_by_side({"slow": (lambda: order.append("slow"), 1), "fast": (lambda: order.append("fast"), 4)},
+                               rounds=3)
     assert order == (["slow"] + ["fast"] * 4) * 3
-    assert res["slow_runs"] == 3 and res["fast_runs"] == 12
-    assert res["ratio"] == pytest.approx(res["slow_wall_s"] / res["fast_wall_s"])
+    assert times["slow"]["runs"] == 3 and times["fast"]["runs"] == 12
+
+
+def test_the_headline_re_times_every_row_near_the_best_of_its_side():
+    rows = [_row("project:c", "native", 8e-7, 0.0021, 5e-5), _row("project:c", "rodas", 9e-7, 0.0029, 2e-4),
+            _row("project:c", "rodas", 2e-7, 0.0050, 5e-5), _row("project:c", "native", 2e-6, 0.0010, 2e-4)]
+    picked = bench._candidates(rows, "project:")
+    assert [(r["integrator"], r["rtol"]) for r in picked] == [("native", 5e-5), ("rodas", 2e-4)]

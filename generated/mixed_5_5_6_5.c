@@ -2112,6 +2112,30 @@ BEAMGEN_INLINE void radau5_solve_complex(int n, const radau5_factors *F, double 
     for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
 }
 
+/* The checks both loops make before they start: 0 if the arguments are valid, else RADAU5_BAD_INPUT. Sets
+   *n_done = 0 and the stats to zero (stats[5] to t_out[0]) either way. */
+BEAMGEN_INLINE int radau5_check_arguments(int n, const double *y0, const double *t_out, int n_out, double rtol,
+                                          double atol, int motion_kind, const double *motion_par,
+                                          const double *y_out, int *n_done, double *stats)
+{
+    if (n_done) *n_done = 0;
+    if (stats) {
+        for (int i = 0; i < 6; ++i) stats[i] = 0.0;
+        if (t_out && n_out > 0) stats[5] = t_out[0];
+    }
+    if (n <= 0 || !y0 || !t_out || n_out < 1 || !y_out || !n_done || !stats || !motion_par)
+        return RADAU5_BAD_INPUT;
+    if (!(rtol > 0.0) || !(atol >= 0.0) || !isfinite(rtol) || !isfinite(atol))
+        return RADAU5_BAD_INPUT;
+    if (motion_kind != 0 && motion_kind != 1) return RADAU5_BAD_INPUT;
+    if (motion_kind == 1 && !(motion_par[1] > 0.0)) return RADAU5_BAD_INPUT; /* T_s > 0 */
+    for (int k = 0; k < n_out; ++k) {
+        if (!isfinite(t_out[k])) return RADAU5_BAD_INPUT;
+        if (k > 0 && t_out[k] < t_out[k - 1]) return RADAU5_BAD_INPUT;
+    }
+    return 0;
+}
+
 /* x^k for a small k >= 0 (libm's pow costs more than the whole Newton test it serves) */
 BEAMGEN_INLINE double radau5_powi(double x, int k)
 {
@@ -2249,21 +2273,8 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_radau5_run(int n, int avx2_build, const doub
     int code = RADAU5_OK;
     double t;
 
-    if (n_done) *n_done = 0;
-    if (stats) {
-        for (int i = 0; i < 6; ++i) stats[i] = 0.0;
-        if (t_out && n_out > 0) stats[5] = t_out[0];
-    }
-    if (n <= 0 || !y0 || !t_out || n_out < 1 || !y_out || !n_done || !stats || !motion_par)
+    if (radau5_check_arguments(n, y0, t_out, n_out, rtol, atol, motion_kind, motion_par, y_out, n_done, stats))
         return RADAU5_BAD_INPUT;
-    if (!(rtol > 0.0) || !(atol >= 0.0) || !isfinite(rtol) || !isfinite(atol))
-        return RADAU5_BAD_INPUT;
-    if (motion_kind != 0 && motion_kind != 1) return RADAU5_BAD_INPUT;
-    if (motion_kind == 1 && !(motion_par[1] > 0.0)) return RADAU5_BAD_INPUT; /* T_s > 0 */
-    for (int k = 0; k < n_out; ++k) {
-        if (!isfinite(t_out[k])) return RADAU5_BAD_INPUT;
-        if (k > 0 && t_out[k] < t_out[k - 1]) return RADAU5_BAD_INPUT;
-    }
     if (!(max_step > 0.0)) max_step = INFINITY;
     if (rtol < 100.0 * RADAU5_EPS) rtol = 100.0 * RADAU5_EPS; /* scipy validate_tol */
 
@@ -2683,12 +2694,14 @@ int bg_mixed_5_5_6_5_integrate(int n, const double *y0, const double *t_out, int
  * loop in native code, beside the Radau IIA loop above (whose helpers, factorisations and codes it shares).
  *
  * A Rosenbrock step solves eight linear systems with one matrix, W = I/(h gamma) - J, instead of a Newton
- * iteration: one Jacobian and one factorisation per step attempt, eight rhs calls, and no convergence
- * failures. The method is stiffly accurate and L-stable; it needs the exact Jacobian (J is evaluated at the
- * start of every step) and df/dt, here by a central difference along du/dt of the prescribed motion (exact
- * for an rhs quadratic in u, as Lagrange's equations with prescribed frame motion are).
+ * iteration, so it has no convergence failures. Per step: one Jacobian, f(t, y), and two more rhs calls for
+ * df/dt while the frame moves; per attempt: one factorisation of W and seven rhs calls. The method is
+ * stiffly accurate and L-stable; it needs the exact Jacobian (J is evaluated at the start of every step) and
+ * df/dt, here by a central difference along du/dt of the prescribed motion (exact for an rhs quadratic in u,
+ * as Lagrange's equations with prescribed frame motion are).
  * Coefficients: generator/rosenbrock.py (the W-transformed form, as OrdinaryDiffEq.jl's Rodas5PTableau).
- * Step control: the embedded error k_8 in the RMS norm of the Radau loop (atol + rtol max(|y|, |y_new|)),
+ * Step control: the embedded error k_7 (stages 0-7, the last increment) in the RMS norm of the Radau loop
+ * (atol + rtol max(|y|, |y_new|)),
  * h_new = h min(6, max(0.2, 0.9 err^(-1/5))), and no growth directly after a rejection (Hairer's rule).
  * Dense output: the method's fourth-order interpolant.
  * ------------------------------------------------------------------------------------------------------- */
@@ -2808,23 +2821,10 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_rodas5p_run(int n, int avx2_build, const dou
     int code = RADAU5_OK;
     double t;
 
-    if (n_done) *n_done = 0;
-    if (stats) {
-        for (int i = 0; i < 6; ++i) stats[i] = 0.0;
-        if (t_out && n_out > 0) stats[5] = t_out[0];
-    }
-    if (n <= 0 || !y0 || !t_out || n_out < 1 || !y_out || !n_done || !stats || !motion_par)
+    if (radau5_check_arguments(n, y0, t_out, n_out, rtol, atol, motion_kind, motion_par, y_out, n_done, stats))
         return RADAU5_BAD_INPUT;
-    if (!(rtol > 0.0) || !(atol >= 0.0) || !isfinite(rtol) || !isfinite(atol))
-        return RADAU5_BAD_INPUT;
-    if (motion_kind != 0 && motion_kind != 1) return RADAU5_BAD_INPUT;
-    if (motion_kind == 1 && !(motion_par[1] > 0.0)) return RADAU5_BAD_INPUT; /* T_s > 0 */
-    for (int k = 0; k < n_out; ++k) {
-        if (!isfinite(t_out[k])) return RADAU5_BAD_INPUT;
-        if (k > 0 && t_out[k] < t_out[k - 1]) return RADAU5_BAD_INPUT;
-    }
     if (!(max_step > 0.0)) max_step = INFINITY;
-    if (rtol < 100.0 * RADAU5_EPS) rtol = 100.0 * RADAU5_EPS;
+    if (rtol < 100.0 * RADAU5_EPS) rtol = 100.0 * RADAU5_EPS; /* as the Radau loop */
 
 #ifdef bg_mixed_5_5_6_5_HAVE_RHS_STAGES
     beamgen_v4d y_lanes[n], f_lanes[n], u_lanes[6]; /* n is the kernel's state count here: small */
@@ -2920,7 +2920,7 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_rodas5p_run(int n, int avx2_build, const dou
         double u0[6], udot[6];
         bg_mixed_5_5_6_5_motion_and_rate(t, motion_kind, motion_par, u0, udot);
         bg_mixed_5_5_6_5_jac(y, u0, par, J);
-        if (n_acc == 0 && n_rej == 0) fac.reduced = radau5_second_order(n, J); /* the kernel's code fixes it */
+        fac.reduced = radau5_second_order(n, J); /* checked per Jacobian, as in the Radau loop */
         ++njev;
         int moving = 0;
         for (int j = 0; j < 6; ++j) moving |= udot[j] != 0.0;
@@ -3006,7 +3006,7 @@ BEAMGEN_INLINE int bg_mixed_5_5_6_5_rodas5p_run(int n, int avx2_build, const dou
                 scale[i] = atol + (ay > ayn ? ay : ayn) * rtol;
             }
             err_norm = radau5_rms_scaled(k7, scale, n, n);
-            /* A non-finite stage reaches k_8 and y_new (every C[7][j] and a[5][j] is nonzero): then the attempt has
+            /* A non-finite stage reaches k_7 and y_new (every C[7][j] and a[5][j] is nonzero): then the attempt has
                failed, and the step is halved. */
             if (!isfinite(err_norm) || !radau5_all_finite(y_new, n)) {
                 nonfinite_seen = 1;

@@ -40,7 +40,7 @@ ATOL_FACTOR = 1e-3
 #: runs once per scene at the default counts, an independent check of the reference; RK45 is skipped.
 EXPLICIT_TOLERANCES = (1e-6,)
 REF_RTOL, REF_ATOL = 1e-12, 1e-15
-REF_RODAS_RTOL = 1e-10  # the independent check of the reference (Rodas5P is order 5 too: ~20k steps here)
+REF_RODAS_RTOL = 1e-10  # the independent check of the reference, by another method of order 5
 ERROR_TARGET = 1e-6  # m, the error at which speedups are compared
 #: the time loops compiled into the kernel (simulate.NATIVE): Radau IIA and Rodas5P
 COMPILED = ("native", "rodas")
@@ -239,7 +239,7 @@ class Case:
             raise RuntimeError(f"reference run failed: {msg}")
         self.u2_ref = self.u2(rows)
         ok2, _, rows2, _ = self.project("c", "native", REF_RTOL * 10, REF_ATOL * 10)
-        ok3, _, rows3, _ = self.project("c", "rodas", REF_RODAS_RTOL, REF_RODAS_RTOL * REF_ATOL / REF_RTOL)
+        ok3, _, rows3, stats3 = self.project("c", "rodas", REF_RODAS_RTOL, REF_RODAS_RTOL * REF_ATOL / REF_RTOL)
         np = self._np
         deviation = lambda ok_, rows_: float(np.max(np.abs(self.u2(rows_) - self.u2_ref))) if ok_ else None
         return {
@@ -247,6 +247,7 @@ class Case:
             "peak_u2": float(self.u2_ref[np.argmax(np.abs(self.u2_ref))]),
             "native_vs_native_rtol_1e-11": deviation(ok2, rows2),
             "rodas_rtol": REF_RODAS_RTOL, "rodas_vs_reference": deviation(ok3, rows3),
+            "rodas_steps": stats3.get("n_accepted"),
         }
 
 
@@ -322,11 +323,12 @@ def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bo
         meta = kernel_sources("mixed", case.counts)[0]  # the general kernel: its parameter list names every symbol
         _log("  lambdify baseline: derive, substitute, lambdify (no CSE)")
         lam = LambdifyBaseline(case.scene, case.counts, meta)
+        runners["baseline:sympy-lambdify"] = lambda i, r, a: lam.integrate(case.t_out, i, r, a, LAMBDIFY_TIMEOUT_S)
         case.setup["lambdify_setup_s"] = lam.setup_s
         notes["lambdify_expression_chars"] = str(lam.chars)
         # ~2.6 ms per call at n = 5: one repeat, at the grid's two points around the error target
-        rows += _sweep(case, "baseline:sympy-lambdify", "mixed", "radau",
-                       lambda i, r, a: lam.integrate(case.t_out, i, r, a, LAMBDIFY_TIMEOUT_S), (1e-4, 5e-5), 1)
+        rows += _sweep(case, "baseline:sympy-lambdify", "mixed", "radau", runners["baseline:sympy-lambdify"],
+                       (1e-4, 5e-5), 1)
     elif lambdify:
         notes["lambdify"] = ("skipped above n = 6: the substituted f without CSE grows ~n^4 in size; at n = 5 one "
                              "call already costs ~2.6 ms, and one solve takes minutes beyond that")
@@ -334,13 +336,19 @@ def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bo
 
 
 def side_by_side(runs: dict, rounds: int) -> dict:
-    """Median wall and CPU times of runs timed alternately: ``runs`` maps a name to (callable, runs per round),
-    and each of ``rounds`` rounds runs every callable its count in turn. The machine's drift (up to 2x within
-    minutes on a shared machine) then reaches all of them alike, where the sweeps time one path after another."""
-    times = {name: ([], []) for name in runs}
-    for _ in range(rounds):
-        for name, (run, count) in runs.items():
-            for _ in range(count):
+    """Median wall and CPU times of runs timed alternately: ``runs`` maps a name to (callable, runs per round).
+    In round r the callables take turns, one run each per pass, starting from the r-th (so no row always
+    follows the same one), until each has had its count. The machine's drift (up to 2x within minutes on a
+    shared machine) then reaches all of them alike, where the sweeps time one path after another."""
+    names = list(runs)
+    times = {name: ([], []) for name in names}
+    for r in range(rounds):
+        order = names[r % len(names):] + names[:r % len(names)]
+        for k in range(max(count for _, count in runs.values())):
+            for name in order:
+                run, count = runs[name]
+                if k >= count:
+                    continue
                 start, cpu = time.perf_counter(), time.process_time()
                 run()
                 times[name][0].append(time.perf_counter() - start)
@@ -362,6 +370,8 @@ def _side_by_side_rows(runners: dict, slow_rows: list[dict], fast_rows: list[dic
     """The fastest of ``slow_rows`` against the fastest of ``fast_rows``, all re-timed side by side (each row
     re-run at its rtol and atol): per round one run of each slow row and, of each fast row, as many as fit
     in the time of a slow run (at most SIDE_FAST_MAX)."""
+    slow_rows = [r for r in slow_rows if r["path"] in runners]
+    fast_rows = [r for r in fast_rows if r["path"] in runners]
     if not slow_rows or not fast_rows:
         return None
     label = lambda r: f"{r['path']}+{r['integrator']}@{r['rtol']:g}"
@@ -380,7 +390,7 @@ def _side_by_side_rows(runners: dict, slow_rows: list[dict], fast_rows: list[dic
     return {"slow": {k: slow[k] for k in keys}, "fast": {k: fast[k] for k in keys},
             "slow_wall_s": ts["wall_s"], "fast_wall_s": tf["wall_s"], "slow_cpu_s": ts["cpu_s"],
             "fast_cpu_s": tf["cpu_s"], "slow_runs": ts["runs"], "fast_runs": tf["runs"],
-            "ratio": ts["wall_s"] / tf["wall_s"], "ratio_cpu": ts["cpu_s"] / tf["cpu_s"], "times": times}
+            "ratio": ts["wall_s"] / tf["wall_s"], "ratio_cpu": _ratio(ts, tf, "cpu_s"), "rounds": rounds, "times": times}
 
 
 def _best(rows, prefix: str, target: float = ERROR_TARGET, integrators=None, key: str = "wall_s") -> dict | None:
@@ -390,7 +400,7 @@ def _best(rows, prefix: str, target: float = ERROR_TARGET, integrators=None, key
 
 
 def _ratio(slow: dict | None, fast: dict | None, key: str = "wall_s") -> float | None:
-    return slow[key] / fast[key] if slow and fast else None
+    return slow[key] / fast[key] if slow and fast and fast[key] > 0 else None
 
 
 def wall_at_error(rows, target: float = ERROR_TARGET, key: str = "wall_s") -> float | None:
@@ -412,11 +422,11 @@ def interpolated(rows, target: float = ERROR_TARGET, key: str = "wall_s") -> dic
     costs = {k: wall_at_error(v, target, key) for k, v in groups.items()}
     best = lambda prefix: min((c for k, c in costs.items() if k.startswith(prefix) and c is not None), default=None)
     base, proj = best("baseline:"), best("project:")
-    native = min((costs[f"project:c+{i}"] for i in COMPILED if costs.get(f"project:c+{i}")), default=None)
+    compiled = min((costs[f"project:c+{i}"] for i in COMPILED if costs.get(f"project:c+{i}")), default=None)
     scipy_c = min((c for k, c in costs.items()
                    if k.startswith("project:c+") and k.split("+")[1] not in COMPILED and c), default=None)
     return {"cost_at_target": costs, "speedup": base / proj if base and proj else None,
-            "native_vs_scipy_c": scipy_c / native if scipy_c and native else None}
+            "compiled_vs_scipy_c": scipy_c / compiled if scipy_c and compiled else None}
 
 
 def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit: bool = False, partial=None,
@@ -450,11 +460,11 @@ def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit
             "best_compiled": pick(best_compiled),
             # the same ratios from the sweeps' own timings (one path after another)
             "speedup_at_1e-6_sweep": _ratio(best_base, best_proj),
-            "native_vs_scipy_c_at_1e-6_sweep": _ratio(best_scipy_c, best_compiled),
+            "compiled_vs_scipy_c_at_1e-6_sweep": _ratio(best_scipy_c, best_compiled),
             "side_by_side": {},
         }
         pairs = (("speedup_at_1e-6", _candidates(rows, "baseline:"), _candidates(rows, "project:")),
-                 ("native_vs_scipy_c_at_1e-6", _candidates(rows, "project:c", ("radau", "bdf", "lsoda")),
+                 ("compiled_vs_scipy_c_at_1e-6", _candidates(rows, "project:c", ("radau", "bdf", "lsoda")),
                   _candidates(rows, "project:c", COMPILED)))
         for name, slow, fast in pairs:
             sbs = _side_by_side_rows(runners, slow, fast)
@@ -478,36 +488,49 @@ def _fmt(x, spec: str = ".3g") -> str:
     return "-" if x is None else format(x, spec)
 
 
+def _either(d: dict, *keys):
+    """The first of ``keys`` present in ``d`` (JSON of earlier runs names some figures differently)."""
+    return next((d[k] for k in keys if k in d), None)
+
+
 def tables(result: dict) -> str:
+    settings = result["settings"]
+    timing = f"median of {settings['repeats']} runs (s)"
+    if "min_timed_s" in settings:
+        timing += f", or of more for short runs, at least {settings['min_timed_s']:g} s in all (column runs)"
     lines = ["# Work-precision study", "",
-             f"Error: max |u2 - u2_ref| (m) over 0-30 s at dt_out = 0.01 s; wall: median of "
-             f"{result['settings']['repeats']} runs (s), or of more for short runs, up to "
-             f"{result['settings'].get('min_timed_s', MIN_TIMED_S):g} s in all (column runs); "
-             f"atol = {result['settings']['atol_factor']:g} * rtol.", ""]
+             f"Error: max |u2 - u2_ref| (m) over 0-30 s at dt_out = 0.01 s; wall: {timing}; "
+             f"atol = {settings['atol_factor']:g} * rtol.", ""]
     for case in result["cases"]:
         key = f"{case['scene']}@{','.join(map(str, case['modes']))}"
         ref, s = case["reference"], case["summary"]
-        lines += [f"## {case['scene']}, counts {', '.join(map(str, case['modes']))}", "",
-                  f"Reference: native Radau at rtol {ref['rtol']:g} ({ref['native_wall_s']:.3g} s); peak u2 "
-                  f"{ref['peak_u2']:.4f} m; |rtol 1e-12 - rtol 1e-11|: "
-                  f"{_fmt(ref['native_vs_native_rtol_1e-11'], '.2e')} m; Rodas5P (another method) at rtol "
-                  f"{ref.get('rodas_rtol', 0):g}: {_fmt(ref.get('rodas_vs_reference'), '.2e')} m.", "",
+        reference = (f"Reference: native Radau at rtol {ref['rtol']:g} ({ref['native_wall_s']:.3g} s); peak u2 "
+                     f"{ref['peak_u2']:.4f} m; |rtol 1e-12 - rtol 1e-11|: {_fmt(ref['native_vs_native_rtol_1e-11'], '.2e')} m")
+        if "rodas_vs_reference" in ref:
+            reference += (f"; Rodas5P (another method) at rtol {ref['rodas_rtol']:g}: "
+                          f"{_fmt(ref['rodas_vs_reference'], '.2e')} m")
+        lines += [f"## {case['scene']}, counts {', '.join(map(str, case['modes']))}", "", reference + ".", "",
                   "Setup (one-time, s): " + ", ".join(f"{k} {v:.3g}" for k, v in case["setup"].items()), ""]
         sbs = (s.get("side_by_side") or {}).get("speedup_at_1e-6")
         how = (f"the rows near each side's best re-timed side by side ({len(sbs.get('times', {}))} rows, "
                f"alternately): {sbs['slow']['integrator']} at rtol {sbs['slow']['rtol']:g}, {sbs['slow_wall_s']:.4g} s "
                f"({sbs['slow_runs']} runs), against {sbs['fast']['integrator']} at rtol {sbs['fast']['rtol']:g}, "
                f"{sbs['fast_wall_s']:.4g} s ({sbs['fast_runs']} runs)" if sbs else "from the sweeps")
-        lines += [f"Speedup at err <= 1e-6 m (best baseline / best project; {how}): "
-                  f"**{_fmt(s['speedup_at_1e-6'], '.0f')}x**; the best compiled time loop vs the project's scipy "
-                  f"path with the C rhs: **{_fmt(s['native_vs_scipy_c_at_1e-6'], '.1f')}x** (by CPU time: "
-                  f"{_fmt(s['speedup_at_1e-6_cpu'], '.0f')}x and {_fmt(s['native_vs_scipy_c_at_1e-6_cpu'], '.1f')}x). "
-                  f"From the sweeps' own timings: {_fmt(s.get('speedup_at_1e-6_sweep'), '.0f')}x and "
-                  f"{_fmt(s.get('native_vs_scipy_c_at_1e-6_sweep'), '.1f')}x.", ""]
+        compiled = _either(s, "compiled_vs_scipy_c_at_1e-6", "native_vs_scipy_c_at_1e-6")
+        compiled_cpu = _either(s, "compiled_vs_scipy_c_at_1e-6_cpu", "native_vs_scipy_c_at_1e-6_cpu")
+        text = (f"Speedup at err <= 1e-6 m (best baseline / best project; {how}): "
+                f"**{_fmt(s['speedup_at_1e-6'], '.0f')}x**; the best compiled time loop vs the project's scipy "
+                f"path with the C rhs: **{_fmt(compiled, '.1f')}x** (by CPU time: "
+                f"{_fmt(s['speedup_at_1e-6_cpu'], '.0f')}x and {_fmt(compiled_cpu, '.1f')}x).")
+        if sbs:
+            text += (f" From the sweeps' own timings: {_fmt(s.get('speedup_at_1e-6_sweep'), '.0f')}x and "
+                     f"{_fmt(_either(s, 'compiled_vs_scipy_c_at_1e-6_sweep', 'native_vs_scipy_c_at_1e-6_sweep'), '.1f')}x.")
         ip, ipc = s.get("interpolated_at_1e-6") or {}, s.get("interpolated_at_1e-6_cpu") or {}
-        lines += [f"Interpolated to err = 1e-6 m on each path's curve (log-log between bracketing points): speedup "
+        lines += [text, "",
+                  f"Interpolated to err = 1e-6 m on each path's curve (log-log between bracketing points): speedup "
                   f"**{_fmt(ip.get('speedup'), '.0f')}x** (CPU {_fmt(ipc.get('speedup'), '.0f')}x); compiled vs scipy+C "
-                  f"**{_fmt(ip.get('native_vs_scipy_c'), '.1f')}x** (CPU {_fmt(ipc.get('native_vs_scipy_c'), '.1f')}x).", ""]
+                  f"**{_fmt(_either(ip, 'compiled_vs_scipy_c', 'native_vs_scipy_c'), '.1f')}x** "
+                  f"(CPU {_fmt(_either(ipc, 'compiled_vs_scipy_c', 'native_vs_scipy_c'), '.1f')}x).", ""]
         for k, v in case["notes"].items():
             lines.append(f"- {k}: {v}")
         lines += ["", "| path | integrator | rtol | wall (s) | CPU (s) | err u2 (m) | nfev | njev | nlu | runs |",

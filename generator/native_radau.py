@@ -114,7 +114,7 @@ class NativeRadau:
         info["t_reached"] = float(stats[5])
         info["n_done"] = int(n_done.value)
         info["message"] = RETURN_CODES.get(int(code), f"unknown code {code}")
-        if n_done.value == n_out and n > 0:  # every row: the buffer itself (copying it cost 5 % of a quick run)
+        if n_out > 0 and n > 0 and n_done.value == n_out:  # every row: the buffer itself (copying it cost 5 % of a quick run)
             return int(code), y_out, info
         return int(code), y_out[: n_done.value, :n].copy(), info
 

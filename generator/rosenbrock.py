@@ -20,7 +20,7 @@ STAGES = 8
 ORDER = 5
 EMBEDDED_ORDER = 4
 
-#: a[i][j], j < i, for the stages 1..5 (rows 0 and 6, 7 follow from the stiffly accurate form above)
+#: a[i][j], j < i, for the stages 1..5 (u_0 = y; u_6 and u_7 follow from the stiffly accurate form above)
 A: tuple[tuple[float, ...], ...] = (
     (),
     (3.0,),

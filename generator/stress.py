@@ -75,17 +75,18 @@ def _kernel(scene, counts, form: str = "auto"):
 def run_case(kernel, scene, t_end: float, dt_out: float, integrator: str = "native", rtol: float = 1e-6,
              atol: float = 1e-9, energy: bool = False, wall_s: float = SCIPY_WALL_S,
              max_steps: int = NATIVE_MAX_STEPS, y0=None) -> Run:
-    """Integrate from rest (or ``y0``) with a step cap (native) or a wall cap (scipy); outputs as simulate.run."""
+    """Integrate from rest (or ``y0``) with a step cap (the compiled loops) or a wall cap (scipy); outputs as
+    simulate.run."""
     import numpy as np
 
     from .params import parameter_values
-    from .simulate import integrate, output_times
+    from .simulate import NATIVE, integrate, output_times
 
     par = parameter_values(kernel.meta, scene)
     t_out = output_times(t_end, dt_out)
     start = time.perf_counter()
     k = kernel
-    if integrator != "native":
+    if integrator not in NATIVE:  # a compiled loop never calls the Python rhs
         rhs = kernel.rhs
 
         def capped(y, u, p, out):

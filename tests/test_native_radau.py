@@ -80,9 +80,8 @@ VDP_EPS = 1.0e-6  # mu = 1000
 VDP_Y0 = np.array([2.0, -0.66])
 
 
-@pytest.fixture(scope="module")
-def lib(tmp_path_factory):
-    d = tmp_path_factory.mktemp("radau5")
+def compile_test_systems(d) -> ctypes.CDLL:
+    """The three test systems with both compiled loops, built warning-free with -Wall -Wextra in directory d."""
     src = d / "src.c"
     src.write_text(C_SYSTEMS + "".join(render_integrators(p) for p in ("lin", "vdp", "nan")), encoding="utf-8")
     so = d / "lib.so"
@@ -93,6 +92,11 @@ def lib(tmp_path_factory):
     assert res.returncode == 0, res.stderr
     assert "warning" not in res.stderr, res.stderr
     return ctypes.CDLL(str(so))
+
+
+@pytest.fixture(scope="module")
+def lib(tmp_path_factory):
+    return compile_test_systems(tmp_path_factory.mktemp("radau5"))
 
 
 @pytest.fixture(scope="module")

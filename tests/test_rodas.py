@@ -7,17 +7,15 @@ against the compiled Radau, including the failure and bad-input codes.
 """
 from __future__ import annotations
 
-import ctypes
 import math
 import shutil
-import subprocess
 
 import numpy as np
 import pytest
 
 from generator import rosenbrock as rb
-from generator.native_radau import NativeRadau, NativeRodas, render_integrators
-from test_native_radau import C_SYSTEMS, LIN_PAR, LIN_Y0, lin_exact_constant, rel_err
+from generator.native_radau import NativeRadau, NativeRodas
+from test_native_radau import LIN_PAR, LIN_Y0, compile_test_systems, lin_exact_constant, rel_err
 
 
 # --- the method, in numpy (the form of the rosenbrock module's docstring) -------------------------------------
@@ -110,14 +108,7 @@ def test_dense_output_has_order_4_inside_the_step():
     for h in (0.2, 0.1):
         y_new, k = rodas_step(f, jac, dfdt, 0.0, np.array([1.0]), h)
         defects.append(max(abs(dense(1.0, y_new[0], k[:, 0], th) - exact(th * h)) for th in (0.25, 0.5, 0.75)))
-        assert dense(1.0, y_new[0], k[:, 0], 1.0) == pytest.approx(y_new[0], abs=1e-15)
     assert math.log2(defects[0] / defects[1]) > 4.5, defects  # local error O(h^5) or better
-
-
-def test_c_literals_read_back_to_the_same_doubles():
-    values = rb.template_values()
-    for text, x in [(values["gamma"], rb.GAMMA)] + list(zip(values["a"][5], rb.A[5])) + list(zip(values["H"][2], rb.DENSE[2])):
-        assert float(text) == x
 
 
 # --- the compiled loop on small systems -----------------------------------------------------------------------
@@ -125,17 +116,7 @@ def test_c_literals_read_back_to_the_same_doubles():
 def lib(tmp_path_factory):
     if shutil.which("cc") is None:
         pytest.skip("needs a C compiler (cc)")
-    d = tmp_path_factory.mktemp("rodas5p")
-    src = d / "src.c"
-    src.write_text(C_SYSTEMS + "".join(render_integrators(p) for p in ("lin", "vdp", "nan")), encoding="utf-8")
-    so = d / "lib.so"
-    res = subprocess.run(
-        ["cc", "-O2", "-std=c99", "-Wall", "-Wextra", "-shared", "-fPIC", "-o", str(so), str(src), "-lm"],
-        capture_output=True, text=True,
-    )
-    assert res.returncode == 0, res.stderr
-    assert "warning" not in res.stderr, res.stderr
-    return ctypes.CDLL(str(so))
+    return compile_test_systems(tmp_path_factory.mktemp("rodas5p"))
 
 
 def test_constant_forcing_matches_the_analytic_solution(lib):

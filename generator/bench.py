@@ -360,10 +360,9 @@ def side_by_side(runs: dict, rounds: int) -> dict:
 def _candidates(rows, prefix: str, integrators=None, target: float = ERROR_TARGET) -> list[dict]:
     """The rows that meet ``target`` and whose sweep time is within SIDE_WITHIN of the best such row: the sweep
     ranks them with its noise, so the headline re-times them all."""
-    best = _best(rows, prefix, target, integrators)
-    return [r for r in rows if r["path"].startswith(prefix) and r["err_max_u2"] is not None
-            and r["err_max_u2"] <= target and (integrators is None or r["integrator"] in integrators)
-            and r["wall_s"] <= SIDE_WITHIN * best["wall_s"]] if best else []
+    fits = _fits(rows, prefix, target, integrators)
+    best = min((r["wall_s"] for r in fits), default=None)
+    return [r for r in fits if r["wall_s"] <= SIDE_WITHIN * best]
 
 
 def _side_by_side_rows(runners: dict, slow_rows: list[dict], fast_rows: list[dict]) -> dict | None:
@@ -393,9 +392,14 @@ def _side_by_side_rows(runners: dict, slow_rows: list[dict], fast_rows: list[dic
             "ratio": ts["wall_s"] / tf["wall_s"], "ratio_cpu": _ratio(ts, tf, "cpu_s"), "rounds": rounds, "times": times}
 
 
+def _fits(rows, prefix: str, target: float = ERROR_TARGET, integrators=None) -> list[dict]:
+    """The rows of the paths starting with ``prefix`` (and of ``integrators``) with err <= ``target``."""
+    return [r for r in rows if r["path"].startswith(prefix) and r["err_max_u2"] is not None
+            and r["err_max_u2"] <= target and (integrators is None or r["integrator"] in integrators)]
+
+
 def _best(rows, prefix: str, target: float = ERROR_TARGET, integrators=None, key: str = "wall_s") -> dict | None:
-    fits = [r for r in rows if r["path"].startswith(prefix) and r["err_max_u2"] is not None and r["err_max_u2"] <= target
-            and (integrators is None or r["integrator"] in integrators)]
+    fits = _fits(rows, prefix, target, integrators)
     return min(fits, key=lambda r: r[key]) if fits else None
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 
-from .printing import _double_repr
+from .templating import double_literal
 from .tables import Table, TablesProgram
 
 PER_LINE = 16
@@ -22,7 +22,7 @@ def _ints(values: list[int]) -> str:
 
 def _doubles(values: list[float]) -> str:
     values = list(values) or [0.0]
-    lines = [", ".join(_double_repr(v) for v in values[i:i + PER_LINE // 2])
+    lines = [", ".join(double_literal(v) for v in values[i:i + PER_LINE // 2])
              for i in range(0, len(values), PER_LINE // 2)]
     return "    " + ",\n    ".join(lines)
 

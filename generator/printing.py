@@ -25,6 +25,8 @@ from sympy.printing.c import C99CodePrinter
 from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.precedence import PRECEDENCE, precedence
 
+from .templating import double_literal
+
 __all__ = [
     "MAX_PRODUCT_POWER",
     "KernelCPrinter",
@@ -42,16 +44,6 @@ _ADD = PRECEDENCE["Add"]
 _ATOM = PRECEDENCE["Atom"]
 
 
-def _double_repr(value: float) -> str | None:
-    """repr of a finite double, always with a '.' or an exponent (so C reads it as a double); None if not finite."""
-    if not math.isfinite(value):
-        return None
-    text = repr(float(value))
-    if "." not in text and "e" not in text:
-        text += ".0"
-    return text
-
-
 class _KernelPrinterRules:
     """The printing rules shared by the C and the numpy printer (a mixin placed before the SymPy printer)."""
 
@@ -67,7 +59,7 @@ class _KernelPrinterRules:
 
     # -- numbers -------------------------------------------------------------------------------------------
     def _print_Float(self, expr):
-        text = _double_repr(float(expr))
+        text = double_literal(float(expr))
         return text if text is not None else self._print_nonfinite(float(expr))
 
     def _print_Integer(self, expr):
@@ -78,7 +70,7 @@ class _KernelPrinterRules:
 
     def _print_Rational(self, expr):
         value = int(expr.p) / int(expr.q)  # int / int is correctly rounded in Python
-        text = _double_repr(value)
+        text = double_literal(value)
         return text if text is not None else self._print_nonfinite(value)
 
     _print_Half = _print_Rational

@@ -15,6 +15,8 @@ with g_r = sum_j H[r][j] k_j.
 """
 from __future__ import annotations
 
+from .templating import double_literal
+
 GAMMA = 0.21193756319429014
 STAGES = 8
 ORDER = 5
@@ -63,19 +65,13 @@ DENSE: tuple[tuple[float, ...], ...] = (
 )
 
 
-def c_literal(x: float) -> str:
-    """A double as C source that reads back to the same bits (Python's repr is the shortest round trip)."""
-    text = repr(float(x))
-    return text if any(ch in text for ch in ".en") else text + ".0"
-
-
 def template_values() -> dict:
     """The coefficients as C literals, for the template (rows padded with zeros to STAGES entries)."""
     def row(values) -> list[str]:
-        return [c_literal(v) for v in tuple(values) + (0.0,) * (STAGES - len(values))]
+        return [double_literal(v) for v in tuple(values) + (0.0,) * (STAGES - len(values))]
 
     return {
-        "gamma": c_literal(GAMMA),
+        "gamma": double_literal(GAMMA),
         "order": ORDER,
         "embedded_order": EMBEDDED_ORDER,
         "a": [row(r) for r in A],

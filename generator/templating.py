@@ -1,8 +1,20 @@
 """Where the jinja2 templates are, and the one environment that renders them (jinja2 loads only when used)."""
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from pathlib import Path
+
+
+def double_literal(value: float) -> str | None:
+    """repr of a finite double, always with a '.' or an exponent (so C reads it as a double, and Python's
+    shortest round-trip repr makes it the same bits); None if not finite."""
+    if not math.isfinite(value):
+        return None
+    text = repr(float(value))
+    if "." not in text and "e" not in text:
+        text += ".0"
+    return text
 
 
 def template_root() -> Path:

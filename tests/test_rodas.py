@@ -20,12 +20,13 @@ from test_native_radau import LIN_PAR, LIN_Y0, compile_test_systems, lin_exact_c
 
 # --- the method, in numpy (the form of the rosenbrock module's docstring) -------------------------------------
 def rodas_step(f, jac, dfdt, t, y, h):
-    """One Rodas5P step: (y_new, k) with k the eight stage increments."""
-    y = np.atleast_1d(np.asarray(y, dtype=float))
+    """One Rodas5P step: (y_new, k) with k the eight stage increments (complex y gives a complex step)."""
+    y = np.atleast_1d(np.asarray(y))
+    y = y.astype(complex if np.iscomplexobj(y) else float)
     n = y.size
     W = np.eye(n) / (h * rb.GAMMA) - np.atleast_2d(jac(t, y))
     ft = np.atleast_1d(dfdt(t, y))
-    k = np.zeros((rb.STAGES, n))
+    k = np.zeros((rb.STAGES, n), dtype=y.dtype)
     u = y.copy()
     for i in range(rb.STAGES):
         if 0 < i < 6:
@@ -44,17 +45,10 @@ def dense(y, y_new, k, theta):
 
 
 def stability_function(z: complex) -> complex:
-    """R(z): one step of y' = lam y from y = 1, with z = h lam (scaled so that h = 1, W = 1/gamma - z)."""
-    w = 1.0 / rb.GAMMA - z
-    k = np.zeros(rb.STAGES, dtype=complex)
-    u = 1.0 + 0j
-    for i in range(rb.STAGES):
-        if 0 < i < 6:
-            u = 1.0 + sum(a * k[j] for j, a in enumerate(rb.A[i]))
-        elif i >= 6:
-            u = u + k[i - 1]
-        k[i] = (z * u + sum(c * k[j] for j, c in enumerate(rb.C[i]))) / w
-    return complex(u + k[7])
+    """R(z): one step of y' = lam y from y = 1 with h = 1, lam = z."""
+    y_new, _ = rodas_step(lambda t, y: z * y, lambda t, y: np.array([[z]]), lambda t, y: np.zeros(1),
+                          0.0, np.array([1.0 + 0j]), 1.0)
+    return complex(y_new[0])
 
 
 def test_stability_function_has_order_5_at_least():

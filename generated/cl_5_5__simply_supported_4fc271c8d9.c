@@ -13,31 +13,31 @@ void bg_cl_5_5__simply_supported_4fc271c8d9_rhs(const double *restrict y, const 
     (void)y; (void)u; (void)par;
     const double t0 = u[0]*u[0];
     const double t1 = 12.0*y[0];
-    const double t2 = t1 + 152.78874536821954;
+    const double t2 = t1 + 152.7887453682195;
     const double t3 = 12.0*u[1];
     const double t4 = 24.0*u[0];
     const double t5 = 12.0*y[1];
-    const double t6 = t5 - 76.39437268410977;
+    const double t6 = t5 - 76.39437268410975;
     const double t7 = 12.0*y[2];
-    const double t8 = t7 + 50.92958178940653;
+    const double t8 = t7 + 50.92958178940652;
     const double t9 = 11.999999999999998*y[3];
-    const double t10 = t9 - 38.19718634205493;
-    const double t11 = 11.999999999999998*u[1];
+    const double t10 = t9 - 38.19718634205492;
+    const double t11 = 11.999999999999998*y[8];
     const double t12 = 23.999999999999996*u[0];
-    const double t13 = 11.999999999999998*y[4];
-    const double t14 = t13 + 30.557749073643922;
+    const double t13 = 12.0*y[4];
+    const double t14 = t13 + 30.55774907364392;
     const double t15 = 12.0*t0;
     const double t16 = 11.999999999999998*t0;
     const double f_1 = -6908723.08076255*y[0] + y[5]*t3 + y[15]*t4 + t0*t2;
     const double f_2 = -27634892.3230502*y[1] + y[6]*t3 + y[16]*t4 + t0*t6;
-    const double f_3 = -62178507.726862945*y[2] + y[7]*t3 + y[17]*t4 + t0*t8;
-    const double f_4 = -110539569.29220082*y[3] + y[8]*t11 + y[18]*t12 + t0*t10;
-    const double f_5 = -172718077.01906377*y[4] + y[9]*t11 + y[19]*t12 + t0*t14;
+    const double f_3 = -62178507.72686297*y[2] + y[7]*t3 + y[17]*t4 + t0*t8;
+    const double f_4 = u[1]*t11 - 110539569.2922008*y[3] + y[18]*t12 + t0*t10;
+    const double f_5 = -172718077.01906377*y[4] + y[9]*t3 + y[19]*t4 + t0*t14;
     const double f_6 = -u[1]*t2 + y[5]*t15 - 85.23295465475212*y[5] - y[10]*t4;
     const double f_7 = -u[1]*t6 + y[6]*t15 - 1363.727274476034*y[6] - y[11]*t4;
-    const double f_8 = -u[1]*t8 + y[7]*t15 - 6903.869327034921*y[7] - y[12]*t4;
+    const double f_8 = -u[1]*t8 + y[7]*t15 - 6903.869327034923*y[7] - y[12]*t4;
     const double f_9 = -u[1]*t10 + y[8]*t16 - 21819.63639161654*y[8] - y[13]*t12;
-    const double f_10 = -u[1]*t14 + y[9]*t16 - 53270.59665922007*y[9] - y[14]*t12;
+    const double f_10 = -u[1]*t14 + y[9]*t15 - 53270.59665922008*y[9] - y[14]*t4;
     out[0] = y[10];
     out[1] = y[11];
     out[2] = y[12];
@@ -52,12 +52,12 @@ void bg_cl_5_5__simply_supported_4fc271c8d9_rhs(const double *restrict y, const 
     out[11] = 0.08333333333333333*f_2;
     out[12] = 0.08333333333333333*f_3;
     out[13] = 0.08333333333333334*f_4;
-    out[14] = 0.08333333333333334*f_5;
+    out[14] = 0.08333333333333333*f_5;
     out[15] = 0.08333333333333333*f_6;
     out[16] = 0.08333333333333333*f_7;
     out[17] = 0.08333333333333333*f_8;
     out[18] = 0.08333333333333334*f_9;
-    out[19] = 0.08333333333333334*f_10;
+    out[19] = 0.08333333333333333*f_10;
 }
 
 /* d ydot / d y, row-major 2n x 2n: the analytic Jacobian of rhs */
@@ -73,18 +73,16 @@ void bg_cl_5_5__simply_supported_4fc271c8d9_jac(const double *restrict y, const 
     const double t20 = 1.9999999999999998*u[0];
     const double t21 = -t17;
     const double t22 = -t18;
-    const double t23 = -t19;
-    const double t24 = -t20;
     const double d_f_1_0 = t15 - 6908723.08076255;
     const double d_f_2_1 = t15 - 27634892.3230502;
-    const double d_f_3_2 = t15 - 62178507.726862945;
-    const double d_f_4_3 = t16 - 110539569.29220082;
-    const double d_f_5_4 = t16 - 172718077.01906377;
+    const double d_f_3_2 = t15 - 62178507.72686297;
+    const double d_f_4_3 = t16 - 110539569.2922008;
+    const double d_f_5_4 = t15 - 172718077.01906377;
     const double d_f_6_5 = t15 - 85.23295465475212;
     const double d_f_7_6 = t15 - 1363.727274476034;
-    const double d_f_8_7 = t15 - 6903.869327034921;
+    const double d_f_8_7 = t15 - 6903.869327034923;
     const double d_f_9_8 = t16 - 21819.63639161654;
-    const double d_f_10_9 = t16 - 53270.59665922007;
+    const double d_f_10_9 = t15 - 53270.59665922008;
     for (int k = 0; k < 400; ++k) out[k] = 0.0;
     out[10] = 1.0;
     out[31] = 1.0;
@@ -108,9 +106,9 @@ void bg_cl_5_5__simply_supported_4fc271c8d9_jac(const double *restrict y, const 
     out[263] = 0.08333333333333334*d_f_4_3;
     out[268] = t19;
     out[278] = t20;
-    out[284] = 0.08333333333333334*d_f_5_4;
-    out[289] = t19;
-    out[299] = t20;
+    out[284] = 0.08333333333333333*d_f_5_4;
+    out[289] = t17;
+    out[299] = t18;
     out[300] = t21;
     out[305] = 0.08333333333333333*d_f_6_5;
     out[310] = t22;
@@ -120,12 +118,12 @@ void bg_cl_5_5__simply_supported_4fc271c8d9_jac(const double *restrict y, const 
     out[342] = t21;
     out[347] = 0.08333333333333333*d_f_8_7;
     out[352] = t22;
-    out[363] = t23;
+    out[363] = -t19;
     out[368] = 0.08333333333333334*d_f_9_8;
-    out[373] = t24;
-    out[384] = t23;
-    out[389] = 0.08333333333333334*d_f_10_9;
-    out[394] = t24;
+    out[373] = -t20;
+    out[384] = t21;
+    out[389] = 0.08333333333333333*d_f_10_9;
+    out[394] = t22;
 }
 
 /* u1, u2 at the output point, as components in the rotating frame A */
@@ -145,23 +143,24 @@ void bg_cl_5_5__simply_supported_4fc271c8d9_energy(const double *restrict y, con
     const double t5 = 12.0*y[1];
     const double t7 = 12.0*y[2];
     const double t9 = 11.999999999999998*y[3];
-    const double t13 = 11.999999999999998*y[4];
-    const double t25 = y[0]*y[0];
-    const double t26 = y[1]*y[1];
-    const double t27 = y[2]*y[2];
-    const double t28 = y[5]*y[5];
-    const double t29 = y[6]*y[6];
-    const double t30 = y[7]*y[7];
+    const double t11 = 11.999999999999998*y[8];
+    const double t13 = 12.0*y[4];
+    const double t23 = y[0]*y[0];
+    const double t24 = y[1]*y[1];
+    const double t25 = y[2]*y[2];
+    const double t26 = y[4]*y[4];
+    const double t27 = y[5]*y[5];
+    const double t28 = y[6]*y[6];
+    const double t29 = y[7]*y[7];
+    const double t30 = y[9]*y[9];
     const double t31 = y[3]*y[3];
-    const double t32 = y[4]*y[4];
-    const double t33 = y[8]*y[8];
-    const double t34 = y[9]*y[9];
-    const double t35 = t0*(152.78874536821954*y[0] - 76.39437268410977*y[1] + 50.92958178940653*y[2] - 38.19718634205493*y[3] + 30.557749073643922*y[4] + 6.0*t25 + 6.0*t26 + 6.0*t27 + 6.0*t28 + 6.0*t29 + 6.0*t30 + 5.999999999999999*t31 + 5.999999999999999*t32 + 5.999999999999999*t33 + 5.999999999999999*t34 + 1599.9999999999995);
-    const double t36 = 6.0*(y[10]*y[10]) + 6.0*(y[11]*y[11]) + 6.0*(y[12]*y[12]) + 5.999999999999999*(y[13]*y[13]) + 5.999999999999999*(y[14]*y[14]) + 6.0*(y[15]*y[15]) + 6.0*(y[16]*y[16]) + 6.0*(y[17]*y[17]) + 5.999999999999999*(y[18]*y[18]) + 5.999999999999999*(y[19]*y[19]);
-    const double t37 = 3454361.540381275*t25 + 13817446.1615251*t26 + 31089253.863431472*t27 + 42.61647732737606*t28 + 681.863637238017*t29 + 3451.9346635174606*t30 + 55269784.64610041*t31 + 86359038.50953189*t32 + 10909.81819580827*t33 + 26635.298329610036*t34;
-    out[0] = u[0]*(-12.0*y[5]*y[10] - 12.0*y[6]*y[11] - 12.0*y[7]*y[12] - 11.999999999999998*y[8]*y[13] - 11.999999999999998*y[9]*y[14] + y[15]*t1 + 152.78874536821954*y[15] + y[16]*t5 - 76.39437268410977*y[16] + y[17]*t7 + 50.92958178940653*y[17] + y[18]*t9 - 38.19718634205493*y[18] + y[19]*t13 + 30.557749073643922*y[19]) + t35 + t36;
-    out[1] = t37;
-    out[2] = -t35 + t36 + t37;
+    const double t32 = y[8]*y[8];
+    const double t33 = t0*(152.7887453682195*y[0] - 76.39437268410975*y[1] + 50.92958178940652*y[2] - 38.19718634205492*y[3] + 30.55774907364392*y[4] + 6.0*t23 + 6.0*t24 + 6.0*t25 + 6.0*t26 + 6.0*t27 + 6.0*t28 + 6.0*t29 + 6.0*t30 + 5.999999999999999*t31 + 5.999999999999999*t32 + 1599.9999999999998);
+    const double t34 = 6.0*(y[10]*y[10]) + 6.0*(y[11]*y[11]) + 6.0*(y[12]*y[12]) + 5.999999999999999*(y[13]*y[13]) + 6.0*(y[14]*y[14]) + 6.0*(y[15]*y[15]) + 6.0*(y[16]*y[16]) + 6.0*(y[17]*y[17]) + 5.999999999999999*(y[18]*y[18]) + 6.0*(y[19]*y[19]);
+    const double t35 = 3454361.540381275*t23 + 13817446.1615251*t24 + 31089253.863431484*t25 + 86359038.50953189*t26 + 42.61647732737606*t27 + 681.863637238017*t28 + 3451.9346635174616*t29 + 26635.29832961004*t30 + 55269784.6461004*t31 + 10909.81819580827*t32;
+    out[0] = u[0]*(-12.0*y[5]*y[10] - 12.0*y[6]*y[11] - 12.0*y[7]*y[12] - 12.0*y[9]*y[14] - y[13]*t11 + y[15]*t1 + 152.7887453682195*y[15] + y[16]*t5 - 76.39437268410975*y[16] + y[17]*t7 + 50.92958178940652*y[17] + y[18]*t9 - 38.19718634205492*y[18] + y[19]*t13 + 30.55774907364392*y[19]) + t33 + t34;
+    out[1] = t35;
+    out[2] = -t33 + t34 + t35;
 }
 
 /* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
@@ -210,31 +209,31 @@ BEAMGEN_AVX2 static void bg_cl_5_5__simply_supported_4fc271c8d9_rhs_stages(const
     (void)y; (void)u; (void)par; (void)w;
     const beamgen_v4d t0 = u[0]*u[0];
     const beamgen_v4d t1 = 12.0*y[0];
-    const beamgen_v4d t2 = t1 + 152.78874536821954;
+    const beamgen_v4d t2 = t1 + 152.7887453682195;
     const beamgen_v4d t3 = 12.0*u[1];
     const beamgen_v4d t4 = 24.0*u[0];
     const beamgen_v4d t5 = 12.0*y[1];
-    const beamgen_v4d t6 = t5 - 76.39437268410977;
+    const beamgen_v4d t6 = t5 - 76.39437268410975;
     const beamgen_v4d t7 = 12.0*y[2];
-    const beamgen_v4d t8 = t7 + 50.92958178940653;
+    const beamgen_v4d t8 = t7 + 50.92958178940652;
     const beamgen_v4d t9 = 11.999999999999998*y[3];
-    const beamgen_v4d t10 = t9 - 38.19718634205493;
-    const beamgen_v4d t11 = 11.999999999999998*u[1];
+    const beamgen_v4d t10 = t9 - 38.19718634205492;
+    const beamgen_v4d t11 = 11.999999999999998*y[8];
     const beamgen_v4d t12 = 23.999999999999996*u[0];
-    const beamgen_v4d t13 = 11.999999999999998*y[4];
-    const beamgen_v4d t14 = t13 + 30.557749073643922;
+    const beamgen_v4d t13 = 12.0*y[4];
+    const beamgen_v4d t14 = t13 + 30.55774907364392;
     const beamgen_v4d t15 = 12.0*t0;
     const beamgen_v4d t16 = 11.999999999999998*t0;
     const beamgen_v4d f_1 = -6908723.08076255*y[0] + y[5]*t3 + y[15]*t4 + t0*t2;
     const beamgen_v4d f_2 = -27634892.3230502*y[1] + y[6]*t3 + y[16]*t4 + t0*t6;
-    const beamgen_v4d f_3 = -62178507.726862945*y[2] + y[7]*t3 + y[17]*t4 + t0*t8;
-    const beamgen_v4d f_4 = -110539569.29220082*y[3] + y[8]*t11 + y[18]*t12 + t0*t10;
-    const beamgen_v4d f_5 = -172718077.01906377*y[4] + y[9]*t11 + y[19]*t12 + t0*t14;
+    const beamgen_v4d f_3 = -62178507.72686297*y[2] + y[7]*t3 + y[17]*t4 + t0*t8;
+    const beamgen_v4d f_4 = u[1]*t11 - 110539569.2922008*y[3] + y[18]*t12 + t0*t10;
+    const beamgen_v4d f_5 = -172718077.01906377*y[4] + y[9]*t3 + y[19]*t4 + t0*t14;
     const beamgen_v4d f_6 = -u[1]*t2 + y[5]*t15 - 85.23295465475212*y[5] - y[10]*t4;
     const beamgen_v4d f_7 = -u[1]*t6 + y[6]*t15 - 1363.727274476034*y[6] - y[11]*t4;
-    const beamgen_v4d f_8 = -u[1]*t8 + y[7]*t15 - 6903.869327034921*y[7] - y[12]*t4;
+    const beamgen_v4d f_8 = -u[1]*t8 + y[7]*t15 - 6903.869327034923*y[7] - y[12]*t4;
     const beamgen_v4d f_9 = -u[1]*t10 + y[8]*t16 - 21819.63639161654*y[8] - y[13]*t12;
-    const beamgen_v4d f_10 = -u[1]*t14 + y[9]*t16 - 53270.59665922007*y[9] - y[14]*t12;
+    const beamgen_v4d f_10 = -u[1]*t14 + y[9]*t15 - 53270.59665922008*y[9] - y[14]*t4;
     out[0] = y[10];
     out[1] = y[11];
     out[2] = y[12];
@@ -249,12 +248,12 @@ BEAMGEN_AVX2 static void bg_cl_5_5__simply_supported_4fc271c8d9_rhs_stages(const
     out[11] = 0.08333333333333333*f_2;
     out[12] = 0.08333333333333333*f_3;
     out[13] = 0.08333333333333334*f_4;
-    out[14] = 0.08333333333333334*f_5;
+    out[14] = 0.08333333333333333*f_5;
     out[15] = 0.08333333333333333*f_6;
     out[16] = 0.08333333333333333*f_7;
     out[17] = 0.08333333333333333*f_8;
     out[18] = 0.08333333333333334*f_9;
-    out[19] = 0.08333333333333334*f_10;
+    out[19] = 0.08333333333333333*f_10;
 }
 #endif
 
@@ -480,7 +479,8 @@ BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 #else
     if (n % 2) return 0;
     const int m = n / 2;
-    /* Bit for bit, with no branch per entry (a compare and two branches per entry cost 4 % of a Rodas5P run):
+    /* Bit for bit, with no branch per entry (a compare and two branches per entry took 4 % of the samples of a
+       Rodas5P run, which checks every Jacobian):
        -0.0 or a NaN fails the test, and then the full matrix is factored, which is always correct. */
     const uint64_t one = 0x3FF0000000000000u; /* 1.0 */
     uint64_t bits = 0;

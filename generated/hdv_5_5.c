@@ -1159,7 +1159,8 @@ BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 #else
     if (n % 2) return 0;
     const int m = n / 2;
-    /* Bit for bit, with no branch per entry (a compare and two branches per entry cost 4 % of a Rodas5P run):
+    /* Bit for bit, with no branch per entry (a compare and two branches per entry took 4 % of the samples of a
+       Rodas5P run, which checks every Jacobian):
        -0.0 or a NaN fails the test, and then the full matrix is factored, which is always correct. */
     const uint64_t one = 0x3FF0000000000000u; /* 1.0 */
     uint64_t bits = 0;

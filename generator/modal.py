@@ -39,7 +39,34 @@ def weight_value(scene, weight: str) -> float:
 
 @lru_cache(maxsize=8)
 def _gauss(n: int) -> tuple[np.ndarray, np.ndarray]:
-    return np.polynomial.legendre.leggauss(n)
+    """The n-point Gauss-Legendre rule on [-1, 1], nodes and weights correctly rounded.
+
+    Newton's method on the three-term recurrence in 40-digit arithmetic (mpmath, which comes with SymPy),
+    rather than numpy's ``leggauss``, whose eigenvalue solver runs in the CPU's own BLAS kernels and whose
+    end weights are off by some 300 ulp: the rule feeds the constants printed into the committed kernels,
+    which must be the same bits on every machine.
+    """
+    import mpmath  # imported here: only generation computes a rule
+
+    with mpmath.workdps(40):
+        tol = mpmath.mpf(10) ** -36
+        nodes, weights = [], []
+        for i in range(n):
+            t = mpmath.cos(mpmath.pi * (i + mpmath.mpf(0.75)) / (n + mpmath.mpf(0.5)))
+            for _ in range(100):
+                p0, p1 = mpmath.mpf(1), t
+                for k in range(2, n + 1):
+                    p0, p1 = p1, ((2 * k - 1) * t * p1 - (k - 1) * p0) / k
+                step = p1 * (t * t - 1) / (n * (t * p1 - p0))
+                t -= step
+                if abs(step) < tol:
+                    break
+            p0, p1 = mpmath.mpf(1), t
+            for k in range(2, n + 1):
+                p0, p1 = p1, ((2 * k - 1) * t * p1 - (k - 1) * p0) / k
+            nodes.append(float(-t))  # at a root, P_n' = n P_{n-1} / (1 - t^2)
+            weights.append(float(2 * (1 - t * t) / (n * p0) ** 2))
+    return np.array(nodes), np.array(weights)
 
 
 def composite_rule(a: float, b: float, panels: int) -> tuple[np.ndarray, np.ndarray]:

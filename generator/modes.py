@@ -78,14 +78,33 @@ def _order(deriv: int) -> int:
     return int(deriv)
 
 
+def _elementwise(fn, z: np.ndarray) -> np.ndarray:
+    """``fn`` (a ``math`` function) applied to every entry of ``z``.
+
+    Not numpy's ufuncs: numpy picks its exp, sin and cos by the CPU (its AVX-512 builds differ from libm in
+    the last bit), and the modal integrals are printed into the committed kernels, which must come out byte
+    for byte the same on every machine. The C library's functions give the same bits on every x86-64 CPU.
+    """
+    z = np.asarray(z, dtype=np.float64)
+    return np.fromiter(map(fn, z.ravel().tolist()), dtype=np.float64, count=z.size).reshape(z.shape)
+
+
+def _sin(z: np.ndarray) -> np.ndarray:
+    return _elementwise(math.sin, z)
+
+
+def _cos(z: np.ndarray) -> np.ndarray:
+    return _elementwise(math.cos, z)
+
+
 def _sin_deriv(k: int, z: np.ndarray) -> np.ndarray:
     """k-th derivative of sin evaluated at z, without adding k*pi/2 to the phase."""
-    return (np.sin, np.cos, lambda v: -np.sin(v), lambda v: -np.cos(v))[k % 4](z)
+    return (_sin, _cos, lambda v: -_sin(v), lambda v: -_cos(v))[k % 4](z)
 
 
 def _cos_deriv(k: int, z: np.ndarray) -> np.ndarray:
     """k-th derivative of cos evaluated at z."""
-    return (np.cos, lambda v: -np.sin(v), lambda v: -np.cos(v), np.sin)[k % 4](z)
+    return (_cos, lambda v: -_sin(v), lambda v: -_cos(v), _sin)[k % 4](z)
 
 
 def _as_x(x: np.ndarray) -> np.ndarray:
@@ -157,7 +176,8 @@ class ClampedFree:
         beta = lam / self.L
         z = beta * _as_x(x)
         sign = -1.0 if k % 2 else 1.0
-        value = sign * a * np.exp(-z) + growth * np.exp(z - lam) - _cos_deriv(k, z) + sigma * _sin_deriv(k, z)
+        decay, rise = _elementwise(math.exp, -z), _elementwise(math.exp, z - lam)
+        value = sign * a * decay + growth * rise - _cos_deriv(k, z) + sigma * _sin_deriv(k, z)
         return beta**k * value
 
     def wavenumber(self, i: int) -> float:
@@ -261,7 +281,7 @@ class Monomial:
         x = _as_x(x)
         if m > n:
             return np.zeros(x.shape)
-        return math.perm(n, m) / self.L**m * (x / self.L) ** (n - m)
+        return math.perm(n, m) / self.L**m * _elementwise(lambda v: v ** (n - m), x / self.L)
 
     def wavenumber(self, i: int) -> float:
         """Same sizing rule as :class:`Legendre`: (k-1) pi / L."""

@@ -158,6 +158,23 @@ def test_cantilever_modes_normalised_and_curvature_integral():
         assert ev.integral(("EI", 0, (("phi2", 2, i), ("phi2", 2, i)))) == pytest.approx(b.E * b.I * beta**4 * b.L, rel=1e-10)
 
 
+@pytest.mark.parametrize("n", [5, 20])
+def test_gauss_legendre_rule_is_correctly_rounded(n):
+    """The rule behind every printed integral: each node a root of P_n and each weight 2/((1-x^2) P_n'(x)^2),
+    found here by mpmath's own root finder and differentiation at 40 digits, to within half an ulp."""
+    import mpmath
+
+    from generator.modal import _gauss
+
+    t, w = _gauss(n)
+    with mpmath.workdps(40):
+        for ti, wi in zip(t, w):
+            x = mpmath.findroot(lambda v: mpmath.legendre(n, v), mpmath.mpf(ti))
+            exact_w = 2 / ((1 - x * x) * mpmath.diff(lambda v: mpmath.legendre(n, v), x) ** 2)
+            assert abs(mpmath.mpf(ti) - x) <= 0.5 * np.spacing(abs(float(x)))
+            assert abs(mpmath.mpf(wi) - exact_w) <= 0.5 * np.spacing(float(exact_w))
+
+
 @pytest.mark.parametrize("scene_name", ["cantilever", "simply-supported"])
 def test_quadrature_converged_for_every_kernel_integral(scene_name):
     """The shown accuracy check: halving every panel changes no integral by more than 1e-12 (relative)."""

@@ -6,9 +6,50 @@
  * operation counts after CSE: energy 284, jac 216, out 63, rhs 323
  */
 #include <math.h>
+/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
+ * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
+ * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension).
+ * BEAMGEN_AVX2     on x86-64 Linux with GCC: the attribute of a function built for AVX2, beside a baseline
+ *                  build of the Radau loop; `integrate` picks one when it is called. Target "avx2" does not
+ *                  enable FMA, so both builds do the same IEEE operations. With it, the Radau stages are
+ *                  evaluated in one vector call (`<prefix>_rhs_stages`; define BEAMGEN_NO_STAGES to keep them
+ *                  scalar). Define BEAMGEN_NO_AVX2 for the baseline build alone.
+ * BEAMGEN_HOT      the kernel functions the time loops call at every stage (rhs, jac): built twice, for the
+ *                  baseline ISA and for AVX2 (`target_clones`; the loader picks one for the CPU). Again no FMA, so
+ *                  both give the same bits; the AVX2 build's three-operand instructions drop the register copies
+ *                  of the baseline's (Rodas5P 0.95x the time at the default counts; compiling takes 25 % longer).
+ * BEAMGEN_LOOP_OPT the AVX2 builds of the time loops at -O3 under GCC: it peels and unrolls their short loops of
+ *                  fixed trip count (8 % faster Rodas5P, 10 % faster Radau at the default counts, measured side by
+ *                  side), with the same operations, so the same results bit for bit. Compiling takes 0.5 s longer;
+ *                  the baseline builds at -O3 would add 1 s more, and the kernel functions stay at the command
+ *                  line's level. */
+#ifndef BEAMGEN_VECTOR_DEFINED
+#define BEAMGEN_VECTOR_DEFINED
+#if defined(__GNUC__)
+#define BEAMGEN_INLINE static inline __attribute__((always_inline))
+#define BEAMGEN_HAVE_V4D 1
+typedef double beamgen_v4d __attribute__((vector_size(32)));
+#else
+#define BEAMGEN_INLINE static inline
+typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is compiled only with the extension */
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
+    && !defined(BEAMGEN_NO_AVX2)
+#define BEAMGEN_AVX2 __attribute__((target("avx2")))
+#define BEAMGEN_HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define BEAMGEN_HOT
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && !defined(__OPTIMIZE_SIZE__)
+#define BEAMGEN_LOOP_OPT __attribute__((optimize("O3")))
+#else
+#define BEAMGEN_LOOP_OPT
+#endif
+#endif /* BEAMGEN_VECTOR_DEFINED */
+
 
 /* ydot = (qd, M^-1 f): the first-order right-hand side (Lagrange equations, Eqs. 19-20) */
-void bg_hdv_5_5__cantilever_59e1f636c7_rhs(const double *restrict y, const double *restrict u, const double *restrict par, double *restrict out)
+BEAMGEN_HOT void bg_hdv_5_5__cantilever_59e1f636c7_rhs(const double *restrict y, const double *restrict u, const double *restrict par, double *restrict out)
 {
     (void)y; (void)u; (void)par;
     const double t0 = 2.323144919215041*y[6];
@@ -98,7 +139,7 @@ void bg_hdv_5_5__cantilever_59e1f636c7_rhs(const double *restrict y, const doubl
 }
 
 /* d ydot / d y, row-major 2n x 2n: the analytic Jacobian of rhs */
-void bg_hdv_5_5__cantilever_59e1f636c7_jac(const double *restrict y, const double *restrict u, const double *restrict par, double *restrict out)
+BEAMGEN_HOT void bg_hdv_5_5__cantilever_59e1f636c7_jac(const double *restrict y, const double *restrict u, const double *restrict par, double *restrict out)
 {
     (void)y; (void)u; (void)par;
     const double t5 = u[0]*u[0];
@@ -374,40 +415,6 @@ void bg_hdv_5_5__cantilever_59e1f636c7_energy(const double *restrict y, const do
     out[1] = t77;
     out[2] = -t75 + t76 + t77;
 }
-
-/* ---- compiler support shared by the kernel and the integrator (GNU C extensions; plain C99 without) ----
- * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of the Radau step loop sees constant sizes.
- * beamgen_v4d      four doubles in one vector (GCC/Clang vector extension).
- * BEAMGEN_AVX2     on x86-64 Linux with GCC: the attribute of a function built for AVX2, beside a baseline
- *                  build of the Radau loop; `integrate` picks one when it is called. Target "avx2" does not
- *                  enable FMA, so both builds do the same IEEE operations. With it, the Radau stages are
- *                  evaluated in one vector call (`<prefix>_rhs_stages`; define BEAMGEN_NO_STAGES to keep them
- *                  scalar). Define BEAMGEN_NO_AVX2 for the baseline build alone.
- * BEAMGEN_LOOP_OPT the AVX2 builds of the time loops at -O3 under GCC: it peels and unrolls their short loops of
- *                  fixed trip count (8 % faster Rodas5P, 10 % faster Radau at the default counts, measured side by
- *                  side), with the same operations, so the same results bit for bit. Compiling takes 0.5 s longer;
- *                  the baseline builds at -O3 would add 1 s more, and the kernel functions stay at the command
- *                  line's level. */
-#ifndef BEAMGEN_VECTOR_DEFINED
-#define BEAMGEN_VECTOR_DEFINED
-#if defined(__GNUC__)
-#define BEAMGEN_INLINE static inline __attribute__((always_inline))
-#define BEAMGEN_HAVE_V4D 1
-typedef double beamgen_v4d __attribute__((vector_size(32)));
-#else
-#define BEAMGEN_INLINE static inline
-typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is compiled only with the extension */
-#endif
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
-    && !defined(BEAMGEN_NO_AVX2)
-#define BEAMGEN_AVX2 __attribute__((target("avx2")))
-#endif
-#if defined(__GNUC__) && !defined(__clang__) && !defined(__OPTIMIZE_SIZE__)
-#define BEAMGEN_LOOP_OPT __attribute__((optimize("O3")))
-#else
-#define BEAMGEN_LOOP_OPT
-#endif
-#endif /* BEAMGEN_VECTOR_DEFINED */
 
 #if defined(BEAMGEN_AVX2) && !defined(BEAMGEN_NO_STAGES)
 #define bg_hdv_5_5__cantilever_59e1f636c7_HAVE_RHS_STAGES 1
@@ -774,6 +781,29 @@ typedef struct {
 #define RADAU5_EL(M, nv, i, j) ((M)[(size_t)(i) * (nv) + (size_t)(j) / 4][(j) % 4])
 
 #ifdef RADAU5_VECTOR_SOLVE
+/* Rows i = 4v..4v+3 of column j of A and of B (J = [[0, I], [A, B]]), zero past m, gathered in registers:
+   the set-up of the inverses stores whole vectors. Built from scalar stores, every vector that Gauss-Jordan
+   then loaded waited for four stores to drain (store-to-load forwarding fails across them): 5 % of a Rodas5P
+   run. */
+BEAMGEN_INLINE void radau5_gather_ab(int n, int m, const double *J, int j, int v, beamgen_v4d *a, beamgen_v4d *b)
+{
+    double av[4], bv[4];
+    for (int l = 0; l < 4; ++l) {
+        const int i = 4 * v + l;
+        av[l] = i < m ? J[(size_t)(m + i) * n + j] : 0.0;
+        bv[l] = i < m ? J[(size_t)(m + i) * n + m + j] : 0.0;
+    }
+    *a = (beamgen_v4d){av[0], av[1], av[2], av[3]};
+    *b = (beamgen_v4d){bv[0], bv[1], bv[2], bv[3]};
+}
+
+/* *out = x in lane l, +0.0 in the others (through a pointer: a vector return value would need AVX in the
+   baseline build too) */
+BEAMGEN_INLINE void radau5_lane(int l, double x, beamgen_v4d *out)
+{
+    *out = (beamgen_v4d){l == 0 ? x : 0.0, l == 1 ? x : 0.0, l == 2 ? x : 0.0, l == 3 ? x : 0.0};
+}
+
 /* Gauss-Jordan with partial pivoting: X <- W^-1 (X starts as I; W is destroyed). 1: singular. */
 BEAMGEN_INLINE int radau5_gauss_jordan_real(int m, int nv, beamgen_v4d *W, beamgen_v4d *X)
 {
@@ -879,19 +909,20 @@ BEAMGEN_INLINE int radau5_factor_real(int n, const double *J, radau5_factors *F,
     if (vector) {
         const int nv = (m + 3) / 4;
         const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0};
-        for (size_t k = 0; k < (size_t)m * nv; ++k) { F->W[k] = zero; F->X[k] = zero; F->AT[k] = zero; }
-        double nonfinite = 0.0; /* becomes NaN if any entry is Inf or NaN */
-        for (int i = 0; i < m; ++i) {
-            RADAU5_EL(F->X, nv, i, i) = 1.0;
-            for (int j = 0; j < m; ++j) {
-                const double a = J[(size_t)(m + i) * n + j];
-                const double s = -J[(size_t)(m + i) * n + m + j] - a / c + (i == j ? c : 0.0);
+        beamgen_v4d nonfinite = zero; /* becomes NaN if any entry is Inf or NaN */
+        for (int j = 0; j < m; ++j) /* W = S^T, so X = (S^T)^-1 has the columns of S^-1 as rows */
+            for (int v = 0; v < nv; ++v) {
+                const size_t k = (size_t)j * nv + v;
+                beamgen_v4d a, b, d = zero, e = zero; /* d: c on the diagonal; e: I */
+                radau5_gather_ab(n, m, J, j, v, &a, &b);
+                if (v == j / 4) { radau5_lane(j % 4, c, &d); radau5_lane(j % 4, 1.0, &e); }
+                const beamgen_v4d s = -b - a / c + d;
                 nonfinite += s * 0.0;
-                RADAU5_EL(F->AT, nv, j, i) = a;
-                RADAU5_EL(F->W, nv, j, i) = s; /* W = S^T, so X = (S^T)^-1 has the columns of S^-1 as rows */
+                F->AT[k] = a;
+                F->W[k] = s;
+                F->X[k] = e;
             }
-        }
-        if (nonfinite != 0.0) return -1;
+        if (nonfinite[0] + nonfinite[1] + nonfinite[2] + nonfinite[3] != 0.0) return -1;
         return radau5_gauss_jordan_real(m, nv, F->W, F->X);
     }
 #endif
@@ -920,23 +951,27 @@ BEAMGEN_INLINE int radau5_factor_complex(int n, const double *J, radau5_factors 
     if (vector) {
         const int nv = (m + 3) / 4;
         const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0};
-        for (size_t k = 0; k < (size_t)m * nv; ++k) {
-            F->Wre[k] = zero; F->Wim[k] = zero; F->Xre[k] = zero; F->Xim[k] = zero;
-        }
         const double kr = creal(cinv), ki = cimag(cinv);
-        double nonfinite = 0.0; /* becomes NaN if any entry is Inf or NaN */
-        for (int i = 0; i < m; ++i) {
-            RADAU5_EL(F->Xre, nv, i, i) = 1.0;
-            for (int j = 0; j < m; ++j) {
-                const double a = J[(size_t)(m + i) * n + j];
-                const double sr = -J[(size_t)(m + i) * n + m + j] - a * kr + (i == j ? creal(c) : 0.0);
-                const double si = -(a * ki) + (i == j ? cimag(c) : 0.0);
+        beamgen_v4d nonfinite = zero; /* becomes NaN if any entry is Inf or NaN */
+        for (int j = 0; j < m; ++j) /* W = S^T, as in radau5_factor_real */
+            for (int v = 0; v < nv; ++v) {
+                const size_t k = (size_t)j * nv + v;
+                beamgen_v4d a, b, dr = zero, di = zero, e = zero; /* c on the diagonal; e: I */
+                radau5_gather_ab(n, m, J, j, v, &a, &b);
+                if (v == j / 4) {
+                    radau5_lane(j % 4, creal(c), &dr);
+                    radau5_lane(j % 4, cimag(c), &di);
+                    radau5_lane(j % 4, 1.0, &e);
+                }
+                const beamgen_v4d sr = -b - a * kr + dr;
+                const beamgen_v4d si = -(a * ki) + di;
                 nonfinite += (sr + si) * 0.0;
-                RADAU5_EL(F->Wre, nv, j, i) = sr;
-                RADAU5_EL(F->Wim, nv, j, i) = si;
+                F->Wre[k] = sr;
+                F->Wim[k] = si;
+                F->Xre[k] = e;
+                F->Xim[k] = zero;
             }
-        }
-        if (nonfinite != 0.0) return -1;
+        if (nonfinite[0] + nonfinite[1] + nonfinite[2] + nonfinite[3] != 0.0) return -1;
         return radau5_gauss_jordan_complex(m, nv, F->Wre, F->Wim, F->Xre, F->Xim);
     }
 #endif

@@ -433,6 +433,21 @@ def interpolated(rows, target: float = ERROR_TARGET, key: str = "wall_s") -> dic
             "compiled_vs_scipy_c": scipy_c / compiled if scipy_c and compiled else None}
 
 
+def _cpu() -> dict:
+    """The CPU's model, core count and widest vector extension (Linux): the ratios depend on them, because the
+    interpreted baseline and the compiled loops do not slow down alike from one CPU to another
+    (docs/benchmarks.md compares two machines)."""
+    try:
+        text = Path("/proc/cpuinfo").read_text(errors="replace")
+    except OSError:
+        return {}
+    model = next((line.split(":", 1)[1].strip() for line in text.splitlines() if line.startswith("model name")), "")
+    flags = next((set(line.split(":", 1)[1].split()) for line in text.splitlines() if line.startswith("flags")), set())
+    simd = "avx512f" if "avx512f" in flags else "avx2" if "avx2" in flags else "sse2" if "sse2" in flags else ""
+    return {"cpu": model, "cores": len([line for line in text.splitlines() if line.startswith("processor")]),
+            "simd": simd}
+
+
 def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit: bool = False, partial=None,
           cases=None) -> dict:
     import platform
@@ -446,7 +461,7 @@ def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit
                            "min_timed_s": MIN_TIMED_S, "max_runs": MAX_RUNS,
                            "timeout_s": TIMEOUT_S, "lambdify_timeout_s": LAMBDIFY_TIMEOUT_S},
               "machine": {"python": platform.python_version(), "platform": platform.platform(),
-                          "processor": platform.processor() or platform.machine()}}
+                          "processor": platform.processor() or platform.machine(), **_cpu()}}
     for scene_name, counts in order:
         counts = tuple(counts)
         which = 0 if counts == STUDY.get(scene_name, ((),))[0] else 1
@@ -505,6 +520,10 @@ def tables(result: dict) -> str:
     lines = ["# Work-precision study", "",
              f"Error: max |u2 - u2_ref| (m) over 0-30 s at dt_out = 0.01 s; wall: {timing}; "
              f"atol = {settings['atol_factor']:g} * rtol.", ""]
+    machine = result.get("machine", {})
+    if machine.get("cpu"):
+        lines[-1:-1] = [f"Machine: {machine['cpu']}, {machine.get('cores', '?')} cores, {machine.get('simd') or 'no'} "
+                        f"vector extension; Python {machine.get('python', '?')}.", ""]
     for case in result["cases"]:
         key = f"{case['scene']}@{','.join(map(str, case['modes']))}"
         ref, s = case["reference"], case["summary"]

@@ -165,6 +165,10 @@ def _symbol_map(kernel: Kernel, system_y) -> dict[sp.Symbol, str]:
 #: measured, the unsplit n = 10 Jacobian (1672 statements) took 31 s of CPU at -O1, most of it in IRA/LRA.
 C_CHUNK = 250
 
+#: The functions the compiled time loops call at every stage or step: built for AVX2 beside the baseline ISA
+#: (BEAMGEN_HOT in templates/c/vector.c.j2).
+HOT_FUNCTIONS = ("rhs", "jac")
+
 
 def _function(kernel: Kernel, name: str, printer, chunk: int, workspace_printer, literal=None) -> dict:
     """One block of the program as C statements; split into parts sharing a workspace above ``chunk``.
@@ -184,6 +188,7 @@ def _function(kernel: Kernel, name: str, printer, chunk: int, workspace_printer,
     return {
         "name": name,
         "doc": FUNCTIONS[name],
+        "hot": name in HOT_FUNCTIONS,
         "size": len(exprs),
         "zero_fill": any(e == 0 for e in exprs),
         "assignments": [] if split else lines,

@@ -522,7 +522,7 @@ def tables(result: dict) -> str:
              f"atol = {settings['atol_factor']:g} * rtol.", ""]
     machine = result.get("machine", {})
     if machine.get("cpu"):
-        lines[-1:-1] = [f"Machine: {machine['cpu']}, {machine.get('cores', '?')} cores, {machine.get('simd') or 'no'} "
+        lines += [f"Machine: {machine['cpu']}, {machine.get('cores', '?')} cores, {machine.get('simd') or 'no'} "
                         f"vector extension; Python {machine.get('python', '?')}.", ""]
     for case in result["cases"]:
         key = f"{case['scene']}@{','.join(map(str, case['modes']))}"

@@ -441,11 +441,11 @@ def _cpu() -> dict:
         text = Path("/proc/cpuinfo").read_text(errors="replace")
     except OSError:
         return {}
-    model = next((line.split(":", 1)[1].strip() for line in text.splitlines() if line.startswith("model name")), "")
-    flags = next((set(line.split(":", 1)[1].split()) for line in text.splitlines() if line.startswith("flags")), set())
-    simd = "avx512f" if "avx512f" in flags else "avx2" if "avx2" in flags else "sse2" if "sse2" in flags else ""
-    return {"cpu": model, "cores": len([line for line in text.splitlines() if line.startswith("processor")]),
-            "simd": simd}
+    fields = [line.split(":", 1) for line in text.splitlines() if ":" in line]
+    values = lambda key: [value.strip() for name, value in fields if name.strip() == key]
+    model, flags = values("model name")[:1], set(" ".join(values("flags")[:1]).split())
+    simd = next((s for s in ("avx512f", "avx2", "sse2") if s in flags), "")
+    return {"cpu": model[0] if model else "", "cores": len(values("processor")), "simd": simd}
 
 
 def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit: bool = False, partial=None,
@@ -523,7 +523,7 @@ def tables(result: dict) -> str:
     machine = result.get("machine", {})
     if machine.get("cpu"):
         lines += [f"Machine: {machine['cpu']}, {machine.get('cores', '?')} cores, {machine.get('simd') or 'no'} "
-                        f"vector extension; Python {machine.get('python', '?')}.", ""]
+                  f"vector extension; Python {machine.get('python', '?')}.", ""]
     for case in result["cases"]:
         key = f"{case['scene']}@{','.join(map(str, case['modes']))}"
         ref, s = case["reference"], case["summary"]

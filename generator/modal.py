@@ -48,24 +48,26 @@ def _gauss(n: int) -> tuple[np.ndarray, np.ndarray]:
     """
     import mpmath  # imported here: only generation computes a rule
 
+    def legendre(t):  # (P_{n-1}(t), P_n(t)) by the three-term recurrence
+        p0, p1 = mpmath.mpf(1), t
+        for k in range(2, n + 1):
+            p0, p1 = p1, ((2 * k - 1) * t * p1 - (k - 1) * p0) / k
+        return p0, p1
+
     with mpmath.workdps(40):
         tol = mpmath.mpf(10) ** -36
         nodes, weights = [], []
         for i in range(n):
             t = mpmath.cos(mpmath.pi * (i + mpmath.mpf(0.75)) / (n + mpmath.mpf(0.5)))
             for _ in range(100):
-                p0, p1 = mpmath.mpf(1), t
-                for k in range(2, n + 1):
-                    p0, p1 = p1, ((2 * k - 1) * t * p1 - (k - 1) * p0) / k
-                step = p1 * (t * t - 1) / (n * (t * p1 - p0))
+                p0, p1 = legendre(t)
+                step = p1 * (t * t - 1) / (n * (t * p1 - p0))  # P_n / P_n'
                 t -= step
                 if abs(step) < tol:
                     break
-            p0, p1 = mpmath.mpf(1), t
-            for k in range(2, n + 1):
-                p0, p1 = p1, ((2 * k - 1) * t * p1 - (k - 1) * p0) / k
-            nodes.append(float(-t))  # at a root, P_n' = n P_{n-1} / (1 - t^2)
-            weights.append(float(2 * (1 - t * t) / (n * p0) ** 2))
+            p0, _ = legendre(t)
+            nodes.append(float(-t))
+            weights.append(float(2 * (1 - t * t) / (n * p0) ** 2))  # at a root, P_n' = n P_{n-1} / (1 - t^2)
     return np.array(nodes), np.array(weights)
 
 

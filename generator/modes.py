@@ -83,7 +83,7 @@ def _elementwise(fn, z: np.ndarray) -> np.ndarray:
 
     Not numpy's ufuncs: numpy picks its exp, sin and cos by the CPU (its AVX-512 builds differ from libm in
     the last bit), and the modal integrals are printed into the committed kernels, which must come out byte
-    for byte the same on every machine. The C library's functions give the same bits on every x86-64 CPU.
+    for byte the same on every machine. The C library's functions do not depend on numpy's CPU dispatch.
     """
     z = np.asarray(z, dtype=np.float64)
     return np.fromiter(map(fn, z.ravel().tolist()), dtype=np.float64, count=z.size).reshape(z.shape)

@@ -88,8 +88,7 @@ def _native_run(sources: dict, meta: dict, scene, extra_flags=(), rtol: float = 
 def test_vectorised_builds_give_bitwise_the_same_results(cache_env, method, counts, flags_a, flags_b, integrator):
     """The vector stage call does the scalar rhs's IEEE operations lane by lane, and the AVX2 builds of the
     step loop and of the rhs and Jacobian it calls (BEAMGEN_HOT) the baseline builds' (target "avx2" enables no
-    FMA). So each pair gives bitwise the same rows
-    and the same step statistics over a 30 s run at rtol 1e-6."""
+    FMA). So each pair gives bitwise the same rows and the same step statistics over a 30 s run at rtol 1e-6."""
     from generator.kernel import kernel_sources
 
     scene = builtin("cantilever")

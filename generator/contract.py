@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 
 from .names import FORMS
 
@@ -49,6 +50,37 @@ def resolve_form(method: str, counts, form: str = "auto") -> str:
         return form
     mu1, mu2 = (int(c) for c in list(counts)[:2])
     return "quadrature" if mu1 + mu2 > QUADRATURE_ABOVE else "unrolled"
+
+
+#: Seconds to generate and to compile a general mixed kernel of counts n,n,n,n in each form, measured on the
+#: project's 2-core machine (docs/kernels-forms.json, ``bench --kernels``; n = 20 unrolled from
+#: docs/kernels-unrolled-20.json). They give the rough duration a build notice announces (:func:`build_seconds`).
+BUILD_SECONDS: dict[str, dict[int, tuple[float, float]]] = {
+    "unrolled": {2: (0.6, 8.4), 3: (1.0, 9.4), 5: (3.7, 12.4), 6: (6.2, 16.0), 7: (11.1, 19.3), 8: (16.2, 22.7),
+                 10: (22.3, 44.8), 20: (88.7, 189.8)},
+    "tables": {2: (0.05, 4.1), 5: (0.14, 4.1), 8: (0.4, 4.6), 10: (1.2, 5.5), 15: (4.7, 5.7), 20: (6.8, 6.1),
+               30: (27.1, 5.4), 40: (58.3, 7.5)},
+    "quadrature": {2: (0.3, 9.8), 3: (0.4, 10.8), 5: (1.1, 10.8), 8: (1.9, 13.9), 10: (4.1, 12.2), 15: (4.5, 16.9),
+                   20: (7.5, 22.7), 30: (27.0, 64.5), 40: (32.2, 125.9)},
+}
+
+
+def build_seconds(form: str, counts) -> tuple[float, float]:
+    """(generate, compile) seconds a kernel of ``form`` at ``counts`` roughly takes: :data:`BUILD_SECONDS`
+    interpolated log-log at the mean count (and extrapolated along its last segment beyond n = 40)."""
+    table = sorted(BUILD_SECONDS["quadrature" if form not in BUILD_SECONDS else form].items())
+    counts = [int(c) for c in counts]
+    n = max(sum(counts) / len(counts), 1.0)
+    if n <= table[0][0]:
+        return table[0][1]
+    pairs = list(zip(table, table[1:]))
+    (n0, (g0, c0)), (n1, (g1, c1)) = next(((a, b) for a, b in pairs if n <= b[0]), pairs[-1])
+
+    def interpolate(y0: float, y1: float) -> float:
+        slope = math.log(y1 / y0) / math.log(n1 / n0)
+        return y0 * (n / n0) ** slope
+
+    return interpolate(g0, g1), interpolate(c0, c1)
 
 
 def kernel_name(method: str, counts, scene: str | None = None, form: str = "auto", rotary: bool = False) -> str:

@@ -11,9 +11,10 @@ import json
 import warnings
 from typing import Callable
 
-from .contract import kernel_name, resolve_form, scene_tag, with_hashes
+from .contract import build_seconds, kernel_name, resolve_form, scene_tag, with_hashes
 from .errors import BeamgenWarning, InputError
 from .names import check_choice
+from .progress import build_notice
 
 #: Kernels generated in this process, kept when the cache cannot be written (the numpy fallback must not
 #: generate the same kernel again).
@@ -66,6 +67,10 @@ def kernel_sources(method: str = "mixed", counts=None, *, scene=None, specialize
     if name not in _FRESH:
         if on_generate is not None:
             on_generate(name)
+        generate_s, compile_s = build_seconds(form, counts)
+        steps = "derive, generate and compile" if on_c_source is not None else "derive and generate"
+        build_notice(f"building kernel {name} (first use: {steps}",
+                     generate_s + (compile_s if on_c_source is not None else 0.0))
         from .codegen.emit import generate as _generate
 
         if form == "unrolled" and resolve_form(method, counts) != "unrolled":
@@ -115,7 +120,7 @@ class _EarlyBuild:
 
         def build() -> None:
             try:
-                build_library(c_source, name)
+                build_library(c_source, name, announce=False)  # the build notice covered the compile
             except Exception:  # noqa: BLE001 -- the load compiles again and raises with the compiler's message
                 pass
 

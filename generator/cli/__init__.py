@@ -13,8 +13,9 @@ import sys
 import warnings
 
 from ..errors import BeamgenWarning, InputError
+from ..progress import reporting
 from . import bench, check, demo, frequencies, generate, inspect, simulate, stress, sweep, validate
-from .options import EXIT_FAILED, EXIT_INPUT, EXIT_OK, Parser  # noqa: F401  (the exit codes are part of the contract)
+from .options import EXIT_FAILED, EXIT_INPUT, EXIT_OK, Parser, add_progress  # noqa: F401  (the exit codes are part of the contract)
 
 COMMANDS = (simulate, generate, check, inspect, demo, frequencies, bench, stress, validate, sweep)
 
@@ -24,6 +25,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", parser_class=Parser, required=True)
     for command in COMMANDS:
         command.add(sub)
+    for command_parser in sub.choices.values():
+        add_progress(command_parser)
     return parser
 
 
@@ -42,7 +45,8 @@ def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
     try:
         args = build_parser().parse_args(argv)
-        return int(args.run(args) or 0)
+        with reporting(quiet=args.quiet, bars=True if args.progress else None):
+            return int(args.run(args) or 0)
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_INPUT

@@ -1,6 +1,7 @@
 """``check``: the symbolic equations against the hand-derived Eqs. 27-28 (exit 0 if and only if they agree)."""
 from __future__ import annotations
 
+from ..progress import println, task
 from .options import EXIT_OK, add_method
 
 
@@ -18,9 +19,20 @@ def main(args) -> int:
     from ..symbolic.check import run_checks
 
     counts = parse_counts(args.modes).as_tuple() if args.modes else None
-    results = run_checks(args.method or METHODS, counts, quick=args.quick)
-    for r in results:
-        print(f"{'ok  ' if r.ok else 'FAIL'} {r.kind:16s} {r.method:6s} {','.join(map(str, r.counts)):12s} {r.detail}")
+    bar = None
+
+    def progress(done: int, total: int, what: str) -> None:
+        nonlocal bar
+        if bar is None:
+            bar = task("check", total, "checks")
+        bar.update(done)
+
+    def report(r) -> None:
+        println(f"{'ok  ' if r.ok else 'FAIL'} {r.kind:16s} {r.method:6s} {','.join(map(str, r.counts)):12s} {r.detail}")
+
+    results = run_checks(args.method or METHODS, counts, quick=args.quick, progress=progress, report=report)
+    if bar is not None:
+        bar.close()
     failed = sum(not r.ok for r in results)
     print(f"{len(results) - failed} passed, {failed} failed")
     return EXIT_OK if failed == 0 else 1

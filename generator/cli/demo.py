@@ -24,7 +24,6 @@ def add(sub) -> None:
     p.add_argument("--format", action="append", metavar="png|pdf|svg", dest="formats",
                    help="figure format: png (default), pdf or svg; repeat it or give a comma-separated list "
                         "(--format png,pdf) for several")
-    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(run=main)
 
 

@@ -86,9 +86,24 @@ def scene_with_counts(args):
     return scene
 
 
+def add_progress(p) -> None:
+    """--quiet and --progress, on every command (generator.progress shows what they select)."""
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--quiet", action="store_true",
+                       help="no build notices and no progress bars on stderr (errors, warnings and results still show)")
+    group.add_argument("--progress", action="store_true",
+                       help="progress bars (with the rate and the time left) even where stderr is no terminal "
+                            "(default: bars on a terminal only; build notices always)")
+
+
 def log(message: str) -> None:
-    """A progress line on stderr."""
-    print(message, file=sys.stderr, flush=True)
+    """A progress line on stderr (a notice: silenced by --quiet)."""
+    from ..progress import current, notice
+
+    if current() is None:
+        print(message, file=sys.stderr, flush=True)
+    else:
+        notice(message)
 
 
 def quiet(message: str) -> None:

@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
+from ..progress import task
 from .options import EXIT_FAILED, EXIT_OK, RUN_FLAGS, add_form, add_method, choice, log, positive_float, scene_with_counts
 
 
@@ -25,7 +26,6 @@ def add(sub) -> None:
     p.add_argument("--energy", action="store_true", help="add the columns T, V and the Jacobi integral h")
     p.add_argument("--no-specialize", action="store_true", help="use the general kernel, not one specialised to the scene")
     p.add_argument("--out", default="-", help="CSV file, or - for stdout")
-    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument("--max-deflection", type=positive_float("--max-deflection"), default=None,
                    help="deflection (m) beyond which the run counts as diverged (default: the beam length)")
     add_form(p)
@@ -42,9 +42,12 @@ def main(args) -> int:
     out_path = None if args.out == "-" else Path(args.out)
     if out_path is not None and out_path.parent and not out_path.parent.exists():
         raise InputError(f"--out: directory {str(out_path.parent)!r} does not exist")
-    result = simulate(scene, method=args.method, backend=args.backend, integrator=args.integrator, rtol=args.rtol,
-                      atol=args.atol, dt_out=args.dt_out, t_end=t_end, energy=args.energy,
-                      specialize=not args.no_specialize, form=args.form, max_deflection=args.max_deflection)
+    with task(f"simulate {args.method} {','.join(map(str, scene.counts.as_tuple()))}", t_end, "s",
+              count_format=".2f") as bar:
+        result = simulate(scene, method=args.method, backend=args.backend, integrator=args.integrator,
+                          rtol=args.rtol, atol=args.atol, dt_out=args.dt_out, t_end=t_end, energy=args.energy,
+                          specialize=not args.no_specialize, form=args.form, max_deflection=args.max_deflection,
+                          progress=bar.update)
     write_csv(result, sys.stdout if out_path is None else out_path)
     if not result.ok:
         log(f"error: integration failed at t = {result.t_failed:.6g} s: {result.message} "

@@ -5,6 +5,7 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
+from ..progress import task
 from .options import EXIT_OK, log
 
 
@@ -32,11 +33,14 @@ def main(args) -> int:
         f" --case {c}" for c in (args.case or []))
     start = time.perf_counter()
     rows = []
-    for name in chosen:
-        new = CASES[name](args.quick)
-        for r in new:
-            log(f"{r.case:16s} {r.setting:58s} {r.outcome:10s} {r.figure}")
-        rows += new
+    with task("stress", len(chosen), "cases") as bar:
+        for k, name in enumerate(chosen):
+            bar.update(k)
+            new = CASES[name](args.quick)
+            for r in new:
+                log(f"{r.case:16s} {r.setting:58s} {r.outcome:10s} {r.figure}")
+            rows += new
+        bar.update(len(chosen))
     total = time.perf_counter() - start
     write_report(rows, out, command, total)
     print(to_markdown(rows, command, total))

@@ -2,10 +2,10 @@
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 from ..errors import InputError
+from ..progress import task
 from .options import EXIT_OK
 
 
@@ -21,13 +21,12 @@ def add(sub) -> None:
     p.add_argument("--dask", default=None, metavar="local|ADDRESS",
                    help="run on a dask.distributed LocalCluster (local) or on the scheduler at ADDRESS "
                         "(pip install -e \".[dask]\")")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=main)
 
 
 def main(args) -> int:
     from ..studies.sweep.report import figure
-    from ..studies.sweep.run import rate_text, read_table, run_sweep
+    from ..studies.sweep.run import read_table, run_sweep
     from ..studies.sweep.spec import read_sweep
 
     if args.workers is not None and args.workers < 1:
@@ -39,26 +38,21 @@ def main(args) -> int:
             raise InputError("--dask: dask.distributed is not installed (pip install -e \".[dask]\")")
     spec = read_sweep(args.sweep)
     out = Path(args.out)
-    clock = {"first": None, "last": 0.0}  # the rate counts from the first finished point (after the kernel build)
+    bar = task("sweep", 1, "points")
 
     def progress(done: int, total: int) -> None:
-        if args.quiet:
-            return
-        now = time.perf_counter()
-        if clock["first"] is None:
-            clock["first"] = (now, done)
-        if now - clock["last"] < 0.2 and done < total:
-            return
-        clock["last"] = now
-        t0, d0 = clock["first"]
-        end = "\n" if done == total else "\r"
-        print(rate_text(done - d0, total - d0, now - t0, shown=(done, total)), end=end, file=sys.stderr, flush=True)
+        bar.total = total
+        bar.update(done)
 
-    summary = run_sweep(spec, out, workers=args.workers, resume=args.resume, progress=progress, dask=args.dask)
+    try:
+        summary = run_sweep(spec, out, workers=args.workers, resume=args.resume, progress=progress, dask=args.dask)
+    finally:
+        bar.close()
     rows = read_table(summary["path"])
     written = figure(rows, spec.axis_names, spec.kind, out / "sweep.png",
                      f"sweep of {spec.base_name} ({spec.method} method unless an axis sets it): peak |u2|")
     bad = sum(1 for r in rows if r.get("status") != "ok")
+    # the summary is the command's result (the kernel count included), shown with --quiet too
     print(f"{summary['ran']} points run, {summary['skipped']} already done, of {summary['points']}; "
           f"{bad} diverged or failed; {summary['wall_s']:.2f} s; kernels: {len(summary['kernels'])} "
           f"({', '.join(summary['kernels'])})", file=sys.stderr)

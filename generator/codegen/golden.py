@@ -22,31 +22,45 @@ def kernels_for(scene, methods=None, specialize: bool = True) -> list[tuple[str,
     return out
 
 
-def generate_for(scene, methods=None, specialize: bool = True, form: str = "auto",
-                 progress=None) -> dict[str, str]:
-    """The files of the kernels a scene's runs use ({file name: text}); ``progress(name)`` before each."""
+def _jobs(scene, methods=None, specialize: bool = True, form: str = "auto") -> dict[str, tuple]:
+    """{kernel name: (method, counts, scene or None, form, rotary)} of the kernels a scene's runs use."""
+    jobs: dict[str, tuple] = {}
+    for method, counts, sc in kernels_for(scene, methods, specialize):
+        name = kernel_name(method, counts, None if sc is None else scene_tag(sc), form, scene.rotary_inertia)
+        jobs.setdefault(name, (method, counts, sc, form, scene.rotary_inertia))
+    return jobs
+
+
+def _generate_jobs(jobs: dict[str, tuple], progress=None) -> dict[str, str]:
     from .emit import generate
 
     files: dict[str, str] = {}
-    for method, counts, sc in kernels_for(scene, methods, specialize):
-        name = kernel_name(method, counts, None if sc is None else scene_tag(sc), form, scene.rotary_inertia)
-        if f"{name}.json" in files:
-            continue
+    for k, (name, (method, counts, sc, form, rotary)) in enumerate(jobs.items()):
         if progress is not None:
-            progress(name)
-        files.update(with_hashes(generate(method, counts, scene=sc, form=form, rotary=scene.rotary_inertia).files))
+            progress(k, len(jobs), name)
+        files.update(with_hashes(generate(method, counts, scene=sc, form=form, rotary=rotary).files))
+    if progress is not None:
+        progress(len(jobs), len(jobs), "")
     return files
+
+
+def generate_for(scene, methods=None, specialize: bool = True, form: str = "auto",
+                 progress=None) -> dict[str, str]:
+    """The files of the kernels a scene's runs use ({file name: text}); ``progress(done, total, name)`` before
+    each kernel and once at the end."""
+    return _generate_jobs(_jobs(scene, methods, specialize, form), progress)
 
 
 def generate_all(progress=None) -> dict[str, str]:
     """Everything generated/ holds: both paper scenes, all five methods (the paper's four and exact), default
-    counts."""
+    counts; each kernel once (the scenes share general kernels). ``progress`` as for :func:`generate_for`."""
     from ..model.scene import builtin
 
-    files: dict[str, str] = {"__init__.py": INIT_TEXT}
+    jobs: dict[str, tuple] = {}
     for name in PAPER_SCENES:
-        for fname, text in generate_for(builtin(name), progress=progress).items():
-            files.setdefault(fname, text)
+        for kernel, job in _jobs(builtin(name)).items():
+            jobs.setdefault(kernel, job)
+    files = {"__init__.py": INIT_TEXT, **_generate_jobs(jobs, progress)}
     return dict(sorted(files.items()))
 
 

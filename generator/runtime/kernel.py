@@ -13,6 +13,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..contract import build_seconds
 from . import build
 from .abi import ADDRESS, c_function
 
@@ -56,7 +57,8 @@ def _load_numpy(meta: dict, source: str) -> RuntimeKernel:
 
 
 def _load_c(meta: dict, source: str) -> RuntimeKernel:
-    return bind_library(meta, build.load_library(build.build_library(source, meta["kernel"])))
+    expected = build_seconds(meta.get("form", "unrolled"), meta["counts"])[1] if "counts" in meta else None
+    return bind_library(meta, build.load_library(build.build_library(source, meta["kernel"], expected_s=expected)))
 
 
 def load_prebuilt(meta: dict, library_path) -> RuntimeKernel:

@@ -98,10 +98,11 @@ def compare_lagranges_method(method: str, counts, rotary: bool = False) -> Check
     return CheckResult("LagrangesMethod", method, tuple(counts), ok, detail + (ROTARY_NOTE if rotary else ""))
 
 
-def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None) -> list[CheckResult]:
+def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None, report=None) -> list[CheckResult]:
     """The checks of ``methods``: the paper's four against the hand form (three routes), and the pointwise
     strain energies of the quadrature form (``check_pointwise``; the exact method has only those).
-    ``progress(done, total, what)`` is called before each check."""
+    ``progress(done, total, what)`` is called before each check and once at the end, ``report(result)`` after
+    each."""
     from .check_pointwise import compare_partials, compare_quadrature_lagranges, compare_von_karman
 
     jobs = []
@@ -124,4 +125,8 @@ def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None)
         if progress is not None:
             progress(k, len(jobs), f"{fn.__name__}{args}")
         results.append(fn(*args))
+        if report is not None:
+            report(results[-1])
+    if progress is not None:
+        progress(len(jobs), len(jobs), "")
     return results

@@ -22,6 +22,7 @@ import statistics
 import time
 from pathlib import Path
 
+from ...progress import task
 from ...timing import DeadlineExceeded, with_deadline
 
 #: rtol sweeps; atol = ATOL_FACTOR * rtol. States are modal amplitudes of O(0.01-1) m, so this is relative
@@ -161,7 +162,9 @@ def _timed(run, repeats: int):
 
 
 def _sweep(case: Case, path: str, method: str, integrator: str, run, tolerances, repeats: int,
-           log=lambda message: None) -> list[dict]:
+           log=lambda message: None, tick=lambda: None) -> list[dict]:
+    """The rows of one path and integrator over ``tolerances`` (stopping at a failure or past CAP_S);
+    ``tick()`` once at the end (the study's progress bar counts sweeps)."""
     rows = []
     for rtol in tolerances:
         atol = ATOL_FACTOR * rtol
@@ -177,6 +180,7 @@ def _sweep(case: Case, path: str, method: str, integrator: str, run, tolerances,
         log(f"  {path:22s} {integrator:7s} rtol {rtol:7.0e}  {wall:9.4f} s  err {err if err is None else f'{err:.2e}'}")
         if wall > CAP_S or not ok:
             break
+    tick()
     return rows
 
 
@@ -187,7 +191,7 @@ def _tolerances(integrator: str) -> tuple[float, ...]:
 
 
 def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bool = False,
-             log=lambda message: None) -> tuple[list[dict], dict, dict]:
+             log=lambda message: None, tick=lambda: None) -> tuple[list[dict], dict, dict]:
     from .baselines import HandBaseline, LambdifyBaseline
 
     rows: list[dict] = []
@@ -198,7 +202,7 @@ def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bo
         paths.append(("c", "dop853"))
     for backend, integrator in paths:
         rows += _sweep(case, f"project:{backend}", "mixed", integrator, runners[f"project:{backend}"],
-                       _tolerances(integrator), repeats, log)
+                       _tolerances(integrator), repeats, log, tick)
     notes["explicit"] = ("rk45 skipped; dop853 only with --explicit, at rtol 1e-6 and the default counts: the stiff "
                          "axial modes limit its step by stability (~6e5 rhs calls, ~90 s per run)")
     hand = HandBaseline(case.scene, case.counts)
@@ -206,7 +210,7 @@ def run_case(case: Case, quick: bool, repeats: int, lambdify: bool, explicit: bo
     runners["baseline:hand-numpy"] = lambda i, r, a: hand.integrate(case.t_out, i, r, a, TIMEOUT_S)
     for integrator in BASELINE_INTEGRATORS:
         rows += _sweep(case, "baseline:hand-numpy", "mixed", integrator, runners["baseline:hand-numpy"],
-                       _tolerances(integrator), repeats, log)
+                       _tolerances(integrator), repeats, log, tick)
     if quick:
         notes["lambdify"] = "skipped in --quick (~10 s setup and ~2.6 ms per call: the full study runs it)"
     elif lambdify and max(case.counts) <= 6:
@@ -365,12 +369,20 @@ def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit
                            "min_timed_s": MIN_TIMED_S, "max_runs": MAX_RUNS,
                            "timeout_s": TIMEOUT_S, "lambdify_timeout_s": LAMBDIFY_TIMEOUT_S},
               "machine": machine()}
+    bar = task("bench", len(order) * (len(PROJECT_PATHS) + len(BASELINE_INTEGRATORS)), "sweeps")
+    swept = [0]
+
+    def tick() -> None:
+        swept[0] += 1
+        bar.update(swept[0])
+
     for scene_name, counts in order:
         counts = tuple(counts)
         which = 0 if counts == STUDY.get(scene_name, ((),))[0] else 1
         log(f"{scene_name} {counts}")
         case = Case(scene_name, counts, log)
-        rows, notes, runners = run_case(case, quick, repeats, lambdify, explicit, log)
+        bar.update(swept[0])
+        rows, notes, runners = run_case(case, quick, repeats, lambdify, explicit, log, tick)
         result["rows"] += rows
         key = f"{scene_name}@{','.join(map(str, counts))}"
         best_base, best_proj = _best(rows, "baseline:"), _best(rows, "project:")
@@ -402,4 +414,5 @@ def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit
                                 "reference": case.reference, "notes": notes, "summary": summary})
         if partial is not None:  # a long run keeps what it has measured; --from-json renders it
             Path(partial).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+    bar.close()
     return result

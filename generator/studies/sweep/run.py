@@ -9,7 +9,6 @@ point's index and the integrator's other counts. A run that fails is a row with 
 from __future__ import annotations
 
 import csv
-import math
 import threading
 import time
 from pathlib import Path
@@ -151,14 +150,3 @@ def read_table(path: Path) -> list[dict]:
                 pass
     return sorted(rows, key=lambda r: r["point"])
 
-
-def rate_text(done: int, total: int, elapsed: float, shown: tuple[int, int] | None = None) -> str:
-    """A progress line: the bar and count of ``shown`` (default (done, total)), the rate of ``done`` points in
-    ``elapsed`` seconds, and the time left at that rate."""
-    rate = done / elapsed if elapsed > 0 and done > 0 else 0.0
-    left = (total - done) / rate if rate > 0 else math.nan
-    count, of = shown if shown is not None else (done, total)
-    width = 24
-    filled = int(width * count / of) if of else width
-    eta = f"{left:.0f} s left" if math.isfinite(left) else "estimating"
-    return f"[{'#' * filled}{'.' * (width - filled)}] {count}/{of} points, {rate:.0f}/s, {eta}"

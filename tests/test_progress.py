@@ -1,0 +1,130 @@
+"""What long steps say while they run (generator.progress): notices, bars, and the options that select them."""
+from __future__ import annotations
+
+import io
+import itertools
+
+import pytest
+
+from generator import cli, progress
+from generator.contract import BUILD_SECONDS, build_seconds
+
+
+class Terminal(io.StringIO):
+    """A stream that says it is a terminal."""
+
+    def isatty(self) -> bool:
+        return True
+
+
+def test_notices_show_on_any_stream_unless_quiet_and_nothing_without_a_reporter(capsys):
+    progress.notice("not shown: no reporter")
+    assert capsys.readouterr().err == ""
+    log = io.StringIO()
+    with progress.reporting(log):
+        progress.notice("building kernel x (about 3 s; cached afterwards)")
+    with progress.reporting(log, quiet=True):
+        progress.notice("silenced")
+    assert log.getvalue() == "building kernel x (about 3 s; cached afterwards)\n"
+    assert progress.current() is None  # the block restores the reporter before it
+
+
+def test_bars_redraw_in_place_on_a_terminal_and_are_off_elsewhere_unless_asked(monkeypatch):
+    ticks = itertools.count(0.0, 0.5)  # every update half a second after the last
+    monkeypatch.setattr(progress.time, "perf_counter", lambda: next(ticks))
+    tty, log, forced = Terminal(), io.StringIO(), io.StringIO()
+    for stream, bars in ((tty, None), (log, None), (forced, True)):
+        with progress.reporting(stream, bars=bars):
+            with progress.task("simulate", 30.0, "s", count_format=".2f") as bar:
+                for t in (0.0, 6.0, 12.0, 30.0):
+                    bar.update(t)
+    assert log.getvalue() == ""
+    drawn = tty.getvalue()
+    assert drawn.count("\r") == 5 and drawn.endswith("\n")  # the first, three updates, and the last state
+    assert "done in" in drawn.split("\r")[-1]
+    # another stream gets whole lines, at most one every REDRAW_LINE_S (5 s): the first and the last here
+    lines = forced.getvalue().splitlines()
+    assert len(lines) == 2 and "\r" not in forced.getvalue()
+    assert lines[0].startswith("simulate [") and "0.00/30.00 s" in lines[0]
+
+
+def test_bar_text_gives_the_share_the_rate_and_the_time_left():
+    text = progress.bar_text("sweep", 100, 400, 4.0, "points")
+    assert " 25% 100/400 points" in text
+    assert "25 points/s" in text and "12 s left" in text
+    # the rate counts from where the clock started (after a kernel build, say)
+    assert "20 points/s" in progress.bar_text("sweep", 100, 400, 4.0, "points", rate_of=20)
+    assert "done in 4.0 s" in progress.bar_text("sweep", 400, 400, 4.0, "points")
+    assert progress.clock_text(185) == "3:05" and progress.clock_text(3723) == "1:02:03"
+    assert progress.about(2.4) == "about 2 s" and progress.about(38) == "about 40 s"
+    assert progress.about(158) == "about 3 min"
+
+
+def test_a_report_line_clears_a_bar_drawn_on_the_terminal(capsys):
+    tty = Terminal()
+    with progress.reporting(tty):
+        with progress.task("check", 4, "checks") as bar:
+            bar.update(1)
+            progress.println("ok   exact  cl  1,1")
+            assert not progress.current().open_line
+    assert tty.getvalue().count("\r\x1b[K") == 1
+    assert capsys.readouterr().out == "ok   exact  cl  1,1\n"
+
+
+def test_build_estimates_follow_the_measured_table():
+    for form, table in BUILD_SECONDS.items():
+        for n, measured in table.items():
+            assert build_seconds(form, (n, n, n, n)) == pytest.approx(measured)
+        nodes = sorted(table)
+        for lo, hi in zip(nodes, nodes[1:]):
+            mid = build_seconds(form, ((lo + hi) / 2,) * 4)
+            for k in (0, 1):
+                low, high = sorted((table[lo][k], table[hi][k]))
+                assert low <= mid[k] <= high
+    # the methods without strain counts give two counts; an unknown form takes the quadrature numbers
+    assert build_seconds("unrolled", (5, 5)) == pytest.approx(BUILD_SECONDS["unrolled"][5])
+
+
+def test_a_kernel_built_on_first_use_is_announced_with_its_duration(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("BEAMGEN_CACHE_DIR", str(tmp_path / "cache"))
+    from generator import pipeline
+
+    monkeypatch.setattr(pipeline, "_FRESH", {})
+    # this kernel builds in about a second, below the notice's threshold: lower the threshold to see it
+    monkeypatch.setattr(progress, "NOTICE_ABOVE_S", 0.5)
+    assert cli.main(["simulate", "cantilever", "--method", "cl", "--modes", "2,3,2,3", "--backend", "numpy",
+                     "--t-end", "0.05", "--integrator", "radau", "--out", str(tmp_path / "a.csv")]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("building kernel cl_2_3__cantilever_")
+    assert "(first use: derive and generate, about 1 s; cached afterwards)" in err[0]
+    # the second run finds it in the cache: nothing to say
+    assert cli.main(["simulate", "cantilever", "--method", "cl", "--modes", "2,3,2,3", "--backend", "numpy",
+                     "--t-end", "0.05", "--integrator", "radau", "--out", str(tmp_path / "b.csv")]) == 0
+    assert capsys.readouterr().err == ""
+    # at the threshold of a real build (about 2 s) a one-second build says nothing
+    monkeypatch.setattr(progress, "NOTICE_ABOVE_S", 2.0)
+    monkeypatch.setattr(pipeline, "_FRESH", {})
+    assert cli.main(["simulate", "cantilever", "--method", "cl", "--modes", "3,2,3,2", "--backend", "numpy",
+                     "--t-end", "0.05", "--integrator", "radau", "--out", str(tmp_path / "c.csv")]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_quiet_silences_everything_progress_forces_bars_and_the_two_exclude_each_other(tmp_path, capsys):
+    run = ["simulate", "cantilever", "--backend", "numpy", "--integrator", "radau", "--t-end", "0.2",
+           "--out", str(tmp_path / "x.csv")]
+    assert cli.main(run + ["--progress"]) == 0
+    err = capsys.readouterr().err
+    assert "simulate mixed 5,5,5,5 [" in err and "0.20/0.20 s" in err
+    assert cli.main(run + ["--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+    assert cli.main(run + ["--quiet", "--progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--progress" in err[0] and "--quiet" in err[0]
+
+
+def test_every_command_takes_quiet_and_progress():
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    for name, command in sub.choices.items():
+        flags = {f for action in command._actions for f in action.option_strings}
+        assert {"--quiet", "--progress"} <= flags, name

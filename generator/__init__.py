@@ -10,6 +10,7 @@ The public API (``generator.api``; the README has a worked example)::
     generate(system, scene=None)      C and numpy source plus metadata
     load(code, backend="c")           a callable kernel
     simulate(scene, method=..., ...)  a run: t, u1, u2, states, stats, ok, message
+    write_csv(result, path_or_stream) the run as the CSV that ``simulate`` writes
     frequencies(scene, omega=...)     natural frequencies about the steady state
     bench(quick=True)                 the work-precision study
 
@@ -17,7 +18,7 @@ The names load lazily: ``import generator`` imports neither numpy nor SymPy.
 """
 from .version import __version__
 
-__all__ = ["load_scene", "derive", "generate", "load", "simulate", "frequencies", "bench", "kernel",
+__all__ = ["load_scene", "derive", "generate", "load", "simulate", "write_csv", "frequencies", "bench", "kernel",
            "InputError", "BeamgenWarning", "__version__"]
 
 

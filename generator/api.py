@@ -18,12 +18,13 @@ errors raise :class:`generator.errors.InputError` (one line naming the field), a
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Callable
+from typing import Callable, TextIO
 
+from .errors import InputError
 from .names import check_choice
 from .pipeline import _counts, frequencies, kernel, kernel_for_run, kernel_sources, simulate
 
-__all__ = ["load_scene", "derive", "generate", "load", "simulate", "frequencies", "bench", "kernel",
+__all__ = ["load_scene", "derive", "generate", "load", "simulate", "write_csv", "frequencies", "bench", "kernel",
            "kernel_sources", "kernel_for_run"]
 
 
@@ -62,6 +63,16 @@ def load(code, *, backend: str = "c"):
     check_choice("backend", backend)
     meta, sources = (code.meta, code.sources) if hasattr(code, "sources") else code
     return _load(meta, sources, backend)
+
+
+def write_csv(result, target: str | Path | TextIO) -> None:
+    """A run's result (:func:`simulate`) as the CSV that ``simulate --out`` writes (docs/cli.md): one header row
+    (t,u1,u2[,T,V,h]), then one row per output time, to the file at a path or to an open text stream."""
+    from .runtime.simulate import write_csv as _write
+
+    if isinstance(target, (str, Path)) and not Path(target).resolve().parent.is_dir():
+        raise InputError(f"target: directory {str(Path(target).parent)!r} does not exist")
+    _write(result, target)
 
 
 def bench(*, quick: bool = True, repeats: int = 3, log: Callable[[str], None] | None = None) -> dict:

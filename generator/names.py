@@ -1,8 +1,12 @@
-"""The names a user picks from: methods, kernel forms, backends and integrators, and the one check of them.
+"""The names a user picks from: methods, kernel forms, backends and integrators, and the one check of them;
+the run options' defaults; and the name the program was invoked by.
 
 No SymPy or numpy here: the command line, the API and the run path all read these lists.
 """
 from __future__ import annotations
+
+import os
+import sys
 
 from .errors import InputError
 
@@ -34,9 +38,27 @@ SCIPY_INTEGRATORS: dict[str, str] = {
 }
 INTEGRATORS: tuple[str, ...] = tuple(COMPILED_INTEGRATORS) + tuple(SCIPY_INTEGRATORS)
 
+#: What a run uses when the caller gives nothing: the output step (s) and the integrator's tolerances (the API,
+#: the command line and ``runtime.simulate`` all read these).
+DEFAULT_DT_OUT: float = 0.01
+DEFAULT_RTOL: float = 1e-6
+DEFAULT_ATOL: float = 1e-9
+
 _CHOICES: dict[str, tuple[str, ...]] = {
     "method": METHODS, "form": FORMS, "backend": BACKENDS, "integrator": INTEGRATORS,
 }
+
+
+def choices(kind: str) -> tuple[str, ...]:
+    """The known names of ``kind``: method, form, backend or integrator."""
+    return _CHOICES[kind]
+
+
+def program() -> str:
+    """The name the user invoked: ``beamgen`` under the console script, else ``python -m generator`` (usage lines
+    and messages that name a command use it)."""
+    invoked = os.path.basename(sys.argv[0] if sys.argv and sys.argv[0] else "")
+    return "beamgen" if invoked.lower().split(".")[0] in ("beamgen", "beamgen-script") else "python -m generator"
 
 
 def check_choice(kind: str, value: object, field: str | None = None) -> str:

@@ -13,7 +13,7 @@ from typing import Callable
 
 from .contract import kernel_name, resolve_form, scene_tag, with_hashes
 from .errors import BeamgenWarning, InputError
-from .names import check_choice
+from .names import DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, check_choice
 
 #: Kernels generated in this process, kept when the cache cannot be written (the numpy fallback must not
 #: generate the same kernel again).
@@ -146,9 +146,9 @@ def kernel_for_run(scene, method: str = "mixed", counts=None, *, backend: str = 
 
 
 def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c", integrator: str | None = None,
-             rtol: float = 1e-6, atol: float = 1e-9, dt_out: float = 0.01, t_end: float | None = None,
-             energy: bool = False, specialize: bool = True, form: str = "auto", max_deflection: float | None = None,
-             kernel=None, progress: Callable[[float], None] | None = None,
+             rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, dt_out: float = DEFAULT_DT_OUT,
+             t_end: float | None = None, energy: bool = False, specialize: bool = True, form: str = "auto",
+             max_deflection: float | None = None, kernel=None, progress: Callable[[float], None] | None = None,
              on_generate: Callable[[str], None] | None = None):
     """Integrate ``scene`` (a Scene, a built-in name or a TOML path) from rest and sample the output point every
     ``dt_out`` seconds with ``method`` (default mixed) at ``counts`` (default: the scene's), or with a ``kernel``

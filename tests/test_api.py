@@ -35,20 +35,73 @@ def test_the_readme_api_example_runs_as_written():
     assert np.isfinite(float(lines[3]))
 
 
-def test_the_api_checks_what_the_command_line_checks():
-    scene = bg.load_scene("cantilever")
-    with pytest.raises(InputError, match="dt_out: must be a finite positive number"):
-        bg.simulate(scene, dt_out=0)
-    with pytest.raises(InputError, match="t_end: must be at most 1e\\+06 s"):
-        bg.simulate(scene, t_end=1e9, dt_out=1000)
-    with pytest.raises(InputError, match="counts"):
-        bg.simulate(scene, counts=(5, 5, 5))
-    with pytest.raises(InputError, match="method: unknown method 'exactly'"):
-        bg.simulate(scene, method="exactly")
-    with pytest.raises(InputError, match="integrator: unknown integrator"):
-        bg.simulate(scene, integrator="euler")
-    with pytest.raises(InputError, match="rtol: must be below 1"):
-        bg.simulate(scene, rtol=2.0)
+# (id, command-line options, API keywords, the flag the command line names, the keyword the API names, the
+# rest of the message). One validation serves both routes (runtime.simulate.check_run, model.scene's counts):
+# the message must be the same, word for word, but for the field's name.
+BOTH_ROUTES = [
+    ("t-end-above-max", ["--t-end", "1e9"], dict(t_end=1e9), "--t-end", "t_end",
+     ": must be at most 1e+06 s, got 1e+09"),
+    ("t-end-zero", ["--t-end", "0"], dict(t_end=0), "--t-end", "t_end", ": must be a finite positive number, got 0"),
+    ("t-end-nan", ["--t-end", "nan"], dict(t_end=float("nan")), "--t-end", "t_end",
+     ": must be a finite positive number, got nan"),
+    ("dt-out-negative", ["--dt-out", "-1"], dict(dt_out=-1), "--dt-out", "dt_out",
+     ": must be a finite positive number, got -1"),
+    ("dt-out-beyond-end", ["--dt-out", "100"], dict(dt_out=100), "--dt-out", "dt_out",
+     ": 100 s exceeds the end time 30 s"),
+    ("row-limit", ["--t-end", "1e5", "--dt-out", "1e-4"], dict(t_end=1e5, dt_out=1e-4), "--t-end", "t_end",
+     ": 100000 s at an output step of 0.0001 s gives more than 1e+07 output rows"),
+    ("row-limit-default-step", ["--t-end", "1e6"], dict(t_end=1e6), "--t-end", "t_end",
+     ": 1e+06 s at an output step of 0.01 s gives more than 1e+07 output rows"),
+    ("rtol-one", ["--rtol", "1"], dict(rtol=1), "--rtol", "rtol", ": must be below 1, got 1"),
+    ("rtol-inf", ["--rtol", "inf"], dict(rtol=float("inf")), "--rtol", "rtol",
+     ": must be a finite positive number, got inf"),
+    ("rtol-word", ["--rtol", "tight"], dict(rtol="tight"), "--rtol", "rtol",
+     ": must be a finite positive number, got 'tight'"),
+    ("atol-zero", ["--atol", "0"], dict(atol=0.0), "--atol", "atol", ": must be a finite positive number, got 0"),
+    ("max-deflection-negative", ["--max-deflection", "-2"], dict(max_deflection=-2.0), "--max-deflection",
+     "max_deflection", ": must be a finite positive number, got -2"),
+    ("counts-three", ["--modes", "5,5,5"], dict(counts=(5, 5, 5)), "--modes", "counts",
+     " must be 4 integers mu1, mu2, nu1, nu2, got [5, 5, 5] (3 items)"),
+    ("counts-zero", ["--modes", "0,5,5,5"], dict(counts=(0, 5, 5, 5)), "--modes", "counts",
+     "[0] (mu1) must be an integer from 1 to 40, got 0"),
+    ("counts-fraction", ["--modes", "5,5,5,5.5"], dict(counts=(5, 5, 5, 5.5)), "--modes", "counts",
+     "[3] (nu2) must be an integer from 1 to 40, got 5.5"),
+    ("counts-above-max", ["--modes", "5,41,5,5"], dict(counts=[5, 41, 5, 5]), "--modes", "counts",
+     "[1] (mu2) must be an integer from 1 to 40, got 41"),
+    ("method", ["--method", "exactly"], dict(method="exactly"), "--method", "method",
+     ": unknown method 'exactly' (known: mixed, nnc, hdv, cl, exact)"),
+    ("integrator", ["--integrator", "euler"], dict(integrator="euler"), "--integrator", "integrator",
+     ": unknown integrator 'euler' (known: native, rodas, radau, bdf, lsoda, rk45, dop853)"),
+]
+
+
+@pytest.mark.parametrize("case, argv, kwargs, flag, keyword, rest", BOTH_ROUTES, ids=[c[0] for c in BOTH_ROUTES])
+def test_the_api_and_the_command_line_give_the_same_message(case, argv, kwargs, flag, keyword, rest, capsys,
+                                                             tmp_path, monkeypatch):
+    from generator import cli
+
+    monkeypatch.setenv("BEAMGEN_CACHE_DIR", str(tmp_path / "cache"))
+    with pytest.raises(InputError) as raised:
+        bg.simulate("cantilever", **kwargs)
+    assert str(raised.value) == keyword + rest
+    rc = cli.main(["simulate", "cantilever", "--quiet", *argv])
+    out, err = capsys.readouterr()
+    assert (rc, out, err) == (2, "", f"error: {flag}{rest}\n")
+    assert not (tmp_path / "cache").exists()  # rejected before any kernel was looked for or built
+
+
+def test_write_csv_writes_the_command_lines_csv_to_a_path(tmp_path):
+    result = bg.simulate("cantilever", t_end=0.05, backend="numpy")
+    for target in (tmp_path / "run.csv", str(tmp_path / "run-str.csv")):
+        bg.write_csv(result, target)
+        lines = Path(target).read_text().splitlines()
+        assert lines[0] == "t,u1,u2" and len(lines) == 1 + len(result.t) == 7
+        assert [float(v) for v in lines[-1].split(",")] == pytest.approx([0.05, result.u1[-1], result.u2[-1]])
+    stream = io.StringIO()
+    bg.write_csv(result, stream)
+    assert stream.getvalue() == (tmp_path / "run.csv").read_text()
+    with pytest.raises(InputError, match="target: directory .* does not exist"):
+        bg.write_csv(result, tmp_path / "absent" / "run.csv")
 
 
 def test_a_kernel_of_another_scene_or_count_is_refused():

@@ -1,6 +1,7 @@
 """beamgen: rotating-beam equations of motion, derived, generated, checked and integrated.
 
-Usage: ``python -m generator COMMAND ...`` (or ``beamgen COMMAND ...``); every command has ``--help``.
+Usage: ``python -m generator COMMAND ...`` (or ``beamgen COMMAND ...``); every command has ``--help``, and
+docs/cli.md is the contract of them all.
 
 Bad input exits 2 with one line on stderr; a failed integration exits 3 naming the time, after writing the
 rows computed so far. This package is the only place that prints to the user and picks an exit status: the
@@ -13,15 +14,26 @@ import sys
 import warnings
 
 from ..errors import BeamgenWarning, InputError
+from ..names import program
+from ..version import __version__
 from . import bench, check, demo, frequencies, generate, inspect, simulate, stress, sweep, validate
-from .options import EXIT_FAILED, EXIT_INPUT, EXIT_OK, Parser  # noqa: F401  (the exit codes are part of the contract)
+from .options import EXIT_FAILED, EXIT_INPUT, EXIT_OK, Parser, exit_status  # noqa: F401  (the exit codes: contract)
 
 COMMANDS = (simulate, generate, check, inspect, demo, frequencies, bench, stress, validate, sweep)
 
 
+EPILOG = exit_status("a run failed or diverged: one line on stderr names the time, and the rows up to it are "
+                     "written", ((1, "check only: the symbolic and the hand-derived equations disagree"),)) + (
+    "\n\nThe command line's contract: docs/cli.md.")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = Parser(prog="python -m generator", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", parser_class=Parser, required=True)
+    """The parser of every command; its program name is the one the user invoked (names.program)."""
+    parser = Parser(prog=program(), description=__doc__.splitlines()[0], epilog=EPILOG)
+    parser.add_argument("--version", action="version", version=f"beamgen {__version__}",
+                        help="print the version (beamgen X.Y.Z) and exit")
+    sub = parser.add_subparsers(dest="command", parser_class=Parser, required=True, metavar="COMMAND",
+                                title="commands", help="run COMMAND --help for its options")
     for command in COMMANDS:
         command.add(sub)
     return parser

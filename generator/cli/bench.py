@@ -6,27 +6,36 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..names import FORMS
-from .options import log
+from .options import command, log
 
 
 def add(sub) -> None:
     from ..studies.bench.work_precision import TIMEOUT_S
 
-    parser = sub.add_parser("bench", help="work-precision benchmark: run time against error")
+    parser = command(sub, "bench", "work-precision benchmark: run time against error, or one of the other studies",
+                     description="Runs the work-precision study (docs/benchmarks.md), or with one of the options "
+                                 "marked 'instead' another study. Progress goes to stderr, the tables to stdout.")
     parser.add_argument("--quick", action="store_true", help="only the cantilever at its default counts (minutes)")
-    parser.add_argument("--json", default=None, help="write the rows as JSON to FILE (default: OUT/bench.json)")
-    parser.add_argument("--out", default="bench-output", help="directory for the table, JSON and figures")
-    parser.add_argument("--repeats", type=int, default=3, help="runs per point; the median is reported (>= 1)")
+    parser.add_argument("--json", default=None, metavar="FILE",
+                        help="write the rows as JSON to FILE (default: OUT/bench.json, OUT/kernels.json or "
+                             "OUT/exudyn.json; with --sweep, only when given)")
+    parser.add_argument("--out", default="bench-output", metavar="DIR",
+                        help="directory for the table, JSON and figures")
+    parser.add_argument("--repeats", type=int, default=3, metavar="N",
+                        help="runs per point, at least 1: the median is reported")
     parser.add_argument("--no-lambdify", action="store_true", help="skip the sympy.lambdify baseline")
     parser.add_argument("--explicit", action="store_true", help="add scipy DOP853 at rtol 1e-6 (~90 s per scene)")
     parser.add_argument("--kernels", action="store_true",
-                        help="instead: per-call costs, generation/compile time and wall time against n, start-up")
-    parser.add_argument("--timeout", type=float, default=None, help=f"CPU-time cap per scipy run in s (default {TIMEOUT_S:g})")
-    parser.add_argument("--sizes", default="2,3,5,8,10,20", help="with --kernels: the n of counts n,n,n,n")
-    parser.add_argument("--forms", default="unrolled,tables,quadrature",
-                        help="with --kernels: kernel forms to measure (unrolled runs only up to --unrolled-max)")
-    parser.add_argument("--unrolled-max", type=int, default=10,
-                        help="with --kernels: largest n for the unrolled form (n = 20 takes ~4 min to build)")
+                        help="instead: per-call costs, generation and compile time, and wall time against n")
+    parser.add_argument("--timeout", type=float, default=None, metavar="S",
+                        help=f"CPU-time cap per scipy run in s (default {TIMEOUT_S:g})")
+    parser.add_argument("--sizes", default="2,3,5,8,10,20", metavar="N,N,...",
+                        help="with --kernels: the n of counts n,n,n,n")
+    parser.add_argument("--forms", default="unrolled,tables,quadrature", metavar="FORM,...",
+                        help="with --kernels: the kernel forms to measure, some of unrolled, tables, quadrature; "
+                             "unrolled runs only up to --unrolled-max")
+    parser.add_argument("--unrolled-max", type=int, default=10, metavar="N",
+                        help="with --kernels: the largest n for the unrolled form; n = 20 takes ~4 min to build")
     parser.add_argument("--from-json", nargs="+", default=None, metavar="FILE",
                         help="re-render the table and figures of earlier runs' JSON (merged) without running anything")
     parser.add_argument("--cases", default=None, metavar="SCENE:MU1,MU2,NU1,NU2;...",
@@ -37,7 +46,8 @@ def add(sub) -> None:
                         help="instead: the exact method against Exudyn at equal error, side by side (needs the "
                              "validate extra; about 2 min)")
     parser.add_argument("--exact-cost", action="store_true",
-                        help="instead: a compiled exact run against a compiled mixed run, side by side (under a minute)")
+                        help="instead: a compiled exact run against a compiled mixed run, side by side (under a "
+                             "minute)")
     parser.add_argument("--sweep", action="store_true",
                         help="instead: sweep throughput, threads and Dask (about a minute; Dask needs the dask extra)")
     parser.add_argument("--specialization", action="store_true",
@@ -142,7 +152,8 @@ def main(args) -> int:
         from ..model.scene import parse_counts
 
         try:
-            cases = [(c.split(":")[0].strip(), parse_counts(c.split(":")[1]).as_tuple()) for c in args.cases.split(";")]
+            cases = [(c.split(":")[0].strip(), parse_counts(c.split(":")[1], "--cases").as_tuple())
+                     for c in args.cases.split(";")]
         except IndexError:
             raise InputError(f"--cases: expected SCENE:MU1,MU2,NU1,NU2, got {args.cases!r}") from None
     result = wp.study(quick=args.quick, repeats=args.repeats, lambdify=not args.no_lambdify, explicit=args.explicit,

@@ -1,12 +1,15 @@
 """``check``: the symbolic equations against the hand-derived Eqs. 27-28 (exit 0 if and only if they agree)."""
 from __future__ import annotations
 
-from .options import EXIT_OK, add_method
+from .options import EXIT_OK, add_method, command
 
 
 def add(sub) -> None:
-    p = sub.add_parser("check", help="compare the symbolic equations with the hand-derived Eqs. 27-28")
-    p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2", help="one set of counts (default: the standard set)")
+    p = command(sub, "check", "compare the symbolic equations with the hand-derived Eqs. 27-28",
+                description="Compares the equations of motion that SymPy derives with the hand-derived Eqs. "
+                            "27-28, symbolically and numerically. Exit 0 if and only if they agree, 1 if not.")
+    p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2",
+                   help="one set of mode counts mu1, mu2, nu1, nu2 (default: the standard set of symbolic/check.py)")
     add_method(p, None)
     p.add_argument("--quick", action="store_true", help="skip the n = 10 numeric comparison")
     p.set_defaults(run=main)

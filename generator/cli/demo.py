@@ -5,22 +5,24 @@ import math
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK, choice, log, quiet
+from .options import EXIT_OK, add_backend, command, log, quiet
 
 
 def add(sub) -> None:
     from ..studies.demo import DEFAULT_ATOL, DEFAULT_RTOL
 
-    p = sub.add_parser("demo", help="reproduce the paper's Figs. 3 and 5: figures, CSVs and a summary")
-    p.add_argument("--out", default="demo-output", help="output directory (default: ./demo-output)")
-    p.add_argument("--backend", type=choice("backend", "--backend"), default="c",
-                   help="c (default; falls back to numpy without a compiler) or numpy")
-    p.add_argument("--rtol", type=float, default=DEFAULT_RTOL, help=f"relative tolerance (default {DEFAULT_RTOL:g})")
-    p.add_argument("--atol", type=float, default=DEFAULT_ATOL, help=f"absolute tolerance (default {DEFAULT_ATOL:g})")
+    p = command(sub, "demo", "reproduce the paper's Figs. 3 and 5: figures, CSVs and a summary")
+    p.add_argument("--out", default="demo-output", metavar="DIR", help="output directory (default: ./demo-output)")
+    add_backend(p)
+    p.add_argument("--rtol", type=float, default=DEFAULT_RTOL, metavar="R",
+                   help="relative tolerance of the runs, 0 < R < 1")
+    p.add_argument("--atol", type=float, default=DEFAULT_ATOL, metavar="A",
+                   help="absolute tolerance of the runs, 0 < A < 1")
     p.add_argument("--docs", action="store_true",
                    help="also copy the figures into docs/figures/ of the source tree (as the README shows them)")
     p.add_argument("--study", choices=("convergence", "strain-basis", "all"),
-                   help="run the mode-convergence and/or strain-basis study instead (docs/convergence.md)")
+                   help="instead: the mode-convergence study, the strain-basis study, or all of them "
+                        "(docs/convergence.md)")
     p.add_argument("--format", action="append", metavar="png|pdf|svg", dest="formats",
                    help="figure format: png (default), pdf or svg; repeat it or give a comma-separated list "
                         "(--format png,pdf) for several")

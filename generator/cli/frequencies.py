@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK, add_method, choice, log
+from .options import EXIT_OK, add_backend, add_method, add_modes, add_scene, command, log
 
 
 def _omegas(text: str) -> list[float]:
@@ -23,15 +23,21 @@ def _omegas(text: str) -> list[float]:
 
 
 def add(sub) -> None:
-    parser = sub.add_parser("frequencies", help="natural frequencies about the steady state against spin rate")
-    parser.add_argument("scene", nargs="?", help="cantilever, simply-supported, or a TOML scene file")
-    parser.add_argument("--omega", metavar="W1,W2,...", help="constant spin rates in rad/s")
+    parser = command(sub, "frequencies", "natural frequencies about the steady state against spin rate",
+                     description="Natural frequencies (rad/s) of the small vibrations about the steady state at each "
+                                 "constant spin rate, from the kernel's Jacobian; or the critical speed (--critical), "
+                                 "or the Campbell diagrams (--campbell).")
+    add_scene(parser, "not needed with --campbell alone")
+    parser.add_argument("--omega", metavar="W1,W2,...",
+                        help="constant spin rates in rad/s, each in [0, 1e4] (needed unless --critical or "
+                             "--campbell alone)")
     add_method(parser)
-    parser.add_argument("--modes", metavar="MU1,MU2,NU1,NU2", help="mode counts (default: the scene's)")
-    parser.add_argument("--count", type=int, default=None, help="report the lowest K frequencies (default: all)")
-    parser.add_argument("--json", metavar="FILE", help="write the results as JSON")
-    parser.add_argument("--backend", type=choice("backend", "--backend"), default="c",
-                        help="kernel backend: c (default; falls back to numpy) or numpy")
+    add_modes(parser)
+    parser.add_argument("--count", type=int, default=None, metavar="K",
+                        help="report the lowest K frequencies (default: all)")
+    parser.add_argument("--json", metavar="FILE",
+                        help="also write the results as JSON: omega, gamma, frequencies, lambda (docs/cli.md)")
+    add_backend(parser)
     parser.add_argument("--critical", action="store_true",
                         help="also find the speed where the straight state loses stability, and check it by "
                              "constant-spin runs at 0.95 and 1.05 times it")

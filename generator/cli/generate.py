@@ -4,18 +4,25 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK, add_form, add_method, log
+from .options import EXIT_OK, add_form, add_method, add_modes, command, log
 
 
 def add(sub) -> None:
-    p = sub.add_parser("generate", help="write kernels (C, numpy, metadata) into a directory")
+    p = command(sub, "generate", "write kernels (C, numpy, metadata) into a directory",
+                description="Writes the C and numpy source and the metadata of kernels into a directory: those of "
+                            "one scene (the general kernel and the one specialised to it), or with --all "
+                            "everything generated/ holds.")
     p.add_argument("--all", action="store_true", help="everything generated/ holds")
-    p.add_argument("--out", default=None, help="target directory (default: generated/ with --update, else required)")
-    p.add_argument("--update", action="store_true", help="rewrite generated/ in place")
-    p.add_argument("--scene", default=None, help="scene whose kernels to generate")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="target directory (default: generated/ with --update, else required)")
+    p.add_argument("--update", action="store_true", help="rewrite generated/ in place (implies --all without --scene)")
+    p.add_argument("--scene", default=None, metavar="SCENE",
+                   help="scene whose kernels to generate: cantilever, simply-supported or a TOML scene file "
+                        "(default: cantilever)")
     add_method(p, None)
-    p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2", help="mode counts (default: the scene's)")
-    p.add_argument("--no-specialize", action="store_true", help="only the general kernel")
+    add_modes(p)
+    p.add_argument("--no-specialize", action="store_true",
+                   help="only the general kernel, none specialised to the scene")
     add_form(p)
     p.set_defaults(run=main)
 

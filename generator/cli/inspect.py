@@ -3,14 +3,17 @@ symbols (``--legend``, the same table as docs/legend.md)."""
 from __future__ import annotations
 
 from ..errors import InputError
-from .options import EXIT_OK, add_form, add_method, scene_with_counts
+from .options import EXIT_OK, add_form, add_method, add_modes, add_scene, command, scene_with_counts
 
 
 def add(sub) -> None:
-    p = sub.add_parser("inspect", help="print the derived equations of motion and the op counts")
-    p.add_argument("scene", nargs="?", help="a built-in scene or a TOML file (not needed with --legend)")
+    p = command(sub, "inspect", "print the derived equations of motion and the op counts",
+                description="Prints the equations of motion M qdd = f that the method derives at the counts, in the "
+                            "paper's notation, and the operation counts of the emitted code; or the legend of the "
+                            "symbols (--legend, docs/legend.md).")
+    add_scene(p, "not needed with --legend")
     add_method(p)
-    p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2")
+    add_modes(p)
     p.add_argument("--format", choices=("text", "latex", "markdown"), default="text",
                    help="text (default) or latex (an amsmath align* fragment); markdown only with --legend")
     p.add_argument("--ops", action="store_true", help="only 'ops NAME N' per emitted function")

@@ -1,12 +1,15 @@
-"""What the commands share: the parser with one-line errors, option types, exit codes, the log line."""
+"""What the commands share: the parser with one-line errors and complete help, option types, exit codes, the
+log line."""
 from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
+import textwrap
 
 from ..errors import InputError
-from ..names import check_choice
+from ..names import check_choice, choices
 
 EXIT_OK, EXIT_INPUT, EXIT_FAILED = 0, 2, 3
 
@@ -15,11 +18,84 @@ RUN_FLAGS = {"t_end": "--t-end", "dt_out": "--dt-out", "rtol": "--rtol", "atol":
              "integrator": "--integrator", "max_deflection": "--max-deflection"}
 
 
+def shown(value: object) -> str:
+    """A default as the help shows it: numbers compact (1e-6, 0.01), sequences comma-separated."""
+    if isinstance(value, float):
+        return re.sub(r"e([+-])0*(\d)", lambda m: f"e{m.group(1).replace('+', '')}{m.group(2)}", f"{value:g}")
+    if isinstance(value, (list, tuple)):
+        return ",".join(shown(v) for v in value)
+    return str(value)
+
+
+def stated_default(action: argparse.Action) -> bool:
+    """Whether the help must show the action's default: an option that takes a value and has one (a flag's
+    False, a None and an empty list say nothing)."""
+    return (bool(action.option_strings) and action.nargs != 0 and action.default not in (None, argparse.SUPPRESS)
+            and action.default is not False and action.default != [])
+
+
+def choices_of(action: argparse.Action) -> tuple[str, ...]:
+    """The fixed set of values an action takes: argparse's ``choices`` or those of a :func:`choice` type."""
+    if action.choices is not None and not isinstance(action.choices, dict):
+        return tuple(str(c) for c in action.choices)
+    return tuple(getattr(action.type, "known", ()))
+
+
+def mentions(text: str, word: str) -> bool:
+    """Whether ``word`` stands in ``text`` as a word of its own (not inside another name)."""
+    return re.search(rf"(?<![\w.-]){re.escape(word)}(?![\w-])", text) is not None
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Keeps the line breaks of descriptions and epilogs, and completes each option's help: the values it takes
+    where the text does not name them all, and its default where the text does not state one."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        extra = []
+        names = choices_of(action)
+        if names and not all(mentions(text, n) for n in names):
+            extra.append("one of " + ", ".join(names))
+        if stated_default(action) and "default" not in text:
+            extra.append(f"default: {shown(action.default)}")
+        return text + (f" ({'; '.join(extra)})".replace("%", "%%") if extra else "")
+
+
+def paragraph(text: str) -> str:
+    """Text of an epilog, wrapped to 79 columns and indented by two."""
+    return textwrap.fill(text, 79, initial_indent="  ", subsequent_indent="  ")
+
+
+def listing(rows, width: int = 8) -> str:
+    """(name, text) rows of an epilog: the names in a column ``width`` wide, the texts wrapped beside them."""
+    return "\n".join(textwrap.fill(text, 79, initial_indent=f"  {str(name):{width - 1}s} ",
+                                    subsequent_indent=" " * (width + 2)) for name, text in rows)
+
+
+def exit_status(failed: str, extra=()) -> str:
+    """The exit-status section of an epilog; ``failed`` says when a run exits 3, ``extra`` adds (code, text)."""
+    rows = ((EXIT_OK, "success"),
+            (EXIT_INPUT, "bad input: one line on stderr names the option, or the file and its field; nothing is run"),
+            (EXIT_FAILED, failed), *extra)
+    return "exit status\n" + listing(sorted(rows), 3)
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (no usage dump) and exit status 2."""
+    """argparse with one-line errors (no usage dump), exit status 2, and :class:`HelpFormatter`."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str):  # noqa: D401 - argparse API
         raise InputError(f"{self.prog}: {message}")
+
+
+def command(sub, name: str, summary: str, **kwargs) -> Parser:
+    """A command's parser: ``summary`` is its line in the top-level help and, unless ``description`` is given,
+    the first line of its own."""
+    kwargs.setdefault("description", summary[0].upper() + summary[1:] + ".")
+    return sub.add_parser(name, help=summary, **kwargs)
 
 
 def number(name: str):
@@ -49,9 +125,23 @@ def positive_float(name: str):
     return parse
 
 
-def choice(kind: str, flag: str):
-    """An option type: one of the names of ``kind`` (names.check_choice)."""
-    return lambda text: check_choice(kind, text, flag)
+def run_number(text: str) -> float | str:
+    """An option type for the run options: the number, or the text when it is none, so that the run's one
+    validation (``runtime.simulate.check_run``) judges it and words the error as the API's."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+class choice:  # noqa: N801 - used as an argparse type, like int
+    """An option type: one of the names of ``kind`` (names.check_choice); ``known`` lists them for the help."""
+
+    def __init__(self, kind: str, flag: str) -> None:
+        self.kind, self.flag, self.known = kind, flag, choices(kind)
+
+    def __call__(self, text: str) -> str:
+        return check_choice(self.kind, text, self.flag)
 
 
 def add_method(p, default: str | None = "mixed", repeatable_default: str = "all five") -> None:
@@ -62,18 +152,42 @@ def add_method(p, default: str | None = "mixed", repeatable_default: str = "all 
     names = ", ".join(METHODS)
     if default is None:
         p.add_argument("--method", type=choice("method", "--method"), action="append",
-                       help=f"method: {names} (repeatable; default {repeatable_default})")
+                       help=f"modelling method: {names} (repeatable; default {repeatable_default})")
     else:
         p.add_argument("--method", type=choice("method", "--method"), default=default,
-                       help=f"method: {names} (default {default}; exact is the mixed method with exact geometry, "
-                            "docs/physics.md §10)")
+                       help=f"modelling method: {names} (default {default}; mixed is the paper's mixed-variable "
+                            "method, exact the mixed method with exact geometry, docs/physics.md §10)")
+
+
+def add_modes(p, what: str = "mode counts") -> None:
+    """--modes MU1,MU2,NU1,NU2."""
+    p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2",
+                   help=f"{what}: axial and bending modes mu1, mu2, strain modes nu1, nu2 (integers 1-40; the "
+                        "methods other than mixed and exact use mu1, mu2 only; default: the scene's)")
+
+
+def add_backend(p) -> None:
+    """--backend c|numpy."""
+    p.add_argument("--backend", type=choice("backend", "--backend"), default="c",
+                   help="where the kernel runs: c (compiled; default, falls back to numpy with a warning when no "
+                        "C compiler works) or numpy (generated numpy code)")
 
 
 def add_form(p) -> None:
+    """--form auto|unrolled|tables|quadrature."""
     p.add_argument("--form", type=choice("form", "--form"), default="auto",
                    help="kernel form: unrolled (straight-line code), tables (coefficient tables), quadrature (field "
                         "values at Gauss-Legendre nodes; the exact method's only form), or auto (default: the "
                         "fastest measured at the counts, contract.resolve_form)")
+
+
+def add_scene(p, optional: str | None = None) -> None:
+    """The SCENE argument; ``optional`` says when it may be left out."""
+    text = "cantilever, simply-supported, or the path of a TOML scene file (docs/scenes.md)"
+    if optional is None:
+        p.add_argument("scene", metavar="SCENE", help=text)
+    else:
+        p.add_argument("scene", metavar="SCENE", nargs="?", help=f"{text}; {optional}")
 
 
 def scene_with_counts(args):

@@ -5,29 +5,59 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_FAILED, EXIT_OK, RUN_FLAGS, add_form, add_method, choice, log, positive_float, scene_with_counts
+from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS
+from .options import (EXIT_FAILED, EXIT_OK, RUN_FLAGS, add_backend, add_form, add_method, add_modes, add_scene, choice,
+                      command, exit_status, listing, log, paragraph, run_number, scene_with_counts)
+
+
+def epilog() -> str:
+    """What ``simulate --help`` says after the options: the columns, the integrators and the exit status."""
+    columns = listing((
+        ("t", "time in s: 0, S, 2S, ... up to --t-end, S = --dt-out"),
+        ("u1", "axial displacement in m of the scene's output point, along a1"),
+        ("u2", "transverse (lateral) displacement in m of the output point, along a2"),
+        ("T, V, h", "with --energy: the kinetic and strain energy and the Jacobi integral, in J")), 9)
+    return "\n\n".join((
+        "output: CSV with one header row, then one row per output time\n" + columns + "\n" + paragraph(
+            "u1 and u2 are components in the rotating frame A: a1 along the undeformed beam, a2 normal to it in "
+            "the plane of rotation (docs/physics.md §1); they are the Cartesian displacements for every method. "
+            "The output point is the tip x=L of a cantilever and mid-span x=L/2 of a simply supported beam, "
+            "unless the scene file sets [output] x."),
+        "integrators (--integrator)\n" + listing({**COMPILED_INTEGRATORS, **SCIPY_INTEGRATORS}.items(), 9) + "\n"
+        + paragraph(f"{' and '.join(COMPILED_INTEGRATORS)} are compiled into the C kernel; "
+                    f"{', '.join(SCIPY_INTEGRATORS)} are scipy.integrate.solve_ivp's methods (slower; the "
+                    "reference). Without --integrator: native with the C backend, radau with numpy."),
+        exit_status("the integration failed, the state became non-finite, or the deflection passed "
+                    "--max-deflection: one line on stderr names the time, and the rows up to it are written"),
+        "The command line's contract: docs/cli.md."))
 
 
 def add(sub) -> None:
-    p = sub.add_parser("simulate", help="integrate a scene and write t,u1,u2 as CSV")
-    p.add_argument("scene", help="cantilever, simply-supported, or a TOML scene file")
+    p = command(sub, "simulate", "integrate a scene from rest and write t,u1,u2 as CSV", epilog=epilog())
+    add_scene(p)
     add_method(p)
-    p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2", help="mode counts (default: the scene's)")
-    p.add_argument("--backend", type=choice("backend", "--backend"), default="c",
-                   help="c (default; falls back to numpy without a compiler) or numpy")
-    p.add_argument("--t-end", type=positive_float("--t-end"), help="end time in s (default: the scene's)")
-    p.add_argument("--dt-out", type=positive_float("--dt-out"), default=0.01, help="output step in s")
-    p.add_argument("--rtol", type=positive_float("--rtol"), default=1e-6)
-    p.add_argument("--atol", type=positive_float("--atol"), default=1e-9)
-    p.add_argument("--integrator", type=choice("integrator", "--integrator"),
-                   help="native (compiled Radau IIA; default with C), rodas (compiled Rodas5P), radau, bdf, lsoda, "
-                        "rk45, dop853")
-    p.add_argument("--energy", action="store_true", help="add the columns T, V and the Jacobi integral h")
-    p.add_argument("--no-specialize", action="store_true", help="use the general kernel, not one specialised to the scene")
-    p.add_argument("--out", default="-", help="CSV file, or - for stdout")
+    add_modes(p)
+    add_backend(p)
+    p.add_argument("--t-end", type=run_number, metavar="S",
+                   help="end time in s, at most 1e6 (default: the scene's run.t_end; 30 s for the built-in scenes)")
+    p.add_argument("--dt-out", type=run_number, default=DEFAULT_DT_OUT, metavar="S",
+                   help="output step in s: one CSV row every S seconds, at most 1e7 rows in all")
+    p.add_argument("--rtol", type=run_number, default=DEFAULT_RTOL, metavar="R",
+                   help="relative tolerance of the integrator's local error, 0 < R < 1")
+    p.add_argument("--atol", type=run_number, default=DEFAULT_ATOL, metavar="A",
+                   help="absolute tolerance of the integrator's local error on each state, the modal coordinates "
+                        "and their rates: A > 0")
+    p.add_argument("--integrator", type=choice("integrator", "--integrator"), metavar="NAME",
+                   help="time integrator: native (compiled Radau IIA), rodas (compiled Rodas5P), or scipy's radau, "
+                        "bdf, lsoda, rk45, dop853 (default: native with the C backend, radau with numpy; see below)")
+    p.add_argument("--energy", action="store_true", help="add the columns T, V and the Jacobi integral h (J)")
+    p.add_argument("--no-specialize", action="store_true",
+                   help="use the general kernel, not one specialised to the scene's numbers")
+    p.add_argument("--out", default="-", metavar="FILE", help="the CSV file to write, or - for stdout")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
-    p.add_argument("--max-deflection", type=positive_float("--max-deflection"), default=None,
-                   help="deflection (m) beyond which the run counts as diverged (default: the beam length)")
+    p.add_argument("--max-deflection", type=run_number, default=None, metavar="M",
+                   help="deflection in m at the output point beyond which the run counts as diverged and ends "
+                        "with exit 3 (default: the beam length L)")
     add_form(p)
     p.set_defaults(run=main)
 

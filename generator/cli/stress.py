@@ -5,16 +5,20 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK, log
+from ..names import program
+from .options import EXIT_OK, command, log
 
 
 def add(sub) -> None:
     from ..studies.stress import CASES
 
-    parser = sub.add_parser("stress", help="numerical stability under stress")
+    parser = command(sub, "stress", "numerical stability under stress",
+                     description="Runs the stress cases (many modes, harsh motion, long runs, bad bases, tight and "
+                                 "loose tolerances) and writes the report of docs/stress.md.")
     parser.add_argument("--quick", action="store_true", help="a small subset, well under a minute")
-    parser.add_argument("--out", default="stress-out", help="directory for stress.md and stress.csv")
-    parser.add_argument("--case", action="append", help=f"run only these cases ({', '.join(CASES)}; repeatable)")
+    parser.add_argument("--out", default="stress-out", metavar="DIR", help="directory for stress.md and stress.csv")
+    parser.add_argument("--case", action="append", metavar="CASE",
+                        help=f"run only this case, one of {', '.join(CASES)} (repeatable; default: all)")
     parser.set_defaults(run=main)
 
 
@@ -28,7 +32,7 @@ def main(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out: {str(out)!r} exists and is not a directory")
-    command = "python -m generator stress" + (" --quick" if args.quick else "") + f" --out {args.out}" + "".join(
+    invocation = f"{program()} stress" + (" --quick" if args.quick else "") + f" --out {args.out}" + "".join(
         f" --case {c}" for c in (args.case or []))
     start = time.perf_counter()
     rows = []
@@ -38,6 +42,6 @@ def main(args) -> int:
             log(f"{r.case:16s} {r.setting:58s} {r.outcome:10s} {r.figure}")
         rows += new
     total = time.perf_counter() - start
-    write_report(rows, out, command, total)
-    print(to_markdown(rows, command, total))
+    write_report(rows, out, invocation, total)
+    print(to_markdown(rows, invocation, total))
     return EXIT_OK

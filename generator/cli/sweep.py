@@ -6,17 +6,18 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK
+from .options import EXIT_OK, command
 
 
 def add(sub) -> None:
-    p = sub.add_parser("sweep", help="run a sweep file: a grid, list or Latin hypercube of scenes (docs/sweeps.md)",
-                       description="Runs every point of SWEEP.toml (a base scene and axes of scene fields) with one "
+    p = command(sub, "sweep", "run a sweep file: a grid, list or Latin hypercube of scenes (docs/sweeps.md)",
+                description="Runs every point of SWEEP.toml (a base scene and axes of scene fields) with one "
                                    "general kernel per method, counts and structure, and writes one row per point to "
                                    "OUT/sweep.csv as it finishes, then a figure OUT/sweep.png.")
-    p.add_argument("sweep", help="the sweep file (TOML)")
-    p.add_argument("--out", default="sweep-output", help="output folder (default ./sweep-output)")
-    p.add_argument("--workers", type=int, default=None, help="threads in this process (default: one per core)")
+    p.add_argument("sweep", metavar="SWEEP.toml", help="the sweep file (TOML; docs/sweeps.md)")
+    p.add_argument("--out", default="sweep-output", metavar="DIR", help="output folder (default ./sweep-output)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="threads in this process (default: one per core)")
     p.add_argument("--resume", action="store_true", help="skip the points already in OUT/sweep.csv")
     p.add_argument("--dask", default=None, metavar="local|ADDRESS",
                    help="run on a dask.distributed LocalCluster (local) or on the scheduler at ADDRESS "

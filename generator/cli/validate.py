@@ -5,7 +5,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..names import METHODS
-from .options import EXIT_OK, add_method, log, positive_float
+from .options import EXIT_OK, add_method, add_modes, command, log, positive_float
 
 LEVELS_HELP = ("Exudyn's refinement ladder as ELEMENTS/STEP pairs, coarse to fine (default "
                "8/2e-3,16/1e-3,32/5e-4,64/2.5e-4,128/1.25e-4: about 4 min of CPU on the cantilever)")
@@ -28,20 +28,21 @@ def _levels(text: str) -> tuple[tuple[int, float], ...]:
 
 
 def add(sub) -> None:
-    p = sub.add_parser("validate", help="every method against a geometrically exact reference (Exudyn ANCF)",
-                       description="Compares each method's run with the converged response of a geometrically exact "
+    p = command(sub, "validate", "every method against a geometrically exact reference (Exudyn ANCF)",
+                description="Compares each method's run with the converged response of a geometrically exact "
                                    "finite-element model of the same scene: a committed reference curve where one "
                                    "matches the scene's physics, else an Exudyn run made now (pip install -e "
                                    "\".[validate]\").")
-    p.add_argument("scene", nargs="?", help="cantilever, simply-supported, a scene of docs/validation/scenes "
-                                            "(e.g. cantilever-spin-up-2s), or a TOML scene file")
+    p.add_argument("scene", metavar="SCENE", nargs="?",
+                   help="cantilever, simply-supported, a scene of docs/validation/scenes (e.g. "
+                        "cantilever-spin-up-2s), or a TOML scene file; not needed with --docs")
     add_method(p, None)
-    p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2", help="mode counts (default: the scene's)")
+    add_modes(p)
     p.add_argument("--reference", choices=("auto", "committed", "exudyn"), default="auto",
                    help="auto (default): the committed curve if one matches, else Exudyn; committed: only a "
                         "committed curve; exudyn: compute it now")
-    p.add_argument("--levels", type=_levels, default=None, help=LEVELS_HELP)
-    p.add_argument("--rtol", type=positive_float("--rtol"), default=None,
+    p.add_argument("--levels", type=_levels, default=None, metavar="E/S,E/S,...", help=LEVELS_HELP)
+    p.add_argument("--rtol", type=positive_float("--rtol"), default=None, metavar="R",
                    help="relative tolerance of the runs (default 1e-8: far below the model errors)")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="directory for SCENE.md (the table) and SCENE.png (default: ./validation; with --docs, the "

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.printing.str import StrPrinter
 
+from ..names import program
 from ..symbolic.derive import derive
 
 
@@ -368,7 +369,7 @@ def equations_text(system, fmt: str = "text") -> str:
                       "p: strain coordinates)")
     else:
         header.append("M qdd = f")
-    header.append("symbols: python -m generator inspect --legend (docs/legend.md)")
+    header.append(f"symbols: {program()} inspect --legend (docs/legend.md)")
     if fmt == "latex":
         header.append(r"LaTeX: needs \usepackage{amsmath}")
         return equations_latex(system, header)

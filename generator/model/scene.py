@@ -112,9 +112,13 @@ def _check_name(value: object) -> str:
 
 
 def _check_counts(field: str, values: object) -> tuple[int, int, int, int]:
+    """Four counts in 1..40, whether they come from a scene file, the API or the command line (one wording)."""
     if not isinstance(values, (list, tuple)) or len(values) != 4:
-        size = f" ({len(values)} items)" if isinstance(values, (list, tuple)) else f" ({_type_name(values)})"
-        raise InputError(f"{field} must be a list of 4 integers [mu1, mu2, nu1, nu2], got {_show(values)}{size}")
+        if isinstance(values, (list, tuple)):
+            shown, size = _show(list(values)), f"{len(values)} item{'' if len(values) == 1 else 's'}"
+        else:
+            shown, size = _show(values), _type_name(values)
+        raise InputError(f"{field} must be 4 integers mu1, mu2, nu1, nu2, got {shown} ({size})")
     low, high = COUNT_RANGE
     for k, (label, c) in enumerate(zip(COUNT_NAMES, values)):
         if isinstance(c, bool) or not isinstance(c, int) or not low <= c <= high:
@@ -313,12 +317,20 @@ def builtin(name: str) -> Scene:
 
 
 # ------------------------------------------------------------------------------------------ TOML files
+def _count_item(text: str) -> int | float | str:
+    """One item of ``"MU1,MU2,NU1,NU2"``: an integer or a number where it reads as one (ASCII digits only),
+    else the text, so that the counts' one check words the error as for a scene file or the API."""
+    if re.fullmatch(r"\s*[+-]?[0-9]{1,12}\s*", text, re.ASCII):
+        return int(text)
+    if re.fullmatch(r"\s*[+-]?(?:[0-9]{1,12}\.?[0-9]{0,12}|\.[0-9]{1,12})(?:[eE][+-]?[0-9]{1,3})?\s*", text, re.ASCII):
+        return float(text)
+    return text.strip()
+
+
 def parse_counts(text: str, field: str = "--modes") -> Counts:
     """``"MU1,MU2,NU1,NU2"`` (a command-line option) as validated Counts."""
-    parts = text.split(",") if isinstance(text, str) else []
-    if len(parts) != 4 or not all(re.fullmatch(r"\s*[0-9]{1,3}\s*", p, re.ASCII) for p in parts):
-        raise InputError(f"{field} must be MU1,MU2,NU1,NU2 (four integers), got {_show(text)}")
-    return Counts(*_check_counts(field, [int(p) for p in parts]))
+    items = [_count_item(p) for p in text.split(",")] if isinstance(text, str) else text
+    return Counts(*_check_counts(field, items))
 
 
 def counts_from(value, field: str = "counts") -> Counts:

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.scene import MAX_T_END
-from ..names import COMPILED_INTEGRATORS, SCIPY_INTEGRATORS, check_choice
+from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS, check_choice
 from .abi import ADDRESS, address, c_function
 from .integrators import LOOPS
 from .kernel import RuntimeKernel
@@ -30,17 +30,21 @@ from .params import parameter_values
 SCIPY_METHODS = {"radau": "Radau", "bdf": "BDF", "lsoda": "LSODA", "rk45": "RK45", "dop853": "DOP853"}
 #: Most output rows a run may write (each row is a few dozen bytes of CSV).
 MAX_ROWS = 10_000_000
-DEFAULT_DT_OUT = 0.01
-DEFAULT_RTOL, DEFAULT_ATOL = 1e-6, 1e-9
 
 #: Field names of the run options, as the API spells them; the command line passes its flag names instead.
 API_FIELDS = {"t_end": "t_end", "dt_out": "dt_out", "rtol": "rtol", "atol": "atol", "integrator": "integrator",
               "max_deflection": "max_deflection"}
 
 
+def _shown(value) -> str:
+    """A value as an error shows it: a number as %g (the command line's 0.0 and the API's 0 alike), else repr."""
+    number = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
+    return f"{value:g}" if number else repr(value)
+
+
 def _positive(field: str, value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
-        raise InputError(f"{field}: must be a finite positive number, got {value!r}")
+        raise InputError(f"{field}: must be a finite positive number, got {_shown(value)}")
     return float(value)
 
 

@@ -1,4 +1,4 @@
-"""A corpus of bad inputs driven through the command line (interface.md, exit status 2).
+"""A corpus of bad inputs driven through the command line (docs/cli.md, exit status 2).
 
 Every case must exit 2 with ONE line on stderr that names the offending field, no traceback, nothing on
 stdout, and must leave the kernel cache empty or holding only valid entries (no partial or corrupt kernel).

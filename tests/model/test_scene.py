@@ -88,7 +88,8 @@ t_end = 12.5
 
 
 def test_every_key_of_a_full_file_is_read(tmp_path: Path) -> None:
-    """Each key of interface.md lands in its field; an integer where a float is wanted becomes a float."""
+    """Each key of a scene file (docs/cli.md, docs/scenes.md) lands in its field; an integer where a float is
+    wanted becomes a float."""
     s = load_scene(write(tmp_path, FULL))
     assert s.name == "test_beam-2.v1"
     assert s.beam == Beam(rho=2.5, E=2.1e11, A=1.0e-3, I=3.0e-7, L=8.0) and isinstance(s.beam.L, float)

@@ -101,8 +101,10 @@ def _cli_md_sections() -> dict[str, str]:
 
 @pytest.mark.parametrize("name", sorted(commands()))
 def test_docs_cli_md_names_every_option_of_the_command(name):
-    section = _cli_md_sections().get(name)
+    sections = _cli_md_sections()
+    section = sections.get(name)
     assert section, f"docs/cli.md has no section for {name}"
+    section += sections["every"]  # the options every command has
     missing = [a.option_strings[-1] for a in arguments(commands()[name])
                if a.option_strings and not mentions(section, a.option_strings[-1])]
     assert not missing, f"docs/cli.md, section {name}: not documented: {', '.join(missing)}"

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..names import FORMS
-from .options import log
+from .options import add_figure_format, figure_formats, log
 
 
 def add(sub) -> None:
@@ -42,6 +42,7 @@ def add(sub) -> None:
                         help="instead: sweep throughput, threads and Dask (about a minute; Dask needs the dask extra)")
     parser.add_argument("--specialization", action="store_true",
                         help="instead: general against specialised kernels (op counts, per-call cost, 30 s runs)")
+    add_figure_format(parser)
     parser.set_defaults(run=main)
 
 
@@ -50,11 +51,10 @@ def main(args) -> int:
     from ..studies.bench.kernels import kernel_study
     from ..studies.bench.report import kernel_tables, plot, tables
 
+    formats = figure_formats(args.formats)
     if args.repeats < 1:
         raise InputError(f"--repeats: must be at least 1, got {args.repeats}")
     if args.sweep:
-        import json
-
         from ..studies.bench import sweep as sweep_bench
         from ..studies.sweep.distributed import dask_available
 
@@ -133,7 +133,7 @@ def main(args) -> int:
             if args.json:
                 Path(args.json).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
             (out / "bench.md").write_text(tables(result))
-            plot(result, out)
+            plot(result, out, formats)
         return 0
     if args.timeout is not None:
         wp.TIMEOUT_S = float(args.timeout)
@@ -148,7 +148,7 @@ def main(args) -> int:
     result = wp.study(quick=args.quick, repeats=args.repeats, lambdify=not args.no_lambdify, explicit=args.explicit,
                       partial=out / "bench.partial.json", cases=cases, log=log)
     _write(out, args.json or out / "bench.json", result, tables(result))
-    plot(result, out)
+    plot(result, out, formats)
     return 0
 
 

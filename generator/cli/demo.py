@@ -5,7 +5,7 @@ import math
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK, choice, log, quiet
+from .options import EXIT_OK, add_figure_format, choice, figure_formats, log, quiet
 
 
 def add(sub) -> None:
@@ -21,29 +21,9 @@ def add(sub) -> None:
                    help="also copy the figures into docs/figures/ of the source tree (as the README shows them)")
     p.add_argument("--study", choices=("convergence", "strain-basis", "all"),
                    help="run the mode-convergence and/or strain-basis study instead (docs/convergence.md)")
-    p.add_argument("--format", action="append", metavar="png|pdf|svg", dest="formats",
-                   help="figure format: png (default), pdf or svg; repeat it or give a comma-separated list "
-                        "(--format png,pdf) for several")
+    add_figure_format(p)
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(run=main)
-
-
-def figure_formats(values: list[str] | None) -> tuple[str, ...]:
-    """The --format values (repeated and/or comma-separated) as figure formats, in order; png when none."""
-    from ..studies.figures import DEFAULT_FORMATS, FORMATS
-
-    if not values:
-        return DEFAULT_FORMATS
-    out: list[str] = []
-    for value in values:
-        for part in value.split(","):
-            name = part.strip().lower()
-            if name not in FORMATS:
-                raise InputError(f"--format: must be {', '.join(FORMATS[:-1])} or {FORMATS[-1]} (repeated or "
-                                 f"comma-separated), got {part.strip()!r}")
-            if name not in out:
-                out.append(name)
-    return tuple(out)
 
 
 def main(args) -> int:

@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK, add_method, choice, log
+from .options import EXIT_OK, add_figure_format, add_method, choice, figure_formats, log
 
 
 def _omegas(text: str) -> list[float]:
@@ -37,6 +37,7 @@ def add(sub) -> None:
                              "constant-spin runs at 0.95 and 1.05 times it")
     parser.add_argument("--campbell", metavar="DIR",
                         help="write the Campbell diagrams of both paper scenes into DIR (no SCENE needed)")
+    add_figure_format(parser)
     parser.set_defaults(run=main)
 
 
@@ -46,11 +47,12 @@ def main(args) -> int:
     from ..model.scene import load_scene, parse_counts, with_counts
     from ..studies.campbell import campbell, critical_report, format_table
 
+    formats = figure_formats(args.formats)
     if args.campbell:
         out = Path(args.campbell)
         if not out.is_dir():
             raise InputError(f"--campbell: directory {args.campbell!r} does not exist")
-        for p in campbell(out, backend=args.backend):
+        for p in campbell(out, backend=args.backend, formats=formats):
             log(f"wrote {p}")
         if args.scene is None:
             return EXIT_OK

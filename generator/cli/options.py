@@ -76,6 +76,32 @@ def add_form(p) -> None:
                         "fastest measured at the counts, contract.resolve_form)")
 
 
+def add_figure_format(p) -> None:
+    """--format png|pdf|svg: the format(s) of the figures a command writes (one file per format, same name); the
+    one definition every figure-writing command reuses. Read it with :func:`figure_formats`."""
+    p.add_argument("--format", action="append", metavar="png|pdf|svg", dest="formats",
+                   help="figure format: png (default), pdf or svg; repeat it or give a comma-separated list "
+                        "(--format png,pdf) for several")
+
+
+def figure_formats(values: list[str] | None) -> tuple[str, ...]:
+    """The --format values (repeated and/or comma-separated) as figure formats, in order; png when none."""
+    from ..studies.figures import DEFAULT_FORMATS, FORMATS
+
+    if not values:
+        return DEFAULT_FORMATS
+    out: list[str] = []
+    for value in values:
+        for part in value.split(","):
+            name = part.strip().lower()
+            if name not in FORMATS:
+                raise InputError(f"--format: must be {', '.join(FORMATS[:-1])} or {FORMATS[-1]} (repeated or "
+                                 f"comma-separated), got {part.strip()!r}")
+            if name not in out:
+                out.append(name)
+    return tuple(out)
+
+
 def scene_with_counts(args):
     """The scene of ``args.scene``, with ``args.modes`` if given."""
     from ..model.scene import load_scene, parse_counts, with_counts

@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK
+from .options import EXIT_OK, add_figure_format, figure_formats
 
 
 def add(sub) -> None:
@@ -22,6 +22,7 @@ def add(sub) -> None:
                    help="run on a dask.distributed LocalCluster (local) or on the scheduler at ADDRESS "
                         "(pip install -e \".[dask]\")")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_figure_format(p)
     p.set_defaults(run=main)
 
 
@@ -30,6 +31,7 @@ def main(args) -> int:
     from ..studies.sweep.run import rate_text, read_table, run_sweep
     from ..studies.sweep.spec import read_sweep
 
+    formats = figure_formats(args.formats)
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers: must be at least 1, got {args.workers}")
     if args.dask is not None:
@@ -57,7 +59,7 @@ def main(args) -> int:
     summary = run_sweep(spec, out, workers=args.workers, resume=args.resume, progress=progress, dask=args.dask)
     rows = read_table(summary["path"])
     written = figure(rows, spec.axis_names, spec.kind, out / "sweep.png",
-                     f"sweep of {spec.base_name} ({spec.method} method unless an axis sets it): peak |u2|")
+                     f"sweep of {spec.base_name}: peak |u2| at the output point", formats)
     bad = sum(1 for r in rows if r.get("status") != "ok")
     print(f"{summary['ran']} points run, {summary['skipped']} already done, of {summary['points']}; "
           f"{bad} diverged or failed; {summary['wall_s']:.2f} s; kernels: {len(summary['kernels'])} "

@@ -5,7 +5,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..names import METHODS
-from .options import EXIT_OK, add_method, log, positive_float
+from .options import EXIT_OK, add_figure_format, add_method, figure_formats, log, positive_float
 
 LEVELS_HELP = ("Exudyn's refinement ladder as ELEMENTS/STEP pairs, coarse to fine (default "
                "8/2e-3,16/1e-3,32/5e-4,64/2.5e-4,128/1.25e-4: about 4 min of CPU on the cantilever)")
@@ -51,6 +51,7 @@ def add(sub) -> None:
     p.add_argument("--docs", action="store_true",
                    help="instead: the whole study of docs/validation.md (all committed scenes, the exact method's "
                         "convergence with the mode count) into --out")
+    add_figure_format(p)
     p.set_defaults(run=main)
 
 
@@ -58,6 +59,7 @@ def main(args) -> int:
     from ..model.scene import parse_counts
     from ..studies import validation as study
 
+    formats = figure_formats(args.formats)
     if args.docs:
         from ..paths import PACKAGE
         from ..studies.validation_docs import write_docs
@@ -65,7 +67,7 @@ def main(args) -> int:
         out = Path(args.out) if args.out else PACKAGE.parent / "docs"
         if not out.is_dir():
             raise InputError(f"--docs: no docs directory at {out} (give --out DIR)")
-        for path in write_docs(out, log=log):
+        for path in write_docs(out, log=log, formats=formats):
             log(f"wrote {path}")
         return EXIT_OK
     if args.scene is None:
@@ -76,7 +78,7 @@ def main(args) -> int:
     rtol = args.rtol if args.rtol is not None else study.RTOL
     v = study.validate(scene, methods=tuple(args.method or METHODS), counts=counts, source=args.reference,
                        rtol=rtol, atol=rtol * 1e-2, log=log, levels=args.levels)
-    text, files = study.write_report(v, out)
+    text, files = study.write_report(v, out, formats)
     if args.save_reference:
         from ..validation.reference import write
 

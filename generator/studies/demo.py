@@ -263,8 +263,8 @@ def scene_figure(scene, runs: dict[str, MethodRun], reference=None):
     ax.set_ylim(lo, hi)
     ax.set_xlim(0.0, t_max)
     ax.set_ylabel(f"u2 (m) at the {where}, x = {scene.output_x:g} m\ntransverse deflection in the rotating frame A")
-    ax.set_title(f"{scene.name}, {where}: spin-up to {scene.motion.Omega_s:g} rad/s"
-                 + (f" (cf. the paper's {paper})" if paper else ""), fontsize=10, pad=40)
+    ax.set_title(f"{scene.name}: spin-up to {scene.motion.Omega_s:g} rad/s in {scene.motion.T_s:g} s, "
+                 f"modes {scene.counts}" + (f" (cf. the paper's {paper})" if paper else ""), fontsize=10, pad=40)
     ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=8.5, frameon=False,
               handlelength=3.6, columnspacing=1.6, borderaxespad=0.3)
     axlog.set_ylabel("|u2| (m) in frame A\nlog scale")

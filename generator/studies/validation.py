@@ -138,40 +138,79 @@ def table(v: Validation) -> str:
 
 
 def figure(v: Validation, path: Path, formats=DEFAULT_FORMATS) -> list[Path]:
-    """u2 of the reference and of every method against t, and |Δu2| / peak on a log panel below."""
+    """u2 of the reference and of every method against t, and |Δu2| / peak on a log panel below; the methods in
+    the demo's styles (generator/studies/demo.py STYLES: apart in greyscale too). A method that leaves the linear
+    panel's range is clipped there, and a label inside the axes says when (to 0.01 s)."""
     import numpy as np
+
+    from .demo import REFERENCE_STYLE, STYLES, TIME_FORMAT, _marks
+    from .figures import curve_points, place_label
 
     plt = pyplot()
     ref = v.reference
-    fig, (ax, axe) = plt.subplots(2, 1, figsize=(7.5, 6.4), sharex=True, gridspec_kw=dict(height_ratios=[3, 1.6]))
-    ax.plot(ref.t, ref.u2, color="0.55", linewidth=5.0, alpha=0.55, label="reference (Exudyn ANCF)", zorder=1)
+    fig, (ax, axe) = plt.subplots(2, 1, figsize=(7.5, 6.6), sharex=True, gridspec_kw=dict(height_ratios=[3, 1.6]))
+    curves = ax.plot(ref.t, ref.u2, label="reference (Exudyn ANCF)", **REFERENCE_STYLE)
     lo, hi = float(np.min(ref.u2)), float(np.max(ref.u2))
     span = hi - lo or 1.0
+    lo, hi = lo - 0.3 * span, hi + 0.3 * span
+    leaves = []
     for m, r in v.runs.items():
         res = r.result
         k = min(len(res.t), len(ref.t))
-        u2 = np.where((res.u2 > lo - 0.3 * span) & (res.u2 < hi + 0.3 * span), res.u2, np.nan)
-        width = 1.6 if m == "exact" else 1.0
-        ax.plot(res.t, u2, color=COLOURS.get(m), linewidth=width, label=LABELS.get(m, m), zorder=3)
+        inside = (res.u2 >= lo) & (res.u2 <= hi)
+        style = dict(STYLES.get(m, dict(color=COLOURS.get(m), linestyle="-", linewidth=1.0)), markevery=_marks(m, res.t))
+        curves += ax.plot(res.t, np.where(inside, res.u2, np.nan), label=LABELS.get(m, m), **style)
+        out = np.nonzero(~inside)[0]
+        if len(out):
+            colour = style["color"]
+            back = np.nonzero(inside[out[0]:])[0]  # where it comes back into the range, if it does
+            edge = lo if not np.isfinite(res.u2[out[0]]) or res.u2[out[0]] < lo else hi
+            leaves.append((m, float(res.t[out[0]]), float(res.t[out[0] + back[0]]) if len(back) else None, colour,
+                           edge))
+            ax.plot([res.t[out[0]]], [edge], marker="v" if edge == lo else "^", color=colour, ms=8, clip_on=False,
+                    linestyle="none", zorder=6)
         err = np.abs(res.u2[:k] - ref.u2[:k]) / ref.peak_u2
-        axe.semilogy(res.t[:k], np.maximum(err, 1e-12), color=COLOURS.get(m), linewidth=width)
+        # thinner on the log panel, where the error curves dip and overlap
+        axe.semilogy(res.t[:k], np.maximum(err, 1e-12), **dict(style, markevery=_marks(m, res.t[:k]),
+                                                               linewidth=min(style.get("linewidth", 1.0), 1.2)))
         if not r.deviation.completed and k:
-            axe.plot([res.t[k - 1]], [max(err[-1], 1e-12)], marker="x", color=COLOURS.get(m), ms=7, linestyle="none")
-    ax.set_ylim(lo - 0.3 * span, hi + 0.3 * span)
+            axe.plot([res.t[k - 1]], [max(err[-1], 1e-12)], marker="x", color=style["color"], ms=7, linestyle="none")
+    ax.set_ylim(lo, hi)
     ax.set_xlim(0.0, float(ref.t[-1]))
     where = "tip" if v.scene.supports == "cantilever" else "midpoint"
-    ax.set_ylabel(f"u2 (m) at the {where}, x = {v.scene.output_x:g} m")
+    ax.set_ylabel(f"u2 (m) at the {where}, x = {v.scene.output_x:g} m\ntransverse deflection in the rotating frame A")
     m = v.scene.motion
+    counts = sorted({",".join(map(str, r.deviation.counts)) for r in v.runs.values()})
     ax.set_title(f"{v.scene.name}: {m.profile} to {m.Omega_s:g} rad/s"
-                 + (f" in {m.T_s:g} s" if m.profile == "spin-up" else ""), fontsize=10, pad=34)
-    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=8, frameon=False)
-    axe.set_ylabel("|Δu2| / peak |u2|")
+                 + (f" in {m.T_s:g} s" if m.profile == "spin-up" else "")
+                 + (f", modes {counts[0]}" if len(counts) == 1 else "") + ", against the reference",
+                 fontsize=10, pad=40)
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=8.5, frameon=False,
+              handlelength=3.6, columnspacing=1.6, borderaxespad=0.3)
+    axe.set_ylabel("|Δu2| / peak |u2| of the\nreference, frame A, log scale")
     axe.set_xlabel("t (s)")
     axe.set_ylim(1e-8, 10.0)
+    marks = []
     for a in (ax, axe):
         a.grid(True, linewidth=0.4, alpha=0.5)
         if m.profile == "spin-up":
-            a.axvline(m.T_s, color="0.6", linewidth=0.8, linestyle=(0, (4, 3)), zorder=0)
+            marks.append(a.axvline(m.T_s, color="0.6", linewidth=0.8, linestyle=(0, (4, 3)), zorder=0))
+    fig.tight_layout()
+    if leaves:  # one label inside the axes, in the free spot nearest the first exit
+        def when(t: float) -> str:
+            return f"t = {TIME_FORMAT.format(t)} s"
+
+        text = "\n".join(f"{LABELS.get(name, name).split(' (')[0]} " + (f"leaves the axes at {when(t)}" if back is None
+                                                                         else f"off the axes from {when(t)} to {when(back)}")
+                         for name, t, back, _, _ in leaves)
+        label = ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="left", va="bottom", fontsize=8.5,
+                        color=leaves[0][3] if len(leaves) == 1 else "0.2", zorder=7,
+                        bbox=dict(facecolor="white", edgecolor="none", alpha=0.85, pad=1.5))
+        first = min(leaves, key=lambda x: x[1])
+        below = first[4] == lo
+        near = ax.transData.transform((first[1], first[4]))  # beside the first exit, on its side of the axes
+        place_label(ax, label, curve_points(curves), near=(near[0] + 30.0, near[1] + (30.0 if below else -30.0)),
+                    anchor=(0.0, 0.0 if below else 1.0), crossable=curve_points(marks[:1]))
     return save(fig, path, formats=formats)
 
 

@@ -150,3 +150,152 @@ def test_demo_curves_stay_apart_in_greyscale_and_none_is_dotted(figure):
     assert "(m)" in ax.get_ylabel() and "rotating frame A" in ax.get_ylabel()
     assert "(m)" in axlog.get_ylabel() and "frame A" in axlog.get_ylabel()
     assert axlog.get_xlabel() == "t (s)"
+    assert "modes 5,5,5,5" in ax.get_title() and "spin-up to 6 rad/s in 15 s" in ax.get_title()
+
+
+# ------------------------------------------------------------------------------------------------ every command
+FIGURE_COMMANDS = (["demo"], ["bench"], ["frequencies", "cantilever"], ["validate", "cantilever"],
+                   ["sweep", "s.toml"])
+
+
+@pytest.mark.parametrize("command", FIGURE_COMMANDS, ids=lambda c: c[0])
+def test_every_figure_writing_command_takes_the_shared_format_option(command):
+    from generator.cli import build_parser
+    from generator.cli.options import figure_formats as shared
+
+    args = build_parser().parse_args(command + ["--format", "pdf,svg", "--format", "png"])
+    assert shared(args.formats) == ("pdf", "svg", "png")
+    assert shared(build_parser().parse_args(command).formats) == ("png",)
+    assert figure_formats is shared  # the demo's name is the shared definition, not a copy
+
+
+def test_bench_replots_committed_json_in_each_format(tmp_path):
+    """bench --from-json on the committed quick study writes the work-precision figure once per format."""
+    from generator.paths import REPO_DOCS
+
+    out = tmp_path / "out"
+    out.mkdir()
+    assert cli_main(["bench", "--from-json", str(REPO_DOCS / "bench-quick.json"), "--out", str(out),
+                     "--format", "png,pdf,svg"]) == 0
+    for fmt in ("png", "pdf", "svg"):
+        path = out / f"work_precision_cantilever_5_5_5_5.{fmt}"
+        assert path.read_bytes()[:64].lstrip().startswith(HEADERS[fmt]), path
+    svg = (out / "work_precision_cantilever_5_5_5_5.svg").read_text()
+    assert "<svg" in svg[:2000] and "frame A" in svg  # the axis label names the frame
+
+
+# ------------------------------------------------------------------------------------------------ validation figure
+def _keep(kept: dict):
+    """A stand-in for figures.save that keeps the figure (laid out, not closed) in ``kept`` and writes nothing."""
+    def save(fig, path, dpi=120, formats=("png",)):
+        fig.tight_layout()
+        kept["fig"] = fig
+        return []
+
+    return save
+
+
+def _validation(tmp_path):
+    """A synthetic Validation of the simply-supported scene: the reference, a method on it, one that leaves the
+    axes and comes back (HDV), and one that leaves for good and stops (CL)."""
+    from generator.studies import validation
+
+    scene = builtin("simply-supported")
+    t = np.round(np.arange(0.0, 30.0 + 1e-9, 0.01), 2)
+    u2 = -0.12 * np.sin(np.pi * np.clip(t, 0, 15) / 30) - 0.01 * np.sin(8 * t) * (t > 2)
+    ref = SimpleNamespace(t=t, u1=np.zeros_like(t), u2=u2, peak_u2=float(np.max(np.abs(u2))))
+    hdv = u2 - 0.9 * np.exp(-((t - 6.0) / 2.5) ** 2)
+    t_cl = t[t <= 7.99]
+
+    def run(m, tt, y, completed=True):
+        dev = SimpleNamespace(counts=(5, 5, 6, 5), completed=completed, message="")
+        return SimpleNamespace(result=SimpleNamespace(t=tt, u2=y), deviation=dev, cpu_s=0.1)
+
+    runs = {"mixed": run("mixed", t, u2 * 1.001), "hdv": run("hdv", t, hdv),
+            "cl": run("cl", t_cl, u2[: len(t_cl)] - 0.02 * np.expm1(0.9 * t_cl), completed=False)}
+    return validation.Validation(scene, ref, "committed", runs)
+
+
+def test_validation_figure_names_the_frame_labels_exits_to_0_01_s_inside_the_axes(tmp_path, monkeypatch):
+    from generator.studies import validation
+
+    v = _validation(tmp_path)
+    kept = {}
+    monkeypatch.setattr(validation, "save", _keep(kept))
+    validation.figure(v, tmp_path / "v.png")
+    fig = kept["fig"]
+    fig.canvas.draw()
+    ax, axe = fig.axes[0], fig.axes[1]
+    assert "(m)" in ax.get_ylabel() and "rotating frame A" in ax.get_ylabel()
+    assert "frame A" in axe.get_ylabel() and axe.get_xlabel() == "t (s)"
+    assert "modes 5,5,6,5" in ax.get_title()
+    texts = _texts(ax)
+    assert len(texts) == 1
+    words = texts[0].get_text()
+    assert "CL leaves the axes at t = " in words and "HDV off the axes from t = " in words, words
+    times = re.findall(r"t = (\S+) s", words)
+    assert len(times) == 3 and all(re.fullmatch(r"\d+\.\d\d", x) for x in times), times
+    renderer = fig.canvas.get_renderer()
+    frame, box = ax.get_window_extent(renderer), texts[0].get_window_extent(renderer)
+    assert min(box.x0 - frame.x0, frame.x1 - box.x1, box.y0 - frame.y0, frame.y1 - box.y1) >= 4.0
+    # no method is a dotted line, and the methods differ in dashes, marker or width (not only in colour)
+    looks = set()
+    for line in ax.lines:
+        if line.get_label() in validation.LABELS.values():
+            _, dashes = line._unscaled_dash_pattern
+            assert not dashes or max(dashes[::2]) >= 3.0, (line.get_label(), dashes)
+            looks.add((tuple(dashes or ()), line.get_marker(), round(line.get_linewidth(), 1)))
+    assert len(looks) == 3, looks
+    pyplot().close(fig)
+
+
+def test_validation_figure_writes_each_format(tmp_path):
+    from generator.studies import validation
+
+    written = validation.figure(_validation(tmp_path), tmp_path / "v.png", formats=("png", "pdf", "svg"))
+    assert [p.suffix for p in written] == [".png", ".pdf", ".svg"]
+    for path in written:
+        assert path.read_bytes()[:64].lstrip().startswith(HEADERS[path.suffix[1:]]), path
+
+
+# ------------------------------------------------------------------------------------------------ sweep figure
+def _sweep_rows():
+    rows = []
+    for i, om in enumerate((2.0, 4.0, 6.0)):
+        for j, ts in enumerate((5.0, 10.0)):
+            ok = not (om == 6.0 and ts == 5.0)
+            rows.append({"motion.Omega_s": om, "motion.T_s": ts, "peak_abs_u2": 0.1 * om / ts if ok else None,
+                         "status": "ok" if ok else "diverged", "method": "exact", "counts": "5,5,5,5"})
+    return rows
+
+
+def test_sweep_figure_labels_axes_in_words_with_units_and_the_frame(tmp_path, monkeypatch):
+    from generator.studies.sweep import report
+
+    kept = {}
+    monkeypatch.setattr(report, "save", _keep(kept))
+    report.figure(_sweep_rows(), ["motion.Omega_s", "motion.T_s"], "grid", tmp_path / "s.png", "sweep of cantilever")
+    fig = kept["fig"]
+    ax, bar = fig.axes[0], fig.axes[1]
+    assert ax.get_xlabel() == "spin-up time T_s (s), motion.T_s"
+    assert ax.get_ylabel() == "final spin rate Ω_s (rad/s), motion.Omega_s"
+    assert "(m)" in bar.get_ylabel() and "rotating frame A" in bar.get_ylabel()
+    title = ax.get_title()
+    assert "method exact" in title and "modes 5,5,5,5" in title and "6 points, 1 diverged or failed" in title
+    # one axis: lines, the same labels
+    kept.clear()
+    report.figure([r for r in _sweep_rows() if r["motion.T_s"] == 10.0], ["motion.Omega_s"], "grid",
+                  tmp_path / "l.png", "sweep")
+    ax = kept["fig"].axes[0]
+    assert ax.get_xlabel().startswith("final spin rate Ω_s (rad/s)") and "rotating frame A" in ax.get_ylabel()
+    pyplot().close("all")
+
+
+def test_sweep_figure_writes_each_format(tmp_path):
+    from generator.studies.sweep import report
+
+    written = report.figure(_sweep_rows(), ["motion.Omega_s", "motion.T_s"], "grid", tmp_path / "s.png", "sweep",
+                            formats=("svg", "pdf", "png"))
+    assert [p.name for p in written] == ["s.svg", "s.pdf", "s.png"]
+    for path in written:
+        assert path.read_bytes()[:64].lstrip().startswith(HEADERS[path.suffix[1:]]), path

@@ -299,3 +299,24 @@ def test_sweep_figure_writes_each_format(tmp_path):
     assert [p.name for p in written] == ["s.svg", "s.pdf", "s.png"]
     for path in written:
         assert path.read_bytes()[:64].lstrip().startswith(HEADERS[path.suffix[1:]]), path
+
+
+# ------------------------------------------------------------------------------------------------ convergence figure
+def test_convergence_figure_names_the_frame_and_writes_each_format(tmp_path):
+    """The mode-convergence figure from synthetic runs (the study itself takes minutes): the frame named, the
+    spin-up's end to 0.01 s, every format written."""
+    from generator.studies import convergence
+
+    t = np.round(np.arange(0.0, 30.0 + 1e-9, 0.05), 2)
+    studies = []
+    for name in ("cantilever", "simply-supported"):
+        curves = {n: ("%d,%d,%d,%d" % (n, n, n, n), SimpleNamespace(t=t, table=np.column_stack(
+            [t, 0 * t, -0.5 * (1 + 0.1 / n) * np.sin(np.pi * np.clip(t, 0, 15) / 15) ** 2]))) for n in (1, 2, 3, 5, 10)}
+        rows = [dict(n=n, diff_spin=1e-2 / n ** 2, diff_all=2e-2 / n ** 2) for n in (1, 2, 3, 5, 10)]
+        studies.append(dict(scene=builtin(name), curves=curves, rows=rows))
+    written = convergence.plot_convergence(studies, tmp_path / "c.png", formats=("png", "svg"))
+    assert [p.suffix for p in written] == [".png", ".svg"]
+    for path in written:
+        assert path.read_bytes()[:64].lstrip().startswith(HEADERS[path.suffix[1:]]), path
+    svg = written[1].read_text()
+    assert "rotating frame A" in svg and "end of spin-up, t = 15.00 s" in svg

@@ -5,7 +5,7 @@ import math
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK, add_backend, command, log, quiet
+from .options import EXIT_OK, add_backend, add_figure_format, command, figure_formats, log, quiet
 
 
 def add(sub) -> None:
@@ -23,28 +23,8 @@ def add(sub) -> None:
     p.add_argument("--study", choices=("convergence", "strain-basis", "all"),
                    help="instead: the mode-convergence study, the strain-basis study, or all of them "
                         "(docs/convergence.md)")
-    p.add_argument("--format", action="append", metavar="png|pdf|svg", dest="formats",
-                   help="figure format: png (default), pdf or svg; repeat it or give a comma-separated list "
-                        "(--format png,pdf) for several")
+    add_figure_format(p)
     p.set_defaults(run=main)
-
-
-def figure_formats(values: list[str] | None) -> tuple[str, ...]:
-    """The --format values (repeated and/or comma-separated) as figure formats, in order; png when none."""
-    from ..studies.figures import DEFAULT_FORMATS, FORMATS
-
-    if not values:
-        return DEFAULT_FORMATS
-    out: list[str] = []
-    for value in values:
-        for part in value.split(","):
-            name = part.strip().lower()
-            if name not in FORMATS:
-                raise InputError(f"--format: must be {', '.join(FORMATS[:-1])} or {FORMATS[-1]} (repeated or "
-                                 f"comma-separated), got {part.strip()!r}")
-            if name not in out:
-                out.append(name)
-    return tuple(out)
 
 
 def main(args) -> int:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..progress import task
-from .options import EXIT_OK, command
+from .options import EXIT_OK, add_figure_format, command, figure_formats
 
 
 def add(sub) -> None:
@@ -22,6 +22,7 @@ def add(sub) -> None:
     p.add_argument("--dask", default=None, metavar="local|ADDRESS",
                    help="run on a dask.distributed LocalCluster (local) or on the scheduler at ADDRESS "
                         "(pip install -e \".[dask]\")")
+    add_figure_format(p)
     p.set_defaults(run=main)
 
 
@@ -30,6 +31,7 @@ def main(args) -> int:
     from ..studies.sweep.run import read_table, run_sweep
     from ..studies.sweep.spec import read_sweep
 
+    formats = figure_formats(args.formats)
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers: must be at least 1, got {args.workers}")
     if args.dask is not None:
@@ -51,7 +53,7 @@ def main(args) -> int:
         bar.close()
     rows = read_table(summary["path"])
     written = figure(rows, spec.axis_names, spec.kind, out / "sweep.png",
-                     f"sweep of {spec.base_name} ({spec.method} method unless an axis sets it): peak |u2|")
+                     f"sweep of {spec.base_name}: peak |u2| at the output point", formats)
     bad = sum(1 for r in rows if r.get("status") != "ok")
     # the summary is the command's result (the kernel count included), shown with --quiet too
     print(f"{summary['ran']} points run, {summary['skipped']} already done, of {summary['points']}; "

@@ -13,13 +13,14 @@ The public API (``generator.api``; the README has a worked example)::
     write_csv(result, path_or_stream) the run as the CSV that ``simulate`` writes
     frequencies(scene, omega=...)     natural frequencies about the steady state
     bench(quick=True)                 the work-precision study
+    reporting(quiet=False, bars=None) a context: build notices (on by default) and progress bars
 
 The names load lazily: ``import generator`` imports neither numpy nor SymPy.
 """
 from .version import __version__
 
 __all__ = ["load_scene", "derive", "generate", "load", "simulate", "write_csv", "frequencies", "bench", "kernel",
-           "InputError", "BeamgenWarning", "__version__"]
+           "reporting", "InputError", "BeamgenWarning", "__version__"]
 
 
 def __getattr__(name: str):
@@ -27,6 +28,10 @@ def __getattr__(name: str):
         from . import errors
 
         return getattr(errors, name)
+    if name == "reporting":
+        from .progress import reporting
+
+        return reporting
     if name in __all__:
         from . import api
 

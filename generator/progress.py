@@ -2,8 +2,9 @@
 time left for a long loop (an integration, a check, a study, a sweep).
 
 The command line sets the reporter once per command (:func:`reporting`); code anywhere below calls
-:func:`notice` and :func:`task` without knowing whether anything is shown. Without a reporter nothing is
-shown, so the library stays silent when it is used from Python unless asked (``with reporting(): ...``).
+:func:`notice` and :func:`task` without knowing whether anything is shown. Used from Python without a
+reporter, the library prints its build notices on stderr (a first build can take a minute) and no bars;
+``with reporting(quiet=True): ...`` silences it, ``with reporting(bars=True): ...`` adds the bars.
 
 - Notices are printed on every stream, terminal or not, unless ``quiet``.
 - Bars redraw in place on a terminal, at most ten times a second. On another stream (a log file, CI) they are
@@ -82,9 +83,12 @@ def current() -> Reporter | None:
 
 
 def notice(text: str) -> None:
-    """One line before a slow step ("building kernel ... (about 30 s)"): shown unless quiet or no reporter."""
+    """One line before a slow step ("building kernel ... (about 30 s)"): shown unless quiet (on stderr where
+    no reporter is set)."""
     reporter = _current
-    if reporter is not None and not reporter.quiet:
+    if reporter is None:
+        print(text, file=sys.stderr, flush=True)
+    elif not reporter.quiet:
         reporter.write(text)
 
 

@@ -17,9 +17,9 @@ class Terminal(io.StringIO):
         return True
 
 
-def test_notices_show_on_any_stream_unless_quiet_and_nothing_without_a_reporter(capsys):
-    progress.notice("not shown: no reporter")
-    assert capsys.readouterr().err == ""
+def test_notices_show_on_any_stream_unless_quiet_and_on_stderr_without_a_reporter(capsys):
+    progress.notice("building kernel y (about 9 s; cached afterwards)")
+    assert capsys.readouterr().err == "building kernel y (about 9 s; cached afterwards)\n"  # the library's default
     log = io.StringIO()
     with progress.reporting(log):
         progress.notice("building kernel x (about 3 s; cached afterwards)")

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import math
 import re
-import sys
 import textwrap
 
 from ..errors import InputError
@@ -238,12 +237,9 @@ def add_progress(p) -> None:
 
 def log(message: str) -> None:
     """A progress line on stderr (a notice: silenced by --quiet)."""
-    from ..progress import current, notice
+    from ..progress import notice
 
-    if current() is None:
-        print(message, file=sys.stderr, flush=True)
-    else:
-        notice(message)
+    notice(message)
 
 
 def quiet(message: str) -> None:

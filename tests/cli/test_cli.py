@@ -34,3 +34,14 @@ def test_inspect_ops_reports_general_and_specialised_counts():
     s, g = parse(spec.stdout), parse(gen.stdout)
     assert set(s) == set(g) == {"rhs", "jac", "out", "energy"}
     assert s["rhs"] < g["rhs"] and s["jac"] < g["jac"]
+
+
+def test_a_reader_that_stops_early_gets_no_traceback(tmp_path):
+    """``simulate ... | head -1``: the CSV is far larger than a pipe holds, and the reader leaves after a line."""
+    proc = subprocess.Popen([sys.executable, "-m", "generator", "simulate", "cantilever", "--method", "cl",
+                             "--backend", "numpy", "--integrator", "radau", "--t-end", "20", "--dt-out", "1e-4"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+    assert proc.stdout.readline().startswith(b"t,u1,u2")
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=300) == 141 and "Traceback" not in err and "BrokenPipe" not in err, err

@@ -8,6 +8,10 @@ arguments and return codes of beamgen_loop.h, and ``<prefix>_motion``, the input
 from __future__ import annotations
 
 import ctypes
+import signal
+import threading
+from contextlib import contextmanager
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -21,11 +25,50 @@ RETURN_CODES: dict[int, str] = {
     4: "singular matrix",
     5: "invalid arguments",
     6: "allocation failure",
+    7: "interrupted",
 }
 """Meaning of the integer a loop returns (beamgen_loop.h)."""
 
 STATS_KEYS: tuple[str, ...] = ("n_accepted", "n_rejected", "nfev", "njev", "nlu", "t_reached")
 """Names of ``stats[0..5]`` as returned in the wrapper's stats dict."""
+
+INTERRUPTED = 7
+#: The loops' progress callback, ``int progress(double t, long steps)`` (beamgen_loop.h)
+PROGRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_long)
+#: How often the loops call it: every this many accepted steps (BEAMGEN_PROGRESS_EVERY of beamgen_loop.h)
+PROGRESS_EVERY = 256
+
+
+@contextmanager
+def _ctrl_c_as_flag(flag: list) -> Iterator[None]:
+    """While a native run with a callback goes on in the main thread, Ctrl-C appends to ``flag`` instead of
+    raising: Python runs the handler when the next callback starts, before any ``try`` in it could catch a
+    KeyboardInterrupt, and an exception that leaves a ctypes callback is printed and dropped. The callback then
+    stops the loop. Elsewhere (another thread, a handler of the caller's) the handler stays as it is."""
+    swap = threading.current_thread() is threading.main_thread() and \
+        signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    if swap:
+        signal.signal(signal.SIGINT, lambda signum, frame: flag.append(KeyboardInterrupt()))
+    try:
+        yield
+    finally:
+        if swap:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _callback(progress: Callable[[float], object], stop: list):
+    """The C callback of ``progress(t)``: a true return, Ctrl-C or an exception stops the loop (code 7); the
+    exception is kept in ``stop`` for the caller to raise."""
+
+    def report(t: float, steps: int) -> int:
+        try:
+            if progress(t):
+                stop.append(None)
+        except BaseException as exc:  # noqa: BLE001 -- kept and raised (or, Ctrl-C, reported) by integrate
+            stop.append(exc)
+        return 1 if stop else 0
+
+    return PROGRESS(report)
 
 
 class NativeRadau:
@@ -41,6 +84,7 @@ class NativeRadau:
             ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_long,  # rtol .. max_steps
             ADDRESS, ADDRESS,  # motion program, par
             ADDRESS, ctypes.POINTER(ctypes.c_int), ADDRESS,  # y_out, n_done, stats
+            ADDRESS,  # progress: a PROGRESS function's address, None for NULL
         ], ctypes.c_int)
         self._motion = c_function(lib, f"{prefix}_motion", [ctypes.c_double, ADDRESS, ADDRESS])
 
@@ -51,11 +95,17 @@ class NativeRadau:
         self._motion(float(t), address(mp), address(u))
         return u
 
-    def integrate(self, y0, t_out, rtol, atol, program, par, first_step=0.0, max_step=0.0, max_steps=10**7):
+    def integrate(self, y0, t_out, rtol, atol, program, par, first_step=0.0, max_step=0.0, max_steps=10**7,
+                  progress: Callable[[float], object] | None = None):
         """Integrate from ``t_out[0]`` to ``t_out[-1]`` under the motion ``program``; ``(code, y_rows, stats)``.
 
         ``y_rows`` has shape ``(n_done, n)`` (rows for the ``t_out`` reached); ``stats`` maps
         :data:`STATS_KEYS` to numbers (counts as int) plus ``"n_done"`` and ``"message"``.
+
+        ``progress(t)``, where given, is called with the time reached after every :data:`PROGRESS_EVERY`-th
+        accepted step (from the loop's thread). A true return stops the run there as interrupted (code 7, the
+        rows so far kept), as does Ctrl-C during it (in the main thread); an exception the callback raises stops
+        it too, and is raised here. The results are the same bits with or without a callback.
         """
         y0, t_out = as_doubles(y0, "y0"), as_doubles(t_out, "t_out")
         mp, par = as_doubles(program, "motion program"), as_doubles(par, "par")
@@ -69,9 +119,20 @@ class NativeRadau:
             info = {k: 0 for k in STATS_KEYS[:5]}
             info.update(t_reached=float(t_out[0]) if n_out else 0.0, n_done=0, message=RETURN_CODES[5])
             return 5, np.empty((0, n)), info
-        code = self._integrate(n, address(y0), address(t_out), n_out, float(rtol), float(atol), float(first_step),
-                               float(max_step), int(max_steps), address(mp), address(par), address(y_out),
-                               ctypes.byref(n_done), address(stats))
+        args = (n, address(y0), address(t_out), n_out, float(rtol), float(atol), float(first_step), float(max_step),
+                int(max_steps), address(mp), address(par), address(y_out), ctypes.byref(n_done), address(stats))
+        if progress is None:
+            code = self._integrate(*args, None)
+        else:
+            stop: list = []
+            callback = _callback(progress, stop)  # alive until the loop returns
+            with _ctrl_c_as_flag(stop):
+                code = self._integrate(*args, ctypes.cast(callback, ctypes.c_void_p))
+            errors = [e for e in stop if e is not None and not isinstance(e, KeyboardInterrupt)]
+            if errors:
+                raise errors[0]
+            if stop and code == 0:  # Ctrl-C after the last callback: the run is whole, and it was interrupted
+                code = INTERRUPTED
         info: dict = {k: int(v) for k, v in zip(STATS_KEYS[:5], stats[:5])}
         info["t_reached"] = float(stats[5])
         info["n_done"] = int(n_done.value)

@@ -139,7 +139,9 @@ def _bound(kernel: RuntimeKernel, name: str, bind: Callable):
 def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, integrator: str,
               rtol: float, atol: float, progress: Callable[[float], None] | None = None,
               max_steps: int = 10_000_000, y0: np.ndarray | None = None) -> Integration:
-    """The state at the times ``t_out``, from rest unless ``y0``; ``progress(t)`` is called as the run goes."""
+    """The state at the times ``t_out``, from rest unless ``y0``; ``progress(t)`` is called as the run goes: by
+    the compiled loops every ``integrators.PROGRESS_EVERY`` accepted steps (a true return, or Ctrl-C, ends the run
+    as interrupted with the rows so far), by scipy at every right-hand side."""
     n = kernel.states
     y0 = np.zeros(n) if y0 is None else np.array(y0, dtype=float)
     motion = scene.motion
@@ -148,7 +150,8 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
             raise InputError(f"integrator: {integrator} is compiled into C kernels; this kernel is "
                              f"{kernel.backend} (no working C compiler, or the numpy backend was chosen)")
         solver = _bound(kernel, integrator, lambda: LOOPS[integrator](kernel.library, kernel.prefix))
-        code, rows, info = solver.integrate(y0, t_out, rtol, atol, motion.program(), par, max_steps=max_steps)
+        code, rows, info = solver.integrate(y0, t_out, rtol, atol, motion.program(), par, max_steps=max_steps,
+                                            progress=progress)
         if code == 0 and np.all(np.isfinite(rows)):
             return Integration(True, "ok", None, rows, info)
         return Integration(False, info["message"], info["t_reached"], rows, info)
@@ -243,11 +246,29 @@ def first_steep(meta: dict, scene, rows: np.ndarray) -> tuple[int | None, float]
     if D is None or not len(rows):
         return None, 0.0
     mu1, mu2 = int(meta["counts"][0]), int(meta["counts"][1])
-    # einsum, not @: a BLAS product would wake OpenBLAS's threads, whose spinning doubled a run's CPU time
-    slopes = np.max(np.abs(np.einsum("ri,gi->rg", rows[:, mu1:mu1 + mu2], D)), axis=1)
+    # a sum over the modes in order, term by term: the operations of BG(batch) (beamgen_batch.h), so a sweep's
+    # rows agree bit for bit (and not @: a BLAS product would wake OpenBLAS's threads, whose spinning doubled a
+    # run's CPU time)
+    b = rows[:, mu1:mu1 + mu2]
+    u2x = b[:, :1] * D[:, 0]
+    for i in range(1, mu2):
+        u2x = u2x + b[:, i:i + 1] * D[:, i]
+    slopes = np.max(np.abs(u2x), axis=1)
     limit = float(meta["quadrature"]["slope_limit"])
     beyond = np.nonzero(~(slopes <= limit))[0]
     return (int(beyond[0]) if len(beyond) else None), float(np.nanmax(slopes)) if np.any(np.isfinite(slopes)) else 0.0
+
+
+def diverged_message(bound: float) -> str:
+    return f"diverged: deflection at the output point exceeds {bound:g} m"
+
+
+def slope_message(meta: dict, slope: float, steep: bool) -> str:
+    """Why a run stopped at the slope limit: ``steep`` if a row passed it, else a failed run that came near."""
+    limit = meta["quadrature"]["slope_limit"]
+    return (f"the slope |u2,x| reached {max(slope, limit) if steep else slope:.3g}: a model that describes the "
+            f"beam by u2(x) holds for |u2,x| < 1 only, and the {meta['method']} method stops at {limit:g} "
+            f"(docs/physics.md §10)")
 
 
 def first_diverged(table: np.ndarray, bound: float) -> int | None:
@@ -285,17 +306,14 @@ def run(kernel: RuntimeKernel, scene, *, integrator: str | None = None, rtol: fl
     k = first_diverged(table, bound)
     if k is not None:
         t_failed = float(t[k])
-        ok, message = False, f"diverged: deflection at the output point exceeds {bound:g} m"
+        ok, message = False, diverged_message(bound)
         t, rows, table = t[:k], rows[:k], table[:k]
     steep, slope = first_steep(kernel.meta, scene, rows)
     if steep is not None or (not ok and slope > 0.9):
-        limit = kernel.meta["quadrature"]["slope_limit"]
         k = steep if steep is not None else len(rows)
         t_failed = float(t[k]) if k < len(t) else t_failed
         ok = False
-        message = (f"the slope |u2,x| reached {max(slope, limit) if steep is not None else slope:.3g}: a model that "
-                   f"describes the beam by u2(x) holds for |u2,x| < 1 only, and the {kernel.meta['method']} method "
-                   f"stops at {limit:g} (docs/physics.md §10)")
+        message = slope_message(kernel.meta, slope, steep is not None)
         t, rows, table = t[:k], rows[:k], table[:k]
     return SimResult(t, rows, columns, table, ok, message, t_failed, wall, res.stats, kernel.backend, integrator)
 

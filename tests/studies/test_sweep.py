@@ -184,9 +184,9 @@ def test_a_worker_killed_mid_sweep_loses_no_rows(tmp_path, client):
     todo = prepare(spec)
     pids = client.run(os.getpid)  # {worker address: process id}
     rows = []
-    for row in run_on_dask(todo, spec.run, client, Kernels()):
-        rows.append(row)
-        if len(rows) == 1:
+    for chunk in run_on_dask(todo, spec.run, client, Kernels()):
+        if not rows:
             os.kill(pids[sorted(pids)[0]], signal.SIGKILL)
+        rows.extend(chunk)
     assert sorted(r["point"] for r in rows) == list(range(200))
     assert all(r["status"] == "ok" for r in rows)

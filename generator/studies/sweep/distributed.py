@@ -58,13 +58,13 @@ def run_chunk(points: list, run: dict, payload: dict) -> list[dict]:
     bytes, their sha256)}, hashed once by the client).
     The worker keeps the loaded kernels and their parameter arrays between tasks of the same payload: binding a
     scene's parameters costs tens of milliseconds, a point about two."""
-    from .point import Kernels, run_point
+    from .point import Kernels, run_points
 
     key = tuple(sorted((str(k), v[2]) for k, v in payload.items()))
     if key not in _KERNELS:
         _KERNELS[key] = Kernels(loader=lambda structure: _worker_kernel(*payload[structure]))
     kernels = _KERNELS[key]
-    return [run_point(p, kernels, run) for p in points]
+    return run_points(points, kernels, run)
 
 
 def dask_available() -> bool:
@@ -89,9 +89,10 @@ def client_for(address: str):
     return Client(address), None
 
 
-def run_on_dask(todo: list, run: dict, address, kernels) -> Iterator[dict]:
-    """Rows of the points ``todo`` computed on Dask (``address``: ``local``, a scheduler's address, or a Client of
-    the caller's), yielded as each chunk finishes. The scheduler reruns the tasks of a worker that dies."""
+def run_on_dask(todo: list, run: dict, address, kernels) -> Iterator[list[dict]]:
+    """The rows of the points ``todo`` computed on Dask (``address``: ``local``, a scheduler's address, or a Client
+    of the caller's), a chunk's rows at a time as each finishes. The scheduler reruns the tasks of a worker that
+    dies."""
     from distributed import Client, as_completed
 
     if not todo:
@@ -114,7 +115,7 @@ def run_on_dask(todo: list, run: dict, address, kernels) -> Iterator[dict]:
         futures = [client.submit(run_chunk, todo[k:k + size], run, shared, pure=False)
                    for k in range(0, len(todo), size)]
         for future in as_completed(futures):
-            yield from future.result()
+            yield future.result()
     finally:
         if own:
             client.close()

@@ -2,11 +2,13 @@
 its row of metrics (generator/studies/sweep/run.py writes the rows; distributed.py runs them on Dask)."""
 from __future__ import annotations
 
-import dataclasses
+import hashlib
 import threading
 import time
 from dataclasses import dataclass
 from typing import Callable
+
+import numpy as np
 
 from ...errors import InputError
 from .spec import SweepSpec, point_scene, points
@@ -15,12 +17,18 @@ METRICS = ("peak_abs_u2", "t_peak", "u2_end", "max_abs_u1", "status", "message",
 EXTRA = ("point", "method", "counts", "loop_s", "n_rejected", "nfev", "njev", "nlu")
 
 
+_ONE = np.zeros(1)  # the parameters of a kernel that has none: the C side reads through a valid pointer
+
+
 @dataclass
 class Point:
     index: int
     values: dict
     scene: object
     method: str
+    #: what the point's parameter array depends on besides its structure: the sweep's base scene and the axes
+    #: that are not the motion or the run length (every point's scene is the base with its axis values set)
+    par_key: str = ""
 
     @property
     def structure(self) -> tuple:
@@ -31,15 +39,14 @@ class Point:
 
 def prepare(spec: SweepSpec) -> list[Point]:
     """Every point with its validated scene, before anything runs (one bad point: InputError, nothing run)."""
-    return [Point(k, p, *point_scene(spec, p, k)) for k, p in enumerate(points(spec))]
+    base = hashlib.sha256(repr((spec.base, str(spec.base_dir))).encode()).hexdigest()[:16]
+    return [Point(k, p, *point_scene(spec, p, k), par_key=_parameter_key(base, p)) for k, p in enumerate(points(spec))]
 
 
-def _parameter_key(point: Point) -> str:
-    """What a kernel's parameter array depends on: the scene without its motion and run length."""
-    from ...model.motion import Motion
-
-    s = dataclasses.replace(point.scene, name="p", motion=Motion("constant", 0.0, 1.0), t_end=1.0)
-    return repr((point.structure, s))
+def _parameter_key(base: str, values: dict) -> str:
+    """A point's parameter key: its base scene and its axis values but the motion's and the run length's, which
+    the parameter array does not hold (a kernel takes the motion as a program of its own)."""
+    return repr((base, sorted((k, v) for k, v in values.items() if not k.startswith("motion.") and k != "t_end")))
 
 
 class Kernels:
@@ -49,7 +56,8 @@ class Kernels:
     def __init__(self, loader: Callable | None = None):
         self._lock = threading.Lock()
         self._kernels: dict[tuple, object] = {}
-        self._pars: dict[str, object] = {}
+        self._pars: dict[tuple, tuple] = {}
+        self._grids: dict[tuple, object] = {}
         self._loader = loader
 
     def kernel(self, point: Point):
@@ -65,31 +73,108 @@ class Kernels:
             return self._kernels[key]
 
     def parameters(self, point: Point, kernel):
-        from ...runtime.params import parameter_values
+        """The point's parameter array (bound once per distinct scene: tens of milliseconds)."""
+        return self.arrays(point, kernel)[0]
 
-        key = _parameter_key(point)
+    def arrays(self, point: Point, kernel) -> tuple:
+        """The point's parameter array and, for a kernel with a slope limit, its slope table
+        (runtime.simulate.slope_table; else None), bound once per distinct scene."""
+        import numpy as np
+
+        from ...runtime.params import parameter_values
+        from ...runtime.simulate import slope_table
+
+        key = (point.structure, point.par_key)
         with self._lock:
-            par = self._pars.get(key)
-        if par is None:
+            got = self._pars.get(key)
+        if got is None:
             par = parameter_values(kernel.meta, point.scene)
+            D = slope_table(kernel.meta, point.scene)
+            got = (par, None if D is None else np.ascontiguousarray(D, dtype=np.float64))
             with self._lock:
-                self._pars[key] = par
-        return par
+                self._pars[key] = got
+        return got
+
+    def grid(self, t_end: float, dt_out: float):
+        """The output times of a run (runtime.simulate.output_times), one array per (t_end, dt_out)."""
+        from ...runtime.simulate import output_times
+
+        key = (t_end, dt_out)
+        got = self._grids.get(key)  # a race builds the same array twice, harmlessly
+        if got is None:
+            got = self._grids[key] = output_times(t_end, dt_out)
+        return got
 
     @property
     def built(self) -> list[str]:
         return sorted(k.name for k in self._kernels.values())
 
 
+def _row(point: Point) -> dict:
+    row = dict(point.values)
+    row.update(point=point.index, method=point.method, counts=",".join(map(str, point.scene.counts.as_tuple())))
+    return row
+
+
+def _status(ok: bool, message: str) -> str:
+    return "ok" if ok else ("diverged" if message.startswith("diverged") else "failed")
+
+
+def run_points(todo: list[Point], kernels: Kernels, run: dict) -> list[dict]:
+    """The rows of some points, in their order (never raises for a failed run: the row says why). The points of a
+    C kernel with a compiled loop run in one call into it per kernel (runtime.batch: the loop and the row's numbers
+    in C, the same bits as run_point's); the others one by one with run_point. A batched row's ``loop_s`` is its
+    loop timed in C, its ``wall_s`` that plus its share of the whole call's time outside the loops."""
+    from ...runtime.batch import Job, batchable, outcome, run_batch
+    from ...runtime.simulate import DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, check_run
+
+    start = time.perf_counter()
+    rows: list = [None] * len(todo)
+    groups: dict[str, tuple] = {}  # kernel name -> (kernel, [(index, job)])
+    rtol, atol = run.get("rtol", DEFAULT_RTOL), run.get("atol", DEFAULT_ATOL)
+    dt_out = run.get("dt_out", DEFAULT_DT_OUT)
+    alone = 0.0  # the time of the points run one by one
+    for i, point in enumerate(todo):
+        try:
+            kernel = kernels.kernel(point)
+            integrator = run.get("integrator") or ("native" if kernel.backend == "c" else "radau")
+            if batchable(kernel, integrator):
+                par, D = kernels.arrays(point, kernel)
+                t_end = check_run(point.scene, run.get("t_end"), dt_out, rtol, atol, integrator)
+                job = Job(point.scene.motion.program(), par if par.size else _ONE, kernels.grid(t_end, dt_out),
+                          point.scene.beam.L, D)
+                groups.setdefault(kernel.name, (kernel, integrator, []))[2].append((i, job))
+                continue
+        except Exception:  # noqa: BLE001 -- run_point gives the row its reason
+            pass
+        rows[i] = run_point(point, kernels, run)
+        alone += rows[i]["wall_s"]
+    batched = []
+    for kernel, integrator, items in groups.values():
+        summary = run_batch(kernel, [job for _, job in items], integrator, rtol, atol).tolist()
+        for (i, job), s in zip(items, summary):
+            got = outcome(kernel, s, job.bound)
+            row = _row(todo[i])
+            row.update({k: got[k] for k in METRICS[:4] if k in got}, status=_status(got["ok"], got["message"]),
+                       message=got["message"], steps=got["stats"]["n_accepted"], loop_s=got["loop_s"],
+                       wall_s=got["point_s"], **{k: got["stats"][k] for k in ("n_rejected", "nfev", "njev", "nlu")})
+            rows[i] = row
+            batched.append(row)
+    if batched:  # the call's time outside the C points, shared out
+        share = (time.perf_counter() - start - alone - sum(r["wall_s"] for r in batched)) / len(batched)
+        for r in batched:
+            r["wall_s"] += share
+    return rows
+
+
 def run_point(point: Point, kernels: Kernels, run: dict) -> dict:
-    """One point's row (never raises for a failed run: the row says why)."""
+    """One point's row by ``simulate.run`` (never raises for a failed run: the row says why)."""
     import numpy as np
 
     from ...runtime.simulate import run as run_kernel
 
     start = time.perf_counter()
-    row = dict(point.values)
-    row.update(point=point.index, method=point.method, counts=",".join(map(str, point.scene.counts.as_tuple())))
+    row = _row(point)
     try:
         kernel = kernels.kernel(point)
         par = kernels.parameters(point, kernel)
@@ -99,7 +184,7 @@ def run_point(point: Point, kernels: Kernels, run: dict) -> dict:
             k = int(np.argmax(np.abs(u2)))
             row.update(peak_abs_u2=float(abs(u2[k])), t_peak=float(result.t[k]), u2_end=float(u2[-1]),
                        max_abs_u1=float(np.max(np.abs(u1))))
-        status = "ok" if result.ok else ("diverged" if result.message.startswith("diverged") else "failed")
+        status = _status(result.ok, result.message)
         message = result.message if not result.ok else ""
         if not result.ok and result.t_failed is not None:
             message = f"{message} (at t = {result.t_failed:g} s)"

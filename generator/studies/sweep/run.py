@@ -16,10 +16,13 @@ from pathlib import Path
 from typing import Callable
 
 from ...errors import InputError
-from .point import EXTRA, METRICS, Kernels, Point, default_workers, prepare, run_point
+from .point import EXTRA, METRICS, Kernels, Point, default_workers, prepare, run_points
 from .spec import SweepSpec
 
 CSV_NAME = "sweep.csv"
+#: Seconds of work a thread takes at a time: long enough that a chunk's call costs little beside its points,
+#: short enough that the progress moves and Ctrl-C stops the sweep soon
+CHUNK_S = 0.2
 
 
 def columns(spec: SweepSpec) -> list[str]:
@@ -49,9 +52,12 @@ class TableWriter:
             self._fh.flush()
 
     def write(self, row: dict) -> None:
-        out = {k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()}
+        self.write_rows([row])
+
+    def write_rows(self, rows: list[dict]) -> None:
+        out = [{k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()} for row in rows]
         with self._lock:
-            self._writer.writerow(out)
+            self._writer.writerows(out)
             self._fh.flush()
 
     def close(self) -> None:
@@ -79,9 +85,9 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, resume:
         if dask is not None:
             from .distributed import run_on_dask
 
-            for row in run_on_dask(todo, spec.run, dask, kernels):
-                writer.write(row)
-                done += 1
+            for rows in run_on_dask(todo, spec.run, dask, kernels):
+                writer.write_rows(rows)
+                done += len(rows)
                 if progress is not None:
                     progress(done, len(todo))
         else:
@@ -92,13 +98,23 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, resume:
             "kernels": kernels.built, "wall_s": time.perf_counter() - start, "path": path}
 
 
+def chunk_size(remaining: int, threads: int, per_point: float | None) -> int:
+    """How many points a thread takes next: about CHUNK_S of work (a single point while nothing has been timed),
+    and at most a quarter of each thread's share of what is left, so the chunks shrink towards the end and the
+    threads finish together."""
+    if per_point is None:
+        return 1
+    return max(1, min(int(CHUNK_S / max(per_point, 1e-6)), remaining // (4 * threads)))
+
+
 def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWriter, workers: int,
                  progress: Callable[[int, int], None] | None) -> int:
-    """The points on ``workers`` threads, each taking the next point and writing its row itself: the compiled
-    loops release the GIL, and no result passes through the main thread (a hand-off there cost 1.5 ms a point,
-    measured). Ctrl-C stops the threads after their current point; the rows written stay."""
+    """The points on ``workers`` threads, each taking the next chunk of points, running it in one call into the
+    compiled loop (point.run_points; the call releases the GIL) and writing its rows itself: no result passes
+    through the main thread (a hand-off there cost 1.5 ms a point, measured). Ctrl-C stops the threads after their
+    current chunk (CHUNK_S of work); the rows written stay."""
     lock, stop = threading.Lock(), threading.Event()
-    state = {"next": 0, "done": 0}
+    state = {"next": 0, "done": 0, "points": 0, "seconds": 0.0}
     count = max(1, min(workers, len(todo)))
     finished = [threading.Event() for _ in range(count)]
 
@@ -107,12 +123,19 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
             while not stop.is_set():
                 with lock:
                     k = state["next"]
-                    state["next"] += 1
+                    per_point = state["seconds"] / state["points"] if state["points"] else None
+                    size = chunk_size(len(todo) - k, count, per_point)
+                    state["next"] += size
                 if k >= len(todo):
                     return
-                writer.write(run_point(todo[k], kernels, run))
+                start = time.perf_counter()
+                rows = run_points(todo[k:k + size], kernels, run)
+                wall = time.perf_counter() - start
+                writer.write_rows(rows)
                 with lock:
-                    state["done"] += 1
+                    state["done"] += len(rows)
+                    state["points"] += len(rows)
+                    state["seconds"] += wall
                     done = state["done"]
                 if progress is not None:
                     progress(done, len(todo))

@@ -9,6 +9,8 @@
  *                                                               the output columns of a run's rows, in one call
  *   int  BG(integrate)(int n, BEAMGEN_LOOP_ARGS)                 Radau IIA (order 5), beamgen_radau5.h
  *   int  BG(rodas_integrate)(int n, BEAMGEN_LOOP_ARGS)           Rodas5P, beamgen_rodas5p.h
+ *   int  BG(batch)(...)                                          many runs of either loop in one call, each
+ *                                                               reduced to a sweep's row, beamgen_batch.h
  *
  * with the contract of beamgen_loop.h. Compile with this folder on the include path (-I templates/c/runtime).
  */
@@ -41,5 +43,7 @@ void BG(sample)(int n, int n_rows, const double *t, const double *y_rows, const 
         if (energy_rows) BG(energy)(y, u, par, energy_rows + 3 * (size_t)k);
     }
 }
+
+#include "beamgen_batch.h" /* after BG(sample), which it calls */
 
 #endif /* BEAMGEN_INTEGRATORS_H */

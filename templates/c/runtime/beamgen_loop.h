@@ -8,18 +8,28 @@
  *   into y_out[k*n + i] using the loop's dense output. The output grid does not influence the step sequence.
  *   Returns 0 on success; on failure a nonzero code
  *     1: step size too small, 2: non-finite state, 3: too many steps (accepted steps >= max_steps),
- *     4: singular matrix (exactly zero pivot), 5: invalid arguments, 6: allocation failure
+ *     4: singular matrix (exactly zero pivot), 5: invalid arguments, 6: allocation failure,
+ *     7: interrupted (the progress callback returned nonzero)
  *   and sets stats[5] to the time reached; y_out rows for t_out[k] <= that time are filled and
  *   *n_done = number of rows filled.
  *   stats[0] = accepted steps, stats[1] = rejected step attempts, stats[2] = rhs evaluations,
  *   stats[3] = jacobian evaluations, stats[4] = factorisations, stats[5] = last time reached.
  *   first_step <= 0 means choose automatically (scipy's select_initial_step), max_step <= 0 and
  *   max_steps <= 0 mean unlimited.
+ *   progress, where not NULL, is called as progress(t, accepted steps) after every BEAMGEN_PROGRESS_EVERY-th
+ *   accepted step, once that step's rows are written; a nonzero return stops the loop there (code 7). It sees
+ *   nothing of the state, so a run with a callback gives the same bits as one without.
  */
 #ifndef BEAMGEN_LOOP_H
 #define BEAMGEN_LOOP_H
 #include "beamgen_motion.h"
 #include "beamgen_solve.h"
+
+/* The progress callback of both loops (NULL: none), and how often it is called: a power of two, so the test is a
+   mask; at the paper's counts 256 steps take about a millisecond, against a few microseconds for a call into
+   Python. */
+typedef int (*beamgen_progress)(double t, long steps);
+#define BEAMGEN_PROGRESS_EVERY 256
 
 /* The checks both loops make before they start: 0 if the arguments are valid, else RADAU5_BAD_INPUT. Sets
    *n_done = 0 and the stats to zero (stats[5] to t_out[0]) either way. */
@@ -126,12 +136,21 @@ BEAMGEN_INLINE void beamgen_loop_finish(double *stats, long n_acc, long n_rej, l
         ++k_out;                                                                                               \
     }
 
+/* After an accepted step whose rows are written: the progress callback, every BEAMGEN_PROGRESS_EVERY-th step;
+   its nonzero return ends the loop as interrupted (t, the rows written and the stats stay as they are). */
+#define BEAMGEN_REPORT_PROGRESS                                                                                \
+    if (progress && (n_acc & (BEAMGEN_PROGRESS_EVERY - 1)) == 0 && progress(t, n_acc)) {                       \
+        code = RADAU5_INTERRUPTED;                                                                             \
+        goto done;                                                                                             \
+    }
+
 /* The arguments of both loops' entry points, and the call that passes them on */
 #define BEAMGEN_LOOP_ARGS                                                                                      \
     const double *y0, const double *t_out, int n_out, double rtol, double atol, double first_step,             \
         double max_step, long max_steps, const double *motion, const double *par, double *y_out, int *n_done,   \
-        double *stats
-#define BEAMGEN_LOOP_CALL y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion, par, y_out, n_done, stats
+        double *stats, beamgen_progress progress
+#define BEAMGEN_LOOP_CALL                                                                                      \
+    y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion, par, y_out, n_done, stats, progress
 
 /* The entry point `BG(entry)(int n, BEAMGEN_LOOP_ARGS)` of a loop `BG(loop_run)`: the loop built for the baseline
    ISA and, where BEAMGEN_AVX2 is defined, for AVX2 (with n fixed where the kernel fixes BEAMGEN_FIXED_STATES, so

@@ -85,7 +85,8 @@ BEAMGEN_INLINE void radau5_dense_eval(int n, double t, double t_old, double h, c
 BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const double *t_out, int n_out,
                                            double rtol, double atol, double first_step, double max_step,
                                            long max_steps, const double *motion,
-                                           const double *par, double *y_out, int *n_done, double *stats)
+                                           const double *par, double *y_out, int *n_done, double *stats,
+                                           beamgen_progress progress)
 {
     (void)avx2_build; /* 1 in the AVX2 build: vector stages and inverse solves */
     BEAMGEN_LOOP_BEGIN
@@ -399,6 +400,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
         have_sol = 1;
 
         BEAMGEN_WRITE_ROWS(t, tk, row, radau5_dense_eval(n, tk, sol_t_old, sol_h, y_old, Q, row))
+        BEAMGEN_REPORT_PROGRESS
     }
 
     BEAMGEN_LOOP_END

@@ -75,7 +75,8 @@ BEAMGEN_INLINE void rodas5p_combine(int n, int s, const double *restrict base, c
 BEAMGEN_INLINE int BG(rodas5p_run)(int n, int avx2_build, const double *y0, const double *t_out, int n_out,
                                             double rtol, double atol, double first_step, double max_step,
                                             long max_steps, const double *motion,
-                                            const double *par, double *y_out, int *n_done, double *stats)
+                                            const double *par, double *y_out, int *n_done, double *stats,
+                                            beamgen_progress progress)
 {
     (void)avx2_build; /* 1 in the AVX2 build: the three evaluations at t in one vector call, inverse solves */
     BEAMGEN_LOOP_BEGIN
@@ -257,6 +258,7 @@ BEAMGEN_INLINE int BG(rodas5p_run)(int n, int avx2_build, const double *y0, cons
         have_f0 = 0;
         ++n_acc;
         BEAMGEN_WRITE_ROWS(t, tk, row, rodas5p_dense_eval(n, (tk - t_old) / h, y_old, y, g, row))
+        BEAMGEN_REPORT_PROGRESS
     }
 
     BEAMGEN_LOOP_END

@@ -21,6 +21,7 @@
 #define RADAU5_SINGULAR 4
 #define RADAU5_BAD_INPUT 5
 #define RADAU5_NO_MEMORY 6
+#define RADAU5_INTERRUPTED 7 /* the progress callback asked to stop (beamgen_loop.h) */
 
 #define RADAU5_NEWTON_MAXITER 6
 #define RADAU5_MIN_FACTOR 0.2

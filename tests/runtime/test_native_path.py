@@ -243,3 +243,104 @@ def test_run_path_with_a_ready_kernel_imports_no_sympy_or_jinja2(cache_env, tmp_
     ours = [m for m in modules if m.startswith("generator.")]
     assert "sympy" not in modules and "jinja2" not in modules, f"loaded by the run path: {ours}"
     assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+
+
+@pytest.mark.parametrize("integrator", COMPILED_INTEGRATORS)
+def test_a_progress_callback_changes_no_bit_and_is_called_every_256_steps(cantilever, integrator):
+    """The same run with and without a callback: the same rows, outputs and counts bit for bit; the callback saw
+    one time per 256 accepted steps, increasing, within the run."""
+    from generator.runtime.integrators import PROGRESS_EVERY
+
+    scene, kernel, par = cantilever
+    seen: list[float] = []
+    plain = simulate.run(kernel, scene, integrator=integrator, rtol=1e-8, atol=1e-11, par=par)
+    watched = simulate.run(kernel, scene, integrator=integrator, rtol=1e-8, atol=1e-11, par=par, progress=seen.append)
+    assert plain.ok and watched.ok and plain.stats == watched.stats
+    assert np.array_equal(plain.states, watched.states) and np.array_equal(plain.table, watched.table)
+    assert plain.stats["n_accepted"] >= 4 * PROGRESS_EVERY and len(seen) == plain.stats["n_accepted"] // PROGRESS_EVERY
+    assert np.all(np.diff(seen) > 0) and 0 < seen[0] and seen[-1] <= scene.t_end
+
+
+@pytest.mark.parametrize("integrator", COMPILED_INTEGRATORS)
+def test_a_callback_that_returns_true_stops_the_run_with_its_rows(cantilever, integrator):
+    scene, kernel, par = cantilever
+    full = simulate.run(kernel, scene, integrator=integrator, rtol=1e-8, atol=1e-11, par=par)
+    seen: list[float] = []
+    res = simulate.run(kernel, scene, integrator=integrator, rtol=1e-8, atol=1e-11, par=par,
+                       progress=lambda t: seen.append(t) or len(seen) == 2)
+    assert not res.ok and res.message == "interrupted" and res.t_failed == seen[1] and len(seen) == 2
+    k = len(res.t)
+    assert k == np.count_nonzero(full.t <= seen[1]) and 0 < k < len(full.t)
+    assert np.array_equal(res.table, full.table[:k]) and res.stats["n_accepted"] == 2 * 256
+
+
+def test_ctrl_c_during_a_native_run_ends_it_as_interrupted_with_the_rows(cantilever):
+    """SIGINT from another thread while the compiled loop runs: no KeyboardInterrupt, the run ends as interrupted
+    with the rows so far (a prefix of the whole run's, bit for bit), and Python's handler is back afterwards."""
+    import signal
+    import threading
+
+    scene, kernel, par = cantilever
+    full = simulate.run(kernel, scene, integrator="native", rtol=1e-10, atol=1e-13, par=par)
+    first = threading.Event()
+
+    def progress(t):
+        first.set()
+
+    sender = threading.Thread(target=lambda: first.wait(10) and os.kill(os.getpid(), signal.SIGINT))
+    sender.start()
+    res = simulate.run(kernel, scene, integrator="native", rtol=1e-10, atol=1e-13, par=par, progress=progress)
+    sender.join()
+    assert not res.ok and res.message == "interrupted" and 0 < len(res.t) < len(full.t)
+    assert np.array_equal(res.table, full.table[:len(res.t)])
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_an_exception_in_the_callback_stops_the_loop_and_is_raised(cantilever):
+    scene, kernel, par = cantilever
+
+    def progress(t):
+        raise ValueError(f"stop at {t}")
+
+    with pytest.raises(ValueError, match="stop at"):
+        simulate.run(kernel, scene, integrator="rodas", rtol=1e-8, atol=1e-11, par=par, progress=progress)
+
+
+def _sweep_numbers(res: simulate.SimResult) -> dict:
+    """What a sweep's row makes of a run (generator/studies/sweep/point.py run_point)."""
+    out = {"ok": res.ok, "message": "" if res.ok else f"{res.message} (at t = {res.t_failed:g} s)", "rows": len(res.t),
+           "stats": {k: res.stats[k] for k in ("n_accepted", "n_rejected", "nfev", "njev", "nlu")}}
+    if len(res.t):
+        k = int(np.argmax(np.abs(res.u2)))
+        out.update(peak_abs_u2=float(abs(res.u2[k])), t_peak=float(res.t[k]), u2_end=float(res.u2[-1]),
+                   max_abs_u1=float(np.max(np.abs(res.u1))))
+    return out
+
+
+@pytest.mark.parametrize("integrator", COMPILED_INTEGRATORS)
+def test_a_batch_gives_each_run_its_numbers_bit_for_bit(cantilever, integrator):
+    """Runs of one kernel in one call into the compiled loop (runtime.batch): ok runs of different motions and
+    lengths, one that diverges past a small bound, and (a second batch) runs stopped by the step limit; each
+    summary is what simulate.run gives for that run, to the bit."""
+    import dataclasses
+
+    from generator.runtime.batch import Job, outcome, run_batch
+
+    scene, kernel, par = cantilever
+    cases = [(dataclasses.replace(scene, motion=dataclasses.replace(scene.motion, Omega_s=w, T_s=T)), t_end, bound)
+             for w, T, t_end, bound in ((6.0, 15.0, 20.0, None), (2.0, 5.0, 7.5, None), (4.0, 10.0, 20.0, 0.2))]
+    for max_steps in (10_000_000, 60):
+        jobs = [Job(s.motion.program(), par, simulate.output_times(t_end, 0.01), bound or s.beam.L)
+                for s, t_end, bound in cases]
+        summary = run_batch(kernel, jobs, integrator, 2e-4, 2e-7, max_steps=max_steps).tolist()
+        for (s, t_end, bound), job, row in zip(cases, jobs, summary):
+            res = simulate.run(kernel, s, integrator=integrator, rtol=2e-4, atol=2e-7, t_end=t_end,
+                               max_deflection=bound, max_steps=max_steps, par=par)
+            got = outcome(kernel, row, job.bound)
+            assert {k: got[k] for k in _sweep_numbers(res)} == _sweep_numbers(res)
+            assert 0 < got["loop_s"] <= got["point_s"]
+        verdicts = [outcome(kernel, row, job.bound)["message"].split(" (")[0] for row, job in zip(summary, jobs)]
+        if max_steps > 60:
+            assert verdicts == ["", "", "diverged: deflection at the output point exceeds 0.2 m"]
+        else:  # the third diverges before the step limit with Radau, after it with Rodas5P
+            assert verdicts[:2] == ["too many steps"] * 2

@@ -4,6 +4,7 @@ killed mid-sweep)."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import os
 import signal
 import threading
@@ -111,6 +112,28 @@ def test_methods_and_counts_as_axes_build_one_kernel_each_and_failures_are_rows(
     assert all("exceeds 10 m (at t = " in r["message"] for r in rows if r["status"] == "diverged")
 
 
+def test_batched_rows_equal_the_per_point_rows_bit_for_bit():
+    """The rows of chunks run in one call into the compiled loop (run_points) are the rows of one simulate.run a
+    point (run_point), to the bit, over a grid with points that pass, diverge (cl, and mixed spun up in 0.5 s) and
+    stop at the slope limit (exact, spun up in 0.5 s), and a point whose scene fails (a zero-length run)."""
+    from generator.studies.sweep.point import run_point, run_points
+
+    spec = sweep_from_dict({"scene": "cantilever", "run": RUN,
+                            "axes": {"method": ["mixed", "cl", "exact"], "modes.counts": [3],
+                                     "motion.Omega_s": [6.0, 30.0], "motion.T_s": [0.5, 15.0]}})
+    todo = prepare(spec)
+    todo.append(dataclasses.replace(todo[0], index=len(todo), scene=dataclasses.replace(todo[0].scene, t_end=0.005)))
+    kernels = Kernels()
+    strip = lambda rows: [{k: v for k, v in r.items() if k not in ("wall_s", "loop_s")} for r in rows]  # noqa: E731
+    batched = run_points(todo, kernels, spec.run)
+    assert strip(batched) == strip([run_point(p, kernels, spec.run) for p in todo])
+    status = [r["status"] for r in batched]
+    assert status == ["diverged", "ok"] * 2 + ["diverged"] * 4 + ["failed", "ok"] * 2 + ["failed"]
+    assert all(r["message"].startswith("the slope |u2,x| reached") for r in batched[8:12:2])
+    assert "dt_out" in batched[-1]["message"] and "peak_abs_u2" not in batched[-1]
+    assert all(0 < r["loop_s"] < r["wall_s"] for r in batched[:-1])
+
+
 def test_resume_runs_only_the_missing_points(tmp_path):
     spec = read_sweep(write(tmp_path, GRID.replace("rtol = 1e-8\natol = 1e-11", 'rtol = 2e-4\natol = 2e-7\n'
                                                                            'integrator = "rodas"')))
@@ -126,7 +149,7 @@ def test_resume_runs_only_the_missing_points(tmp_path):
 
 
 def test_ctrl_c_keeps_every_finished_row(tmp_path):
-    """SIGINT mid-sweep: the run stops after the points in flight, every row in the table is whole, and --resume
+    """SIGINT mid-sweep: the run stops after the chunks in flight, every row in the table is whole, and --resume
     then completes the sweep."""
     spec = sweep_from_dict({"scene": "cantilever", "run": RUN,
                             "axes": {"motion.Omega_s": {"start": 2.0, "stop": 6.0, "num": 40},
@@ -135,7 +158,7 @@ def test_ctrl_c_keeps_every_finished_row(tmp_path):
 
     def progress(done, total):
         seen.append(done)
-        if done == 50:
+        if done >= 50 and len(seen) == 1 + next(i for i, d in enumerate(seen) if d >= 50):  # once, past 50 rows
             threading.Thread(target=signal.raise_signal, args=(signal.SIGINT,)).start()
 
     with pytest.raises(KeyboardInterrupt):

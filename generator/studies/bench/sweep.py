@@ -1,9 +1,16 @@
-"""Sweep throughput (issue 18): points per second in-process (1 and 2 threads; 1, 2 and N points) and on a Dask
-LocalCluster (1 and 2 workers), and the share of a point's time spent outside the compiled loop.
+"""Sweep throughput (issue 18): points per second in-process (1 and 2 threads; 1, 2 and N points), on a Dask
+LocalCluster (1 and 2 workers), and the per-point path (one ``simulate.run`` a point, as before the batched entry
+point) beside them, with the share of a point's time spent outside the compiled loop.
 
 The scene is the paper's cantilever spin-up at its default counts, with Rodas5P at rtol 2e-4, atol 2e-7 (the
-tolerance at which bench found an error of 1e-6 m), Omega_s and T_s swept over a grid. Every figure is the median
-of ``repeats`` sweeps; the kernel is built and bound before the clock starts.
+tolerance at which bench found an error of 1e-6 m), Omega_s and T_s swept over a grid. The kernel is built and
+bound and the points prepared before the clock starts. Every figure is the median of ``repeats`` rounds, each
+round running every configuration once, so that they share the machine's state side by side.
+
+"Outside the compiled loop" is a core's wall time per point minus the loop's own time, over the loop's time:
+(cores used x the sweep's wall time / points - the mean loop time) / the mean loop time, the loop timed in C
+around each integration (``loop_s``; runtime/batch.py). It holds everything else: the rows' numbers, the Python of
+the chunks and the table, threads waiting for the GIL, and cores idle at the end of a sweep.
 """
 from __future__ import annotations
 
@@ -25,33 +32,53 @@ def _spec(n: int):
     return sweep_from_dict({"scene": "cantilever", "axes": axes, "run": RUN})
 
 
+def _share(wall: float, cores: int, loops: list[float]) -> float:
+    """The time outside the compiled loop over the loop's time (this module's docstring)."""
+    loop = statistics.fmean(loops)
+    return (cores * wall / len(loops) - loop) / loop
+
+
 def study(sizes=(1, 2, 400), workers=(1, 2), repeats: int = 3, dask_workers=(1, 2), dask_points: int = 400) -> dict:
-    from ..sweep.point import Kernels, prepare
+    from ..sweep.point import Kernels, prepare, run_point
     from ..sweep.run import TableWriter, _run_threads, columns, read_table
 
-    out: dict = {"in_process": [], "dask": [], "run": RUN}
+    out: dict = {"in_process": [], "per_point": [], "dask": [], "run": RUN}
     kernels = Kernels()
+    cases = []
+    for n in sizes:
+        spec = _spec(n)
+        todo = prepare(spec)
+        kernels.parameters(todo[0], kernels.kernel(todo[0]))
+        cases += [(n, w, spec, todo) for w in workers]
+    got: dict = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for n in sizes:
-            spec = _spec(n)
-            todo = prepare(spec)
-            kernels.parameters(todo[0], kernels.kernel(todo[0]))
-            for w in workers:
-                rates, shares = [], []
-                for r in range(repeats):
-                    path = Path(tmp) / f"in-{n}-{w}-{r}.csv"
-                    writer = TableWriter(path, columns(spec), append=False)
-                    start = time.perf_counter()
-                    _run_threads(todo, kernels, spec.run, writer, w, None)
-                    wall = time.perf_counter() - start
-                    writer.close()
-                    rows = read_table(path)
-                    rates.append(len(todo) / wall)
-                    shares.append(sum(x["wall_s"] - x["loop_s"] for x in rows) / sum(x["loop_s"] for x in rows))
-                out["in_process"].append({"points": len(todo), "workers": w, "points_per_s": statistics.median(rates),
-                                          "overhead_share": statistics.median(shares)})
-        if dask_workers:
-            out["dask"] = _dask(dask_points, dask_workers, repeats, kernels)
+        for r in range(repeats):
+            for n, w, spec, todo in cases:
+                path = Path(tmp) / f"in-{n}-{w}-{r}.csv"
+                writer = TableWriter(path, columns(spec), append=False)
+                start = time.perf_counter()
+                _run_threads(todo, kernels, spec.run, writer, w, None)
+                wall = time.perf_counter() - start
+                writer.close()
+                loops = [x["loop_s"] for x in read_table(path)]
+                got.setdefault((n, w), []).append((len(todo) / wall, _share(wall, min(w, len(todo)), loops)))
+            # the per-point path at N points on one thread, in the same round
+            n, _, spec, todo = cases[-1]
+            start = time.perf_counter()
+            rows = [run_point(p, kernels, spec.run) for p in todo]
+            wall = time.perf_counter() - start
+            got.setdefault("per_point", []).append((len(todo) / wall, _share(wall, 1, [x["loop_s"] for x in rows])))
+    for (n, w, _, todo) in cases:
+        rates, shares = zip(*got[(n, w)])
+        out["in_process"].append({"points": len(todo), "workers": w, "points_per_s": statistics.median(rates),
+                                  "overhead_share": statistics.median(shares)})
+    rates, shares = zip(*got["per_point"])
+    out["per_point"].append({"points": len(cases[-1][3]), "workers": 1, "points_per_s": statistics.median(rates),
+                             "overhead_share": statistics.median(shares)})
+    batched = next(r for r in out["in_process"] if r["points"] == len(cases[-1][3]) and r["workers"] == 1)
+    out["batched_over_per_point"] = batched["points_per_s"] / out["per_point"][0]["points_per_s"]
+    if dask_workers:
+        out["dask"] = _dask(dask_points, dask_workers, repeats, kernels)
     return out
 
 
@@ -70,12 +97,15 @@ def _dask(n: int, counts, repeats: int, kernels) -> list[dict]:
         client = Client(cluster)
         try:
             list(run_on_dask(todo[:w * 8], spec.run, client, kernels))  # warm: libraries shipped and loaded
-            rates = []
+            rates, shares = [], []
             for _ in range(repeats):
                 start = time.perf_counter()
-                got = list(run_on_dask(todo, spec.run, client, kernels))
-                rates.append(len(got) / (time.perf_counter() - start))
-            rows.append({"points": len(todo), "workers": w, "points_per_s": statistics.median(rates)})
+                got = [row for chunk in run_on_dask(todo, spec.run, client, kernels) for row in chunk]
+                wall = time.perf_counter() - start
+                rates.append(len(got) / wall)
+                shares.append(_share(wall, w, [x["loop_s"] for x in got]))
+            rows.append({"points": len(todo), "workers": w, "points_per_s": statistics.median(rates),
+                         "overhead_share": statistics.median(shares)})
         finally:
             client.close()
             cluster.close()
@@ -84,9 +114,12 @@ def _dask(n: int, counts, repeats: int, kernels) -> list[dict]:
 
 def table(result: dict) -> str:
     lines = ["| where | points | workers | points/s | outside the compiled loop |", "|---|---|---|---|---|"]
-    for r in result["in_process"]:
-        lines.append(f"| threads | {r['points']} | {r['workers']} | {r['points_per_s']:.0f} | "
-                     f"{100 * r['overhead_share']:.0f} % |")
-    for r in result["dask"]:
-        lines.append(f"| Dask LocalCluster | {r['points']} | {r['workers']} | {r['points_per_s']:.0f} | |")
+    for where, key in (("threads", "in_process"), ("threads, per-point path", "per_point"),
+                       ("Dask LocalCluster", "dask")):
+        for r in result.get(key, []):
+            lines.append(f"| {where} | {r['points']} | {r['workers']} | {r['points_per_s']:.0f} | "
+                         f"{100 * r['overhead_share']:.0f} % |")
+    if "batched_over_per_point" in result:
+        lines.append(f"\nbatched / per-point path at {result['per_point'][0]['points']} points, one thread: "
+                     f"{result['batched_over_per_point']:.2f}x the points per second")
     return "\n".join(lines)

@@ -148,14 +148,20 @@ def kernel_for_run(scene, method: str = "mixed", counts=None, *, backend: str = 
 def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c", integrator: str | None = None,
              rtol: float = 1e-6, atol: float = 1e-9, dt_out: float = 0.01, t_end: float | None = None,
              energy: bool = False, specialize: bool = True, form: str = "auto", max_deflection: float | None = None,
-             kernel=None, progress: Callable[[float], None] | None = None,
+             kernel=None, progress: Callable[[float], bool | None] | None = None,
              on_generate: Callable[[str], None] | None = None):
     """Integrate ``scene`` (a Scene, a built-in name or a TOML path) from rest and sample the output point every
     ``dt_out`` seconds with ``method`` (default mixed) at ``counts`` (default: the scene's), or with a ``kernel``
     of the caller's (then its method and counts). Returns ``generator.runtime.simulate.SimResult``: ``t``, the
     columns by name (``result.u1``, ``result.u2``, ``result["h"]`` with ``energy``), ``states``, ``stats``, ``ok``
     and ``message``.
-    A failed or diverged run returns ``ok=False`` with the rows up to ``t_failed``; it does not raise."""
+    A failed or diverged run returns ``ok=False`` with the rows up to ``t_failed``; it does not raise.
+
+    ``progress(t)``, where given, is called with the time reached as the run goes: by the compiled integrators
+    (native, rodas) after every 256th accepted step (a few milliseconds apart at the default counts), by scipy's at
+    every right-hand side. With a compiled integrator, a true return or Ctrl-C stops the run there: it returns
+    ``ok=False``, message ``interrupted``, ``t_failed`` the time reached and the rows so far. The results are the
+    same bits with or without a callback."""
     from .model.scene import counts_from, with_counts
     from .runtime.simulate import check_run, run
 

@@ -137,7 +137,7 @@ def _bound(kernel: RuntimeKernel, name: str, bind: Callable):
 
 
 def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, integrator: str,
-              rtol: float, atol: float, progress: Callable[[float], None] | None = None,
+              rtol: float, atol: float, progress: Callable[[float], bool | None] | None = None,
               max_steps: int = 10_000_000, y0: np.ndarray | None = None) -> Integration:
     """The state at the times ``t_out``, from rest unless ``y0``; ``progress(t)`` is called as the run goes: by
     the compiled loops every ``integrators.PROGRESS_EVERY`` accepted steps (a true return, or Ctrl-C, ends the run
@@ -279,14 +279,16 @@ def first_diverged(table: np.ndarray, bound: float) -> int | None:
 
 def run(kernel: RuntimeKernel, scene, *, integrator: str | None = None, rtol: float = DEFAULT_RTOL,
         atol: float = DEFAULT_ATOL, dt_out: float = DEFAULT_DT_OUT, t_end: float | None = None,
-        energy: bool = False, progress: Callable[[float], None] | None = None,
+        energy: bool = False, progress: Callable[[float], bool | None] | None = None,
         max_deflection: float | None = None, max_steps: int = 10_000_000,
         y0: np.ndarray | None = None, par: np.ndarray | None = None) -> SimResult:
     """Simulate ``scene`` with a loaded ``kernel`` and return the sampled outputs (t, u1, u2 [, T, V, h]).
 
     A run whose deflection at the output point exceeds ``max_deflection`` (default: the beam length L) has
     diverged: the model no longer describes a beam there. It ends as a failure at the first such time, with
-    the rows before it kept, instead of returning finite but meaningless numbers.
+    the rows before it kept, instead of returning finite but meaningless numbers. ``progress`` is as in
+    ``integrate``: a compiled run it stops (a true return, or Ctrl-C) ends ``ok=False`` with message
+    ``interrupted``, ``t_failed`` the time reached, and the rows so far.
     """
     t_end = check_run(scene, t_end, dt_out, rtol, atol, integrator, max_deflection)
     if integrator is None:

@@ -247,14 +247,14 @@ def test_run_path_with_a_ready_kernel_imports_no_sympy_or_jinja2(cache_env, tmp_
 
 @pytest.mark.parametrize("integrator", COMPILED_INTEGRATORS)
 def test_a_progress_callback_changes_no_bit_and_is_called_every_256_steps(cantilever, integrator):
-    """The same run with and without a callback: the same rows, outputs and counts bit for bit; the callback saw
-    one time per 256 accepted steps, increasing, within the run."""
+    """The same run with and without a callback (given to api.simulate): the same rows, outputs and counts bit for
+    bit; the callback saw one time per 256 accepted steps, increasing, within the run."""
     from generator.runtime.integrators import PROGRESS_EVERY
 
     scene, kernel, par = cantilever
     seen: list[float] = []
     plain = simulate.run(kernel, scene, integrator=integrator, rtol=1e-8, atol=1e-11, par=par)
-    watched = simulate.run(kernel, scene, integrator=integrator, rtol=1e-8, atol=1e-11, par=par, progress=seen.append)
+    watched = api.simulate(scene, kernel=kernel, integrator=integrator, rtol=1e-8, atol=1e-11, progress=seen.append)
     assert plain.ok and watched.ok and plain.stats == watched.stats
     assert np.array_equal(plain.states, watched.states) and np.array_equal(plain.table, watched.table)
     assert plain.stats["n_accepted"] >= 4 * PROGRESS_EVERY and len(seen) == plain.stats["n_accepted"] // PROGRESS_EVERY

@@ -5,12 +5,15 @@ point) beside them, with the share of a point's time spent outside the compiled 
 The scene is the paper's cantilever spin-up at its default counts, with Rodas5P at rtol 2e-4, atol 2e-7 (the
 tolerance at which bench found an error of 1e-6 m), Omega_s and T_s swept over a grid. The kernel is built and
 bound and the points prepared before the clock starts. Every figure is the median of ``repeats`` rounds, each
-round running every configuration once, so that they share the machine's state side by side.
+round running every configuration once (a sweep of one or two points ten or twenty times), so that they share the
+machine's state side by side.
 
 "Outside the compiled loop" is a core's wall time per point minus the loop's own time, over the loop's time:
 (cores used x the sweep's wall time / points - the mean loop time) / the mean loop time, the loop timed in C
 around each integration (``loop_s``; runtime/batch.py). It holds everything else: the rows' numbers, the Python of
-the chunks and the table, threads waiting for the GIL, and cores idle at the end of a sweep.
+the chunks and the table, threads waiting for the GIL, and cores idle at the end of a sweep. "Cores busy" is the
+process's CPU time over the wall time: about 2 where two threads had both cores, less where the machine's other
+work took one.
 """
 from __future__ import annotations
 
@@ -20,6 +23,8 @@ import time
 from pathlib import Path
 
 RUN = {"rtol": 2e-4, "atol": 2e-7, "integrator": "rodas"}
+#: A sweep of fewer points than this runs SMALL_POINTS // points times a round (one of a few ms is noisy)
+SMALL_POINTS = 20
 
 
 def _spec(n: int):
@@ -38,6 +43,12 @@ def _share(wall: float, cores: int, loops: list[float]) -> float:
     return (cores * wall / len(loops) - loop) / loop
 
 
+def _medians(points: int, workers: int, samples: list[tuple]) -> dict:
+    rates, shares, cores = zip(*samples)
+    return {"points": points, "workers": workers, "points_per_s": statistics.median(rates),
+            "overhead_share": statistics.median(shares), "cores_busy": statistics.median(cores)}
+
+
 def study(sizes=(1, 2, 400), workers=(1, 2), repeats: int = 3, dask_workers=(1, 2), dask_points: int = 400) -> dict:
     from ..sweep.point import Kernels, prepare, run_point
     from ..sweep.run import TableWriter, _run_threads, columns, read_table
@@ -54,27 +65,26 @@ def study(sizes=(1, 2, 400), workers=(1, 2), repeats: int = 3, dask_workers=(1, 
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(repeats):
             for n, w, spec, todo in cases:
-                path = Path(tmp) / f"in-{n}-{w}-{r}.csv"
-                writer = TableWriter(path, columns(spec), append=False)
-                start = time.perf_counter()
-                _run_threads(todo, kernels, spec.run, writer, w, None)
-                wall = time.perf_counter() - start
-                writer.close()
-                loops = [x["loop_s"] for x in read_table(path)]
-                got.setdefault((n, w), []).append((len(todo) / wall, _share(wall, min(w, len(todo)), loops)))
+                for j in range(max(1, SMALL_POINTS // n)):  # a sweep of a point or two, many times
+                    path = Path(tmp) / f"in-{n}-{w}-{r}-{j}.csv"
+                    writer = TableWriter(path, columns(spec), append=False)
+                    start, cpu = time.perf_counter(), time.process_time()
+                    _run_threads(todo, kernels, spec.run, writer, w, None)
+                    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+                    writer.close()
+                    loops = [x["loop_s"] for x in read_table(path)]
+                    got.setdefault((n, w), []).append((len(todo) / wall, _share(wall, min(w, len(todo)), loops),
+                                                       cpu / wall))
             # the per-point path at N points on one thread, in the same round
             n, _, spec, todo = cases[-1]
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
             rows = [run_point(p, kernels, spec.run) for p in todo]
-            wall = time.perf_counter() - start
-            got.setdefault("per_point", []).append((len(todo) / wall, _share(wall, 1, [x["loop_s"] for x in rows])))
+            wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+            got.setdefault("per_point", []).append((len(todo) / wall, _share(wall, 1, [x["loop_s"] for x in rows]),
+                                                    cpu / wall))
     for (n, w, _, todo) in cases:
-        rates, shares = zip(*got[(n, w)])
-        out["in_process"].append({"points": len(todo), "workers": w, "points_per_s": statistics.median(rates),
-                                  "overhead_share": statistics.median(shares)})
-    rates, shares = zip(*got["per_point"])
-    out["per_point"].append({"points": len(cases[-1][3]), "workers": 1, "points_per_s": statistics.median(rates),
-                             "overhead_share": statistics.median(shares)})
+        out["in_process"].append(_medians(len(todo), w, got[(n, w)]))
+    out["per_point"].append(_medians(len(cases[-1][3]), 1, got["per_point"]))
     batched = next(r for r in out["in_process"] if r["points"] == len(cases[-1][3]) and r["workers"] == 1)
     out["batched_over_per_point"] = batched["points_per_s"] / out["per_point"][0]["points_per_s"]
     if dask_workers:
@@ -113,12 +123,14 @@ def _dask(n: int, counts, repeats: int, kernels) -> list[dict]:
 
 
 def table(result: dict) -> str:
-    lines = ["| where | points | workers | points/s | outside the compiled loop |", "|---|---|---|---|---|"]
+    lines = ["| where | points | workers | points/s | outside the compiled loop | cores busy |",
+             "|---|---|---|---|---|---|"]
     for where, key in (("threads", "in_process"), ("threads, per-point path", "per_point"),
                        ("Dask LocalCluster", "dask")):
         for r in result.get(key, []):
+            busy = f"{r['cores_busy']:.2f}" if "cores_busy" in r else ""
             lines.append(f"| {where} | {r['points']} | {r['workers']} | {r['points_per_s']:.0f} | "
-                         f"{100 * r['overhead_share']:.0f} % |")
+                         f"{100 * r['overhead_share']:.0f} % | {busy} |")
     if "batched_over_per_point" in result:
         lines.append(f"\nbatched / per-point path at {result['per_point'][0]['points']} points, one thread: "
                      f"{result['batched_over_per_point']:.2f}x the points per second")

@@ -40,17 +40,18 @@ PROGRESS_EVERY = 256
 
 
 @contextmanager
-def _ctrl_c_as_flag(flag: list) -> Iterator[None]:
-    """While a native run with a callback goes on in the main thread, Ctrl-C appends to ``flag`` instead of
-    raising: Python runs the handler when the next callback starts, before any ``try`` in it could catch a
-    KeyboardInterrupt, and an exception that leaves a ctypes callback is printed and dropped. The callback then
-    stops the loop. Elsewhere (another thread, a handler of the caller's) the handler stays as it is."""
+def ctrl_c_as_flag(flag: list) -> Iterator[bool]:
+    """In the main thread with Python's own SIGINT handler: Ctrl-C appends a KeyboardInterrupt to ``flag`` instead
+    of raising, for code that stops at a point of its choosing; yields whether it does (elsewhere: False, and the
+    handler stays as it is). A native run with a callback needs it: Python runs the handler when the next
+    callback starts, before any ``try`` in it could catch a KeyboardInterrupt, and an exception that leaves a
+    ctypes callback is printed and dropped."""
     swap = threading.current_thread() is threading.main_thread() and \
         signal.getsignal(signal.SIGINT) is signal.default_int_handler
     if swap:
         signal.signal(signal.SIGINT, lambda signum, frame: flag.append(KeyboardInterrupt()))
     try:
-        yield
+        yield swap
     finally:
         if swap:
             signal.signal(signal.SIGINT, signal.default_int_handler)
@@ -126,7 +127,7 @@ class NativeRadau:
         else:
             stop: list = []
             callback = _callback(progress, stop)  # alive until the loop returns
-            with _ctrl_c_as_flag(stop):
+            with ctrl_c_as_flag(stop):
                 code = self._integrate(*args, ctypes.cast(callback, ctypes.c_void_p))
             errors = [e for e in stop if e is not None and not isinstance(e, KeyboardInterrupt)]
             if errors:

@@ -50,8 +50,8 @@ def _parameter_key(base: str, values: dict) -> str:
 
 
 class Kernels:
-    """The general kernels of a sweep, one per structure, built once (thread-safe), and the parameter arrays of
-    its distinct scenes."""
+    """The general kernels of a sweep, one per structure, built once (thread-safe), the parameter arrays (and
+    slope tables) of its distinct scenes, and its output grids."""
 
     def __init__(self, loader: Callable | None = None):
         self._lock = threading.Lock()

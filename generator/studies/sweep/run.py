@@ -111,16 +111,21 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
                  progress: Callable[[int, int], None] | None) -> int:
     """The points on ``workers`` threads, each taking the next chunk of points, running it in one call into the
     compiled loop (point.run_points; the call releases the GIL) and writing its rows itself: no result passes
-    through the main thread (a hand-off there cost 1.5 ms a point, measured). Ctrl-C stops the threads after their
-    current chunk (CHUNK_S of work); the rows written stay."""
+    between threads (a hand-off cost 1.5 ms a point, measured). The calling thread is one of them where it can
+    hold Ctrl-C off (runtime.integrators.ctrl_c_as_flag): starting a thread and waking the caller at its end cost
+    a tenth of a one-point sweep. Ctrl-C stops the threads after their current chunk (CHUNK_S of work); the rows
+    written stay, and the KeyboardInterrupt is raised once every thread has stopped."""
+    from ...runtime.integrators import ctrl_c_as_flag
+
     lock, stop = threading.Lock(), threading.Event()
     state = {"next": 0, "done": 0, "points": 0, "seconds": 0.0}
     count = max(1, min(workers, len(todo)))
     finished = [threading.Event() for _ in range(count)]
+    interrupted: list = []  # Ctrl-C while the calling thread runs chunks
 
     def worker(i: int) -> None:
         try:
-            while not stop.is_set():
+            while not stop.is_set() and not interrupted:
                 with lock:
                     k = state["next"]
                     per_point = state["seconds"] / state["points"] if state["points"] else None
@@ -145,8 +150,13 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
     # Each thread sets its own event when it ends: Thread.join interrupted by Ctrl-C can report a running thread
     # as ended (CPython before 3.13), and the table must not close under a thread that still writes.
     try:
-        for i in range(count):
-            threading.Thread(target=worker, args=(i,), name=f"beamgen-sweep-{i}", daemon=True).start()
+        with ctrl_c_as_flag(interrupted) as caller_works:
+            for i in range(1 if caller_works else 0, count):
+                threading.Thread(target=worker, args=(i,), name=f"beamgen-sweep-{i}", daemon=True).start()
+            if caller_works:
+                worker(0)
+        if interrupted:
+            raise KeyboardInterrupt
         for event in finished:
             while not event.wait(0.1):
                 pass

@@ -130,7 +130,7 @@ def run_points(todo: list[Point], kernels: Kernels, run: dict) -> list[dict]:
 
     start = time.perf_counter()
     rows: list = [None] * len(todo)
-    groups: dict[str, tuple] = {}  # kernel name -> (kernel, [(index, job)])
+    groups: dict[str, tuple] = {}  # kernel name -> (kernel, integrator, [(index, job)])
     rtol, atol = run.get("rtol", DEFAULT_RTOL), run.get("atol", DEFAULT_ATOL)
     dt_out = run.get("dt_out", DEFAULT_DT_OUT)
     alone = 0.0  # the time of the points run one by one
@@ -151,7 +151,13 @@ def run_points(todo: list[Point], kernels: Kernels, run: dict) -> list[dict]:
         alone += rows[i]["wall_s"]
     batched = []
     for kernel, integrator, items in groups.values():
-        summary = run_batch(kernel, [job for _, job in items], integrator, rtol, atol).tolist()
+        try:
+            summary = run_batch(kernel, [job for _, job in items], integrator, rtol, atol).tolist()
+        except Exception:  # noqa: BLE001 -- the call failed as a whole (no memory): each point's own row says why
+            for i, _ in items:
+                rows[i] = run_point(todo[i], kernels, run)
+                alone += rows[i]["wall_s"]
+            continue
         for (i, job), s in zip(items, summary):
             got = outcome(kernel, s, job.bound)
             row = _row(todo[i])
@@ -169,8 +175,6 @@ def run_points(todo: list[Point], kernels: Kernels, run: dict) -> list[dict]:
 
 def run_point(point: Point, kernels: Kernels, run: dict) -> dict:
     """One point's row by ``simulate.run`` (never raises for a failed run: the row says why)."""
-    import numpy as np
-
     from ...runtime.simulate import run as run_kernel
 
     start = time.perf_counter()

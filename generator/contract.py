@@ -52,16 +52,16 @@ def resolve_form(method: str, counts, form: str = "auto") -> str:
     return "quadrature" if mu1 + mu2 > QUADRATURE_ABOVE else "unrolled"
 
 
-#: Seconds to generate and to compile a general mixed kernel of counts n,n,n,n in each form, measured on the
-#: project's 2-core machine (docs/kernels-forms.json, ``bench --kernels``; n = 20 unrolled from
-#: docs/kernels-unrolled-20.json). They give the rough duration a build notice announces (:func:`build_seconds`).
+#: Seconds to generate and to compile the kernel a first ``simulate`` at counts n,n,n,n builds (specialised to the
+#: cantilever), measured on the project's 2-core machine: ``bench --build-times`` (docs/build-times.json) for the
+#: unrolled and quadrature forms, ``bench --kernels`` (docs/kernels-forms.json, general kernels) for the tables
+#: form. They give the rough duration a build notice announces (:func:`build_seconds`).
 BUILD_SECONDS: dict[str, dict[int, tuple[float, float]]] = {
-    "unrolled": {2: (0.6, 8.4), 3: (1.0, 9.4), 5: (3.7, 12.4), 6: (6.2, 16.0), 7: (11.1, 19.3), 8: (16.2, 22.7),
-                 10: (22.3, 44.8), 20: (88.7, 189.8)},
+    "unrolled": {2: (1.0, 8.2), 3: (1.0, 10.3), 5: (4.1, 10.4), 8: (15.4, 15.5), 10: (22.7, 19.9)},
     "tables": {2: (0.05, 4.1), 5: (0.14, 4.1), 8: (0.4, 4.6), 10: (1.2, 5.5), 15: (4.7, 5.7), 20: (6.8, 6.1),
                30: (27.1, 5.4), 40: (58.3, 7.5)},
-    "quadrature": {2: (0.3, 9.8), 3: (0.4, 10.8), 5: (1.1, 10.8), 8: (1.9, 13.9), 10: (4.1, 12.2), 15: (4.5, 16.9),
-                   20: (7.5, 22.7), 30: (27.0, 64.5), 40: (32.2, 125.9)},
+    "quadrature": {2: (0.3, 9.4), 5: (0.8, 10.6), 10: (3.0, 10.6), 20: (10.4, 12.5), 30: (24.5, 15.8),
+                   40: (43.6, 21.0)},
 }
 
 

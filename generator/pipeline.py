@@ -153,7 +153,8 @@ def kernel_for_run(scene, method: str = "mixed", counts=None, *, backend: str = 
 def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c", integrator: str | None = None,
              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, dt_out: float = DEFAULT_DT_OUT,
              t_end: float | None = None, energy: bool = False, specialize: bool = True, form: str = "auto",
-             max_deflection: float | None = None, kernel=None, progress: Callable[[float], bool | None] | None = None,
+             max_deflection: float | None = None, kernel=None,
+             progress: Callable[[float], bool | None] | None = None,
              on_generate: Callable[[str], None] | None = None):
     """Integrate ``scene`` (a Scene, a built-in name or a TOML path) from rest and sample the output point every
     ``dt_out`` seconds with ``method`` (default mixed) at ``counts`` (default: the scene's), or with a ``kernel``
@@ -176,7 +177,8 @@ def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c
     if kernel is not None:  # a kernel of the caller's: the scene runs at its counts, with its method
         method = kernel.meta["method"] if method is None else method
         if method != kernel.meta["method"]:
-            raise InputError(f"method: {method!r}, but the kernel {kernel.name} is of the {kernel.meta['method']} method")
+            raise InputError(f"method: {method!r}, but the kernel {kernel.name} is of the "
+                             f"{kernel.meta['method']} method")
         kernel_counts = _counts(method, kernel.meta["counts"])
         if counts is not None and _counts(method, counts) != kernel_counts:
             raise InputError(f"counts: {tuple(counts)}, but the kernel {kernel.name} has {kernel_counts}")

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import io
 import itertools
+import json
+from pathlib import Path
 
 import pytest
 
@@ -85,6 +87,15 @@ def test_build_estimates_follow_the_measured_table():
     assert build_seconds("unrolled", (5, 5)) == pytest.approx(BUILD_SECONDS["unrolled"][5])
 
 
+def test_the_estimates_are_the_measured_build_times():
+    """BUILD_SECONDS holds docs/build-times.json (python -m generator bench --build-times), rounded to 0.1 s."""
+    measured = json.loads((Path(__file__).resolve().parents[1] / "docs" / "build-times.json").read_text())
+    for row in measured["rows"]:
+        assert BUILD_SECONDS[row["form"]][row["n"]] == (round(row["generate_s"], 1), round(row["compile_s"], 1))
+    assert {(r["form"], r["n"]) for r in measured["rows"]} == {
+        (form, n) for form in ("unrolled", "quadrature") for n in BUILD_SECONDS[form]}
+
+
 def test_a_kernel_built_on_first_use_is_announced_with_its_duration(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("BEAMGEN_CACHE_DIR", str(tmp_path / "cache"))
     from generator import pipeline
@@ -128,3 +139,11 @@ def test_every_command_takes_quiet_and_progress():
     for name, command in sub.choices.items():
         flags = {f for action in command._actions for f in action.option_strings}
         assert {"--quiet", "--progress"} <= flags, name
+
+
+def test_the_compiled_loop_draws_the_bar_to_the_end_of_the_run(tmp_path, capsys):
+    """The native Radau loop reports every 256 steps through its callback; the bar ends on the time reached."""
+    assert cli.main(["simulate", "cantilever", "--progress", "--out", str(tmp_path / "x.csv")]) == 0
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.startswith("simulate mixed 5,5,5,5 [")]
+    assert lines and "30.00/30.00 s" in lines[-1] and "done in" in lines[-1]
+    assert len(lines) >= 2 and "0.00/30.00" not in lines[0]  # the first line comes from the loop, mid-run

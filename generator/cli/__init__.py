@@ -18,7 +18,8 @@ from ..progress import reporting
 from ..names import program
 from ..version import __version__
 from . import bench, check, demo, frequencies, generate, inspect, simulate, stress, sweep, validate
-from .options import EXIT_FAILED, EXIT_INPUT, EXIT_OK, Parser, add_progress, exit_status  # noqa: F401  (the exit codes: contract)
+from .options import (EXIT_FAILED, EXIT_INPUT, EXIT_OK, Parser, add_progress,  # noqa: F401 (the exit codes: contract)
+                      exit_status)
 
 COMMANDS = (simulate, generate, check, inspect, demo, frequencies, bench, stress, validate, sweep)
 

@@ -50,6 +50,9 @@ def add(sub) -> None:
                              "minute)")
     parser.add_argument("--sweep", action="store_true",
                         help="instead: sweep throughput, threads and Dask (about a minute; Dask needs the dask extra)")
+    parser.add_argument("--build-times", action="store_true",
+                        help="instead: generate and compile times of the cantilever's specialised kernels against n "
+                             "(what a first simulate waits for; about 5 min)")
     parser.add_argument("--specialization", action="store_true",
                         help="instead: general against specialised kernels (op counts, per-call cost, 30 s runs)")
     add_figure_format(parser)
@@ -72,6 +75,14 @@ def main(args) -> int:
         print(sweep_bench.table(result))
         if args.json:
             Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
+        return 0
+    if args.build_times:
+        from ..studies.bench import build_times
+
+        result = build_times.study(log=log)
+        if args.json:
+            Path(args.json).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+        print(build_times.table(result))
         return 0
     if args.exact_cost:
         from ..studies.bench import exact_cost

@@ -31,7 +31,8 @@ def main(args) -> int:
         bar.update(done)
 
     def report(r) -> None:
-        println(f"{'ok  ' if r.ok else 'FAIL'} {r.kind:16s} {r.method:6s} {','.join(map(str, r.counts)):12s} {r.detail}")
+        counts = ",".join(map(str, r.counts))
+        println(f"{'ok  ' if r.ok else 'FAIL'} {r.kind:16s} {r.method:6s} {counts:12s} {r.detail}")
 
     results = run_checks(args.method or METHODS, counts, quick=args.quick, progress=progress, report=report)
     if bar is not None:

@@ -41,7 +41,8 @@ def main(args) -> int:
         raise InputError("generate: give --out DIR (or --update to rewrite generated/)")
     if args.all:
         if args.form != "auto":
-            raise InputError("--form: generated/ holds each kernel in its automatic form; drop --form with --all/--update")
+            raise InputError("--form: generated/ holds each kernel in its automatic form; drop --form with "
+                             "--all/--update")
         files = generate_all(progress=_bar())
     else:
         scene = load_scene(args.scene or "cantilever")

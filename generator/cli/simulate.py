@@ -78,6 +78,8 @@ def main(args) -> int:
                           rtol=args.rtol, atol=args.atol, dt_out=args.dt_out, t_end=t_end, energy=args.energy,
                           specialize=not args.no_specialize, form=args.form, max_deflection=args.max_deflection,
                           progress=bar.update)
+        if len(result.t):
+            bar.update(result.t[-1])  # the compiled loops report every 256 steps: end on the time reached
     write_csv(result, sys.stdout if out_path is None else out_path)
     if not result.ok:
         log(f"error: integration failed at t = {result.t_failed:.6g} s: {result.message} "

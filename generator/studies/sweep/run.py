@@ -22,6 +22,10 @@ CSV_NAME = "sweep.csv"
 #: Seconds of work a thread takes at a time: long enough that a chunk's call costs little beside its points,
 #: short enough that the progress moves and Ctrl-C stops the sweep soon
 CHUNK_S = 0.2
+#: Work left (s) above which the calling thread, after its first chunk, starts the other threads: waking a second
+#: core cost about 1.5 ms on the project's 2-core machine (docs/sweep-bench.json), so a sweep of a few
+#: milliseconds finishes sooner on one thread
+PARALLEL_ABOVE_S = 0.01
 
 
 def columns(spec: SweepSpec) -> list[str]:
@@ -112,7 +116,8 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
     compiled loop (point.run_points; the call releases the GIL) and writing its rows itself: no result passes
     between threads (a hand-off cost 1.5 ms a point, measured). The calling thread is one of them where it can
     hold Ctrl-C off (runtime.integrators.ctrl_c_as_flag): starting a thread and waking the caller at its end cost
-    a tenth of a one-point sweep. Ctrl-C stops the threads after their current chunk (CHUNK_S of work); the rows
+    a tenth of a one-point sweep. It starts the other threads after its first chunk, once the work left is known
+    to exceed PARALLEL_ABOVE_S. Ctrl-C stops the threads after their current chunk (CHUNK_S of work); the rows
     written stay, and the KeyboardInterrupt is raised once every thread has stopped."""
     from ...runtime.integrators import ctrl_c_as_flag
 
@@ -121,6 +126,12 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
     count = max(1, min(workers, len(todo)))
     finished = [threading.Event() for _ in range(count)]
     interrupted: list = []  # Ctrl-C while the calling thread runs chunks
+    helpers = {"started": False, "wanted": False}
+
+    def start_helpers() -> None:
+        helpers["started"] = True
+        for i in range(1, count):
+            threading.Thread(target=worker, args=(i,), name=f"beamgen-sweep-{i}", daemon=True).start()
 
     def worker(i: int) -> None:
         try:
@@ -143,6 +154,11 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
                     done = state["done"]
                 if progress is not None:
                     progress(done, len(todo))
+                if helpers["wanted"] and not helpers["started"]:
+                    with lock:
+                        left = (len(todo) - state["next"]) * state["seconds"] / max(state["points"], 1)
+                    if left > PARALLEL_ABOVE_S:
+                        start_helpers()
         finally:
             finished[i].set()
 
@@ -150,10 +166,15 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
     # as ended (CPython before 3.13), and the table must not close under a thread that still writes.
     try:
         with ctrl_c_as_flag(interrupted) as caller_works:
-            for i in range(1 if caller_works else 0, count):
-                threading.Thread(target=worker, args=(i,), name=f"beamgen-sweep-{i}", daemon=True).start()
             if caller_works:
+                helpers["wanted"] = count > 1
                 worker(0)
+                if not helpers["started"]:  # the sweep ended on the calling thread alone
+                    for event in finished[1:]:
+                        event.set()
+            else:
+                for i in range(count):
+                    threading.Thread(target=worker, args=(i,), name=f"beamgen-sweep-{i}", daemon=True).start()
         if interrupted:
             raise KeyboardInterrupt
         for event in finished:

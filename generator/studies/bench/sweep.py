@@ -9,9 +9,12 @@ round running every configuration once (a sweep of one or two points ten or twen
 machine's state side by side.
 
 "Outside the compiled loop" is a core's wall time per point minus the loop's own time, over the loop's time:
-(cores used x the sweep's wall time / points - the mean loop time) / the mean loop time, the loop timed in C
+(threads used x the sweep's wall time / points - the mean loop time) / the mean loop time, the loop timed in C
 around each integration (``loop_s``; runtime/batch.py). It holds everything else: the rows' numbers, the Python of
-the chunks and the table, threads waiting for the GIL, and cores idle at the end of a sweep. "Cores busy" is the
+the chunks and the table, threads waiting for the GIL, starting and joining the threads, and cores idle at the end
+of a sweep. "Of it in the chunks' calls" is the part spent inside the calls that run the points (point.run_points:
+the batch call, its rows' numbers and its Python), summed over the threads: the cost that every point pays,
+without the sweep's fixed cost of starting, joining and waiting for its threads. "Cores busy" is the
 process's CPU time over the wall time: about 2 where two threads had both cores, less where the machine's other
 work took one.
 """
@@ -44,9 +47,13 @@ def _share(wall: float, cores: int, loops: list[float]) -> float:
 
 
 def _medians(points: int, workers: int, samples: list[tuple]) -> dict:
-    rates, shares, cores = zip(*samples)
-    return {"points": points, "workers": workers, "points_per_s": statistics.median(rates),
-            "overhead_share": statistics.median(shares), "cores_busy": statistics.median(cores)}
+    rates, shares, cores, threads, in_chunks = zip(*samples)
+    out = {"points": points, "workers": workers, "threads_used": max(threads),
+           "points_per_s": statistics.median(rates), "overhead_share": statistics.median(shares),
+           "cores_busy": statistics.median(cores)}
+    if None not in in_chunks:
+        out["in_chunks_share"] = statistics.median(in_chunks)
+    return out
 
 
 def study(sizes=(1, 2, 400), workers=(1, 2), repeats: int = 3, dask_workers=(1, 2), dask_points: int = 400) -> dict:
@@ -68,20 +75,21 @@ def study(sizes=(1, 2, 400), workers=(1, 2), repeats: int = 3, dask_workers=(1, 
                 for j in range(max(1, SMALL_POINTS // n)):  # a sweep of a point or two, many times
                     path = Path(tmp) / f"in-{n}-{w}-{r}-{j}.csv"
                     writer = TableWriter(path, columns(spec), append=False)
-                    start, cpu = time.perf_counter(), time.process_time()
-                    _run_threads(todo, kernels, spec.run, writer, w, None)
+                    start, cpu, used = time.perf_counter(), time.process_time(), {}
+                    _run_threads(todo, kernels, spec.run, writer, w, None, used)
                     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
                     writer.close()
                     loops = [x["loop_s"] for x in read_table(path)]
-                    got.setdefault((n, w), []).append((len(todo) / wall, _share(wall, min(w, len(todo)), loops),
-                                                       cpu / wall))
+                    in_chunks = (used["chunk_s"] - sum(loops)) / sum(loops)
+                    got.setdefault((n, w), []).append((len(todo) / wall, _share(wall, used["threads"], loops),
+                                                       cpu / wall, used["threads"], in_chunks))
             # the per-point path at N points on one thread, in the same round
             n, _, spec, todo = cases[-1]
             start, cpu = time.perf_counter(), time.process_time()
             rows = [run_point(p, kernels, spec.run) for p in todo]
             wall, cpu = time.perf_counter() - start, time.process_time() - cpu
             got.setdefault("per_point", []).append((len(todo) / wall, _share(wall, 1, [x["loop_s"] for x in rows]),
-                                                    cpu / wall))
+                                                    cpu / wall, 1, None))
     for (n, w, _, todo) in cases:
         out["in_process"].append(_medians(len(todo), w, got[(n, w)]))
     out["per_point"].append(_medians(len(cases[-1][3]), 1, got["per_point"]))
@@ -123,14 +131,16 @@ def _dask(n: int, counts, repeats: int, kernels) -> list[dict]:
 
 
 def table(result: dict) -> str:
-    lines = ["| where | points | workers | points/s | outside the compiled loop | cores busy |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| where | points | workers | threads used | points/s | outside the compiled loop | of it in the "
+             "chunks' calls | cores busy |", "|---|---|---|---|---|---|---|---|"]
     for where, key in (("threads", "in_process"), ("threads, per-point path", "per_point"),
                        ("Dask LocalCluster", "dask")):
         for r in result.get(key, []):
             busy = f"{r['cores_busy']:.2f}" if "cores_busy" in r else ""
-            lines.append(f"| {where} | {r['points']} | {r['workers']} | {r['points_per_s']:.0f} | "
-                         f"{100 * r['overhead_share']:.0f} % | {busy} |")
+            used = r.get("threads_used", "")
+            chunks = f"{100 * r['in_chunks_share']:.0f} %" if "in_chunks_share" in r else ""
+            lines.append(f"| {where} | {r['points']} | {r['workers']} | {used} | {r['points_per_s']:.0f} | "
+                         f"{100 * r['overhead_share']:.0f} % | {chunks} | {busy} |")
     if "batched_over_per_point" in result:
         lines.append(f"\nbatched / per-point path at {result['per_point'][0]['points']} points, one thread: "
                      f"{result['batched_over_per_point']:.2f}x the points per second")

@@ -22,10 +22,6 @@ CSV_NAME = "sweep.csv"
 #: Seconds of work a thread takes at a time: long enough that a chunk's call costs little beside its points,
 #: short enough that the progress moves and Ctrl-C stops the sweep soon
 CHUNK_S = 0.2
-#: Work left (s) above which the calling thread, after its first chunk, starts the other threads: waking a second
-#: core cost about 1.5 ms on the project's 2-core machine (docs/sweep-bench.json), so a sweep of a few
-#: milliseconds finishes sooner on one thread
-PARALLEL_ABOVE_S = 0.01
 
 
 def columns(spec: SweepSpec) -> list[str]:
@@ -111,27 +107,27 @@ def chunk_size(remaining: int, threads: int, per_point: float | None) -> int:
 
 
 def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWriter, workers: int,
-                 progress: Callable[[int, int], None] | None) -> int:
+                 progress: Callable[[int, int], None] | None, stats: dict | None = None) -> int:
     """The points on ``workers`` threads, each taking the next chunk of points, running it in one call into the
     compiled loop (point.run_points; the call releases the GIL) and writing its rows itself: no result passes
     between threads (a hand-off cost 1.5 ms a point, measured). The calling thread is one of them where it can
     hold Ctrl-C off (runtime.integrators.ctrl_c_as_flag): starting a thread and waking the caller at its end cost
-    a tenth of a one-point sweep. It starts the other threads after its first chunk, once the work left is known
-    to exceed PARALLEL_ABOVE_S. Ctrl-C stops the threads after their current chunk (CHUNK_S of work); the rows
-    written stay, and the KeyboardInterrupt is raised once every thread has stopped."""
+    a tenth of a one-point sweep. Ctrl-C stops the threads after their current chunk (CHUNK_S of work); the rows
+    written stay, and the KeyboardInterrupt is raised once every thread has stopped. ``stats["threads"]`` is set
+    to the number of threads that ran points, ``stats["chunk_s"]`` to the seconds they spent in the chunks'
+    calls (run_points), summed over the threads.
+
+    All threads start at once, even for a sweep of two points: measured side by side, two points on two threads
+    took 3.4 ms against 5.1 ms on one, although the second thread's first point runs slower (its core wakes)."""
     from ...runtime.integrators import ctrl_c_as_flag
 
     lock, stop = threading.Lock(), threading.Event()
     state = {"next": 0, "done": 0, "points": 0, "seconds": 0.0}
     count = max(1, min(workers, len(todo)))
+    if stats is not None:
+        stats["threads"] = count
     finished = [threading.Event() for _ in range(count)]
     interrupted: list = []  # Ctrl-C while the calling thread runs chunks
-    helpers = {"started": False, "wanted": False}
-
-    def start_helpers() -> None:
-        helpers["started"] = True
-        for i in range(1, count):
-            threading.Thread(target=worker, args=(i,), name=f"beamgen-sweep-{i}", daemon=True).start()
 
     def worker(i: int) -> None:
         try:
@@ -154,11 +150,6 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
                     done = state["done"]
                 if progress is not None:
                     progress(done, len(todo))
-                if helpers["wanted"] and not helpers["started"]:
-                    with lock:
-                        left = (len(todo) - state["next"]) * state["seconds"] / max(state["points"], 1)
-                    if left > PARALLEL_ABOVE_S:
-                        start_helpers()
         finally:
             finished[i].set()
 
@@ -166,15 +157,10 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
     # as ended (CPython before 3.13), and the table must not close under a thread that still writes.
     try:
         with ctrl_c_as_flag(interrupted) as caller_works:
+            for i in range(1 if caller_works else 0, count):
+                threading.Thread(target=worker, args=(i,), name=f"beamgen-sweep-{i}", daemon=True).start()
             if caller_works:
-                helpers["wanted"] = count > 1
                 worker(0)
-                if not helpers["started"]:  # the sweep ended on the calling thread alone
-                    for event in finished[1:]:
-                        event.set()
-            else:
-                for i in range(count):
-                    threading.Thread(target=worker, args=(i,), name=f"beamgen-sweep-{i}", daemon=True).start()
         if interrupted:
             raise KeyboardInterrupt
         for event in finished:
@@ -189,6 +175,8 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
                 except KeyboardInterrupt:
                     pass
         raise
+    if stats is not None:
+        stats["chunk_s"] = state["seconds"]
     return state["done"]
 
 
@@ -203,4 +191,3 @@ def read_table(path: Path) -> list[dict]:
             except ValueError:
                 pass
     return sorted(rows, key=lambda r: r["point"])
-

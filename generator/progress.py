@@ -115,11 +115,13 @@ def println(text: str, stream: TextIO | None = None) -> None:
 
 
 def about(seconds: float) -> str:
-    """A rough duration for a notice: "about 3 s", "about 40 s", "about 2 min"."""
+    """A rough duration for a notice: "about 3 s", "about 15 s", "about 40 s", "about 2 min"."""
     if seconds < 10:
         return f"about {max(1, round(seconds))} s"
+    if seconds < 60:
+        return f"about {5 * round(seconds / 5)} s"
     if seconds < 100:
-        return f"about {round(seconds, -1):.0f} s"
+        return f"about {10 * round(seconds / 10)} s"
     return f"about {max(2, round(seconds / 60))} min"
 
 

@@ -59,6 +59,7 @@ def test_bar_text_gives_the_share_the_rate_and_the_time_left():
     assert "done in 4.0 s" in progress.bar_text("sweep", 400, 400, 4.0, "points")
     assert progress.clock_text(185) == "3:05" and progress.clock_text(3723) == "1:02:03"
     assert progress.about(2.4) == "about 2 s" and progress.about(38) == "about 40 s"
+    assert progress.about(14.5) == "about 15 s" and progress.about(64.6) == "about 60 s"
     assert progress.about(158) == "about 3 min"
 
 

@@ -5,10 +5,10 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
-from ..progress import task
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS
+from ..progress import task
 from .options import (EXIT_FAILED, EXIT_OK, RUN_FLAGS, add_backend, add_form, add_method, add_modes, add_scene, choice,
-                      command, exit_status, listing, log, paragraph, run_number, scene_with_counts)
+                      command, exit_status, listing, paragraph, run_number, scene_with_counts)
 
 
 def epilog() -> str:
@@ -82,7 +82,7 @@ def main(args) -> int:
             bar.update(result.t[-1])  # the compiled loops report every 256 steps: end on the time reached
     write_csv(result, sys.stdout if out_path is None else out_path)
     if not result.ok:
-        log(f"error: integration failed at t = {result.t_failed:.6g} s: {result.message} "
-            f"({len(result.t)} rows written)")
+        print(f"error: integration failed at t = {result.t_failed:.6g} s: {result.message} "  # shown with --quiet too
+              f"({len(result.t)} rows written)", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK

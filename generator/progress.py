@@ -16,6 +16,7 @@ Standard library only (the base layer of docs/architecture.md).
 from __future__ import annotations
 
 import math
+import shutil
 import sys
 import threading
 import time
@@ -43,10 +44,12 @@ class Reporter:
         self.open_line = False  # a bar drawn with "\r" is on the line
 
     def write(self, text: str, *, redraw: bool = False) -> None:
-        """``text`` as a line; ``redraw`` draws it in place of the previous redrawn line (terminal only)."""
+        """``text`` as a line; ``redraw`` draws it in place of the previous redrawn line (terminal only), cut to
+        the terminal's width (a wrapped line could not be redrawn in place)."""
         with self.lock:
             if redraw:
-                self.stream.write("\r" + text + "\x1b[K")
+                width = shutil.get_terminal_size((80, 24)).columns - 1
+                self.stream.write("\r" + text[:max(width, 20)] + "\x1b[K")
                 self.open_line = True
             else:
                 if self.open_line:
@@ -100,15 +103,20 @@ def build_notice(what: str, seconds: float) -> None:
         notice(f"{what}, {about(seconds)}; cached afterwards)")
 
 
-def println(text: str, stream: TextIO | None = None) -> None:
-    """``text`` as a line of a command's report (default stdout), first clearing a bar drawn in place on the
-    terminal, so that the two never share a line."""
+def end_line() -> None:
+    """Clear a bar drawn in place on the terminal, so that the next line (a report, an error, a warning) starts
+    on a line of its own."""
     reporter = _current
     if reporter is not None and reporter.open_line:
         with reporter.lock:
             reporter.stream.write("\r\x1b[K")
             reporter.stream.flush()
             reporter.open_line = False
+
+
+def println(text: str, stream: TextIO | None = None) -> None:
+    """``text`` as a line of a command's report (default stdout), after :func:`end_line`."""
+    end_line()
     out = sys.stdout if stream is None else stream
     out.write(text + "\n")
     out.flush()
@@ -140,10 +148,10 @@ def clock_text(seconds: float) -> str:
 
 
 def bar_text(label: str, done: float, total: float, elapsed: float, unit: str, *, count_format: str = ".0f",
-             rate_of: float | None = None) -> str:
+             rate_of: float | None = None, took: float | None = None) -> str:
     """``label [#####.......] 42% 12.6/30 s, 8.1 s/s, 3 s left``: the share of ``total`` done, the rate
-    (``unit`` per wall second, counted from ``rate_of`` done at the start of the clock, default 0) and the time
-    left at that rate."""
+    (``unit`` per wall second over ``elapsed``, counted from ``rate_of`` done at the start of the clock, default
+    0) and the time left at that rate; at the end, "done in" ``took`` (default ``elapsed``) seconds."""
     share = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
     filled = int(BAR_WIDTH * share)
     base = 0.0 if rate_of is None else rate_of
@@ -151,7 +159,7 @@ def bar_text(label: str, done: float, total: float, elapsed: float, unit: str, *
     left = (total - done) / rate if rate > 0 else math.nan
     eta = f"{clock_text(left)} left" if math.isfinite(left) else "estimating"
     if done >= total:
-        eta = f"done in {clock_text(elapsed)}"
+        eta = f"done in {clock_text(elapsed if took is None else took)}"
     rate_text = f"{rate:.3g} {unit}/s" if rate > 0 else f"- {unit}/s"
     return (f"{label} [{'#' * filled}{'.' * (BAR_WIDTH - filled)}] {share:4.0%} "
             f"{done:{count_format}}/{total:{count_format}} {unit}, {rate_text}, {eta}")
@@ -164,14 +172,15 @@ class Task:
     def __init__(self, reporter: Reporter | None, label: str, total: float, unit: str, count_format: str) -> None:
         self.reporter = reporter if reporter is not None and reporter.bars else None
         self.label, self.total, self.unit, self.count_format = label, float(total), unit, count_format
-        self.start = time.perf_counter()
+        self.created = self.start = time.perf_counter()
         self.start_done: float | None = None  # the rate counts from the first update (after any build)
         self.last_draw = -math.inf
         self.done = 0.0
         self.closed = False
 
     def update(self, done: float) -> None:
-        self.done = float(done)
+        """Report ``done`` of the total; a smaller value than the last is ignored (threads may report late)."""
+        self.done = max(self.done, float(done))
         if self.reporter is None:
             return
         now = time.perf_counter()
@@ -185,7 +194,7 @@ class Task:
 
     def _draw(self, now: float) -> None:
         text = bar_text(self.label, self.done, self.total, now - self.start, self.unit,
-                        count_format=self.count_format, rate_of=self.start_done)
+                        count_format=self.count_format, rate_of=self.start_done, took=now - self.created)
         self.reporter.write(text, redraw=self.reporter.tty)
 
     def close(self) -> None:

@@ -4,6 +4,11 @@ from __future__ import annotations
 import io
 import itertools
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -148,3 +153,36 @@ def test_the_compiled_loop_draws_the_bar_to_the_end_of_the_run(tmp_path, capsys)
     lines = [line for line in capsys.readouterr().err.splitlines() if line.startswith("simulate mixed 5,5,5,5 [")]
     assert lines and "30.00/30.00 s" in lines[-1] and "done in" in lines[-1]
     assert len(lines) >= 2 and "0.00/30.00" not in lines[0]  # the first line comes from the loop, mid-run
+
+
+def test_a_bar_fits_the_terminal_never_goes_back_and_gives_way_to_an_error(monkeypatch, capsys):
+    monkeypatch.setattr(progress.shutil, "get_terminal_size", lambda fallback: os.terminal_size((40, 24)))
+    tty = Terminal()
+    with progress.reporting(tty):
+        bar = progress.task("sweep", 1000, "points")
+        bar.update(998)
+        bar.update(1000)
+        bar.update(997)  # a thread reporting late
+        assert bar.done == 1000
+        assert all(len(part.removesuffix("\x1b[K")) <= 39 for part in tty.getvalue().split("\r")[1:])
+        progress.end_line()
+        assert tty.getvalue().endswith("\r\x1b[K") and not progress.current().open_line
+
+
+def test_ctrl_c_in_a_compiled_run_exits_130_with_the_rows_so_far(tmp_path):
+    """SIGINT during a long native run: the loop stops at its next progress check, the CSV holds the rows up to
+    then, and the command exits 130 with one line naming the time."""
+    out = tmp_path / "long.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "generator", "simulate", "cantilever", "--t-end", "1e6",
+                             "--dt-out", "10", "--out", str(out)], stderr=subprocess.PIPE, text=True,
+                            cwd=Path(__file__).resolve().parents[1])
+    time.sleep(3.0)  # start-up and kernel load take about a second; the run takes over a minute
+    proc.send_signal(signal.SIGINT)
+    err = proc.stderr.read()
+    assert proc.wait(timeout=60) == 130, err
+    line = err.strip().splitlines()[-1]
+    assert line.startswith("interrupted at t = ") and "rows written" in line
+    rows = out.read_text().splitlines()
+    t_stop = float(line.split("t = ")[1].split(" s")[0])
+    assert rows[0].startswith("t,u1,u2") and 2 <= len(rows) - 1 == int(line.split("(")[1].split()[0])
+    assert float(rows[-1].split(",")[0]) <= t_stop < 1e6

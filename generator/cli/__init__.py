@@ -14,12 +14,12 @@ import sys
 import warnings
 
 from ..errors import BeamgenWarning, InputError
-from ..progress import reporting
+from ..progress import end_line, reporting
 from ..names import program
 from ..version import __version__
 from . import bench, check, demo, frequencies, generate, inspect, simulate, stress, sweep, validate
-from .options import (EXIT_FAILED, EXIT_INPUT, EXIT_OK, Parser, add_progress,  # noqa: F401 (the exit codes: contract)
-                      exit_status)
+from .options import (EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED, EXIT_OK,  # noqa: F401 (the exit codes: contract)
+                      Parser, add_progress, exit_status)
 
 COMMANDS = (simulate, generate, check, inspect, demo, frequencies, bench, stress, validate, sweep)
 
@@ -46,6 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """A BeamgenWarning as one line on stderr ("warning: ..."), the others as Python shows them."""
     if issubclass(category, BeamgenWarning):
+        end_line()
         print(f"warning: {message}", file=sys.stderr)
     else:
         _default_show(message, category, filename, lineno, file, line)
@@ -61,11 +62,13 @@ def main(argv: list[str] | None = None) -> int:
         with reporting(quiet=args.quiet, bars=True if args.progress else None):
             return int(args.run(args) or 0)
     except InputError as exc:
+        end_line()
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
+        end_line()
         print("interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # the reader stopped early (| head): no traceback, and none at exit either
         import os
 

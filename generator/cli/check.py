@@ -34,9 +34,11 @@ def main(args) -> int:
         counts = ",".join(map(str, r.counts))
         println(f"{'ok  ' if r.ok else 'FAIL'} {r.kind:16s} {r.method:6s} {counts:12s} {r.detail}")
 
-    results = run_checks(args.method or METHODS, counts, quick=args.quick, progress=progress, report=report)
-    if bar is not None:
-        bar.close()
+    try:
+        results = run_checks(args.method or METHODS, counts, quick=args.quick, progress=progress, report=report)
+    finally:
+        if bar is not None:
+            bar.close()
     failed = sum(not r.ok for r in results)
     print(f"{len(results) - failed} passed, {failed} failed")
     return EXIT_OK if failed == 0 else 1

@@ -11,6 +11,8 @@ from ..errors import InputError
 from ..names import check_choice, choices
 
 EXIT_OK, EXIT_INPUT, EXIT_FAILED = 0, 2, 3
+#: Ctrl-C (128 + SIGINT, as a shell reports it)
+EXIT_INTERRUPTED = 130
 
 #: The run options' field names as the command line spells them (runtime.simulate.check_run names them).
 RUN_FLAGS = {"t_end": "--t-end", "dt_out": "--dt-out", "rtol": "--rtol", "atol": "--atol",
@@ -76,7 +78,7 @@ def exit_status(failed: str, extra=()) -> str:
     rows = ((EXIT_OK, "success"),
             (EXIT_INPUT, "bad input: one line on stderr names the option, or the file and its field; nothing is run"),
             (EXIT_FAILED, failed), *extra)
-    return "exit status\n" + listing(sorted(rows), 3)
+    return "exit status\n" + listing(sorted(rows), max(len(str(code)) for code, _ in rows) + 2)
 
 
 class Parser(argparse.ArgumentParser):

@@ -7,8 +7,8 @@ from pathlib import Path
 from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS
 from ..progress import task
-from .options import (EXIT_FAILED, EXIT_OK, RUN_FLAGS, add_backend, add_form, add_method, add_modes, add_scene, choice,
-                      command, exit_status, listing, paragraph, run_number, scene_with_counts)
+from .options import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, RUN_FLAGS, add_backend, add_form, add_method, add_modes,
+                      add_scene, choice, command, exit_status, listing, paragraph, run_number, scene_with_counts)
 
 
 def epilog() -> str:
@@ -29,7 +29,8 @@ def epilog() -> str:
                     f"{', '.join(SCIPY_INTEGRATORS)} are scipy.integrate.solve_ivp's methods (slower; the "
                     "reference). Without --integrator: native with the C backend, radau with numpy."),
         exit_status("the integration failed, the state became non-finite, or the deflection passed "
-                    "--max-deflection: one line on stderr names the time, and the rows up to it are written"),
+                    "--max-deflection: one line on stderr names the time, and the rows up to it are written",
+                    ((EXIT_INTERRUPTED, "Ctrl-C: a compiled loop stops and its rows up to then are written"),)),
         "The command line's contract: docs/cli.md."))
 
 
@@ -64,6 +65,7 @@ def add(sub) -> None:
 
 def main(args) -> int:
     from ..api import simulate
+    from ..runtime.integrators import INTERRUPTED, RETURN_CODES
     from ..runtime.simulate import check_run, write_csv
 
     scene = scene_with_counts(args)
@@ -81,6 +83,9 @@ def main(args) -> int:
         if len(result.t):
             bar.update(result.t[-1])  # the compiled loops report every 256 steps: end on the time reached
     write_csv(result, sys.stdout if out_path is None else out_path)
+    if not result.ok and result.message == RETURN_CODES[INTERRUPTED]:  # Ctrl-C in a compiled loop: its rows are kept
+        print(f"interrupted at t = {result.t_failed:.6g} s ({len(result.t)} rows written)", file=sys.stderr)
+        return EXIT_INTERRUPTED
     if not result.ok:
         print(f"error: integration failed at t = {result.t_failed:.6g} s: {result.message} "  # shown with --quiet too
               f"({len(result.t)} rows written)", file=sys.stderr)

@@ -33,6 +33,7 @@ STATS_KEYS: tuple[str, ...] = ("n_accepted", "n_rejected", "nfev", "njev", "nlu"
 """Names of ``stats[0..5]`` as returned in the wrapper's stats dict."""
 
 INTERRUPTED = 7
+"""The code of a loop that its progress callback stopped (Ctrl-C); RETURN_CODES[INTERRUPTED] is its message."""
 #: The loops' progress callback, ``int progress(double t, long steps)`` (beamgen_loop.h)
 PROGRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_long)
 #: How often the loops call it: every this many accepted steps (BEAMGEN_PROGRESS_EVERY of beamgen_loop.h)

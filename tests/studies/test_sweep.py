@@ -170,6 +170,26 @@ def test_ctrl_c_keeps_every_finished_row(tmp_path):
     assert rest["ran"] == 1000 - len(rows) and len(R.read_table(rest["path"])) == 1000
 
 
+def test_a_thread_that_fails_stops_the_sweep_with_its_error_and_keeps_the_rows_written(tmp_path, monkeypatch):
+    """A chunk that raises (a full disk, say) is not lost in silence: the sweep stops, waits for the other
+    threads, and raises the error; the rows already written stay whole."""
+    spec = read_sweep(write(tmp_path, GRID.replace("rtol = 1e-8\natol = 1e-11", 'rtol = 2e-4\natol = 2e-7\n'
+                                                                           'integrator = "rodas"')))
+    real, calls = R.run_points, []
+
+    def flaky(todo, kernels, run):
+        calls.append(len(todo))
+        if len(calls) == 3:
+            raise OSError(28, "No space left on device")
+        return real(todo, kernels, run)
+
+    monkeypatch.setattr(R, "run_points", flaky)
+    with pytest.raises(OSError, match="No space left"):
+        R.run_sweep(spec, tmp_path, workers=2)
+    rows = R.read_table(tmp_path / "sweep.csv")
+    assert 1 <= len(rows) < 6 and all(r["status"] == "ok" for r in rows)
+
+
 dask = pytest.importorskip("distributed", reason="dask.distributed is part of the test extra")
 
 

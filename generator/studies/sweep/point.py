@@ -46,7 +46,7 @@ def prepare(spec: SweepSpec) -> list[Point]:
 def _parameter_key(base: str, values: dict) -> str:
     """A point's parameter key: its base scene and its axis values but the motion's and the run length's, which
     the parameter array does not hold (a kernel takes the motion as a program of its own)."""
-    return repr((base, sorted((k, v) for k, v in values.items() if not k.startswith("motion.") and k != "t_end")))
+    return repr((base, sorted((k, v) for k, v in values.items() if not k.startswith("motion.") and k != "run.t_end")))
 
 
 class Kernels:

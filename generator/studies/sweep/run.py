@@ -128,6 +128,7 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
         stats["threads"] = count
     finished = [threading.Event() for _ in range(count)]
     interrupted: list = []  # Ctrl-C while the calling thread runs chunks
+    errors: list[BaseException] = []  # a thread's failure (a full disk, say): the sweep stops and raises it
 
     def worker(i: int) -> None:
         try:
@@ -147,9 +148,11 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
                     state["done"] += len(rows)
                     state["points"] += len(rows)
                     state["seconds"] += wall
-                    done = state["done"]
-                if progress is not None:
-                    progress(done, len(todo))
+                    if progress is not None:  # under the lock, so that the count never goes back
+                        progress(state["done"], len(todo))
+        except Exception as exc:  # noqa: BLE001 -- raised again by the calling thread once every thread stopped
+            errors.append(exc)
+            stop.set()
         finally:
             finished[i].set()
 
@@ -166,7 +169,9 @@ def _run_threads(todo: list[Point], kernels: Kernels, run: dict, writer: TableWr
         for event in finished:
             while not event.wait(0.1):
                 pass
-    except KeyboardInterrupt:
+        if errors:
+            raise errors[0]
+    except BaseException:  # Ctrl-C or a thread's failure: the table must not close under a thread that writes
         stop.set()
         for event in finished:
             while not event.is_set():

@@ -201,7 +201,7 @@ def test_native_step_limit_fails_with_the_time_reached(cantilever, integrator):
     scene, kernel, par = cantilever
     t = simulate.output_times(30.0, 0.01)
     res = simulate.integrate(kernel, scene, par, t, integrator, 1e-6, 1e-9, max_steps=50)
-    ok, message, t_failed, rows, info = res.ok, res.message, res.t_failed, res.rows, res.stats
+    ok, message, t_failed, rows = res.ok, res.message, res.t_failed, res.rows
     assert not ok and message == "too many steps"
     assert 0.0 < t_failed < 30.0
     assert len(rows) == np.searchsorted(t, t_failed, side="right") and len(rows) < len(t)

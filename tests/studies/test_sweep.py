@@ -88,8 +88,6 @@ def test_rows_match_separate_simulate_runs_with_one_kernel(tmp_path, capsys):
     assert len(rows) == 6 and all(r["status"] == "ok" for r in rows)
     for r in rows[::2]:
         scene = api.load_scene("cantilever")
-        import dataclasses
-
         scene = dataclasses.replace(scene, motion=dataclasses.replace(scene.motion, Omega_s=r["motion.Omega_s"],
                                                                       T_s=r["motion.T_s"]))
         res = api.simulate(scene, rtol=1e-8, atol=1e-11)

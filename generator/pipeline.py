@@ -120,7 +120,7 @@ class _EarlyBuild:
 
         def build() -> None:
             try:
-                build_library(c_source, name, announce=False)  # the build notice covered the compile
+                build_library(c_source, name)  # no expected_s: the build notice covered the compile
             except Exception:  # noqa: BLE001 -- the load compiles again and raises with the compiler's message
                 pass
 

@@ -218,6 +218,28 @@ class Task:
         self.close()
 
 
+class Counter:
+    """A progress callback ``(done, total, *what)`` for a loop that knows its total only when it starts (check,
+    generate, sweep): the bar is made on the first call, follows ``done``, and is closed at ``done >= total`` or
+    by :meth:`close`."""
+
+    def __init__(self, label: str, unit: str) -> None:
+        self.label, self.unit = label, unit
+        self.bar: Task | None = None
+
+    def __call__(self, done: int, total: int, *what) -> None:
+        if self.bar is None:
+            self.bar = task(self.label, total, self.unit)
+        self.bar.total = float(total)
+        self.bar.update(done)
+        if done >= total:
+            self.bar.close()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
 def task(label: str, total: float, unit: str = "steps", count_format: str = ".0f") -> Task:
     """A bar for a loop of ``total`` ``unit`` under the current reporter (a silent one without a reporter)."""
     return Task(_current, label, total, unit, count_format)

@@ -1,7 +1,7 @@
 """``check``: the symbolic equations against the hand-derived Eqs. 27-28 (exit 0 if and only if they agree)."""
 from __future__ import annotations
 
-from ..progress import println, task
+from ..progress import Counter, println
 from .options import EXIT_OK, add_method, command
 
 
@@ -22,13 +22,7 @@ def main(args) -> int:
     from ..symbolic.check import run_checks
 
     counts = parse_counts(args.modes).as_tuple() if args.modes else None
-    bar = None
-
-    def progress(done: int, total: int, what: str) -> None:
-        nonlocal bar
-        if bar is None:
-            bar = task("check", total, "checks")
-        bar.update(done)
+    progress = Counter("check", "checks")
 
     def report(r) -> None:
         counts = ",".join(map(str, r.counts))
@@ -37,8 +31,7 @@ def main(args) -> int:
     try:
         results = run_checks(args.method or METHODS, counts, quick=args.quick, progress=progress, report=report)
     finally:
-        if bar is not None:
-            bar.close()
+        progress.close()
     failed = sum(not r.ok for r in results)
     print(f"{len(results) - failed} passed, {failed} failed")
     return EXIT_OK if failed == 0 else 1

@@ -5,7 +5,7 @@ import math
 from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK, add_backend, add_figure_format, command, figure_formats, log, quiet
+from .options import EXIT_OK, add_backend, add_figure_format, command, figure_formats, log
 
 
 def add(sub) -> None:
@@ -39,15 +39,14 @@ def main(args) -> int:
     if out.exists() and not out.is_dir():
         raise InputError(f"--out: {str(out)!r} exists and is not a directory")
     out.mkdir(parents=True, exist_ok=True)
-    say = quiet if args.quiet else log
     if args.study:
-        figures = convergence.study(args.study, out, args.backend, say=say, formats=formats)
+        figures = convergence.study(args.study, out, args.backend, say=log, formats=formats)
     else:
-        text, figures = demo.demo(out, args.backend, args.rtol, args.atol, say, formats=formats)
+        text, figures = demo.demo(out, args.backend, args.rtol, args.atol, log, formats=formats)
         if not args.quiet:
             print(text)
             log(f"wrote {', '.join(sorted(p.name for p in out.iterdir()))} into {out}")
     if args.docs:
         for copy in demo.copy_to_docs(figures):
-            say(f"copied {copy.name} -> {copy}")
+            log(f"copied {copy.name} -> {copy}")
     return EXIT_OK

@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError
+from ..progress import Counter
 from .options import EXIT_OK, add_form, add_method, add_modes, command, log
 
 
@@ -43,28 +44,13 @@ def main(args) -> int:
         if args.form != "auto":
             raise InputError("--form: generated/ holds each kernel in its automatic form; drop --form with "
                              "--all/--update")
-        files = generate_all(progress=_bar())
+        files = generate_all(progress=Counter("generate", "kernels"))
     else:
         scene = load_scene(args.scene or "cantilever")
         if args.modes:
             scene = with_counts(scene, parse_counts(args.modes))
-        files = generate_for(scene, args.method or None, not args.no_specialize, args.form, progress=_bar())
+        files = generate_for(scene, args.method or None, not args.no_specialize, args.form, progress=Counter("generate", "kernels"))
     write_all(out, files)
     log(f"wrote {len(files)} files to {out}")
     return EXIT_OK
 
-
-def _bar():
-    """A progress callback (done, total, name) drawing a bar over the kernels, closed after the last."""
-    from ..progress import task
-
-    state = {}
-
-    def progress(done: int, total: int, name: str) -> None:
-        if "bar" not in state:
-            state["bar"] = task("generate", total, "kernels")
-        state["bar"].update(done)
-        if done >= total:
-            state["bar"].close()
-
-    return progress

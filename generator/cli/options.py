@@ -242,7 +242,3 @@ def log(message: str) -> None:
     from ..progress import notice
 
     notice(message)
-
-
-def quiet(message: str) -> None:
-    """No progress."""

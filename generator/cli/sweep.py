@@ -5,15 +5,15 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
-from ..progress import task
+from ..progress import Counter
 from .options import EXIT_OK, add_figure_format, command, figure_formats
 
 
 def add(sub) -> None:
     p = command(sub, "sweep", "run a sweep file: a grid, list or Latin hypercube of scenes (docs/sweeps.md)",
                 description="Runs every point of SWEEP.toml (a base scene and axes of scene fields) with one "
-                                   "general kernel per method, counts and structure, and writes one row per point to "
-                                   "OUT/sweep.csv as it finishes, then a figure OUT/sweep.png.")
+                            "general kernel per method, counts and structure, and writes one row per point to "
+                            "OUT/sweep.csv as it finishes, then a figure OUT/sweep.png.")
     p.add_argument("sweep", metavar="SWEEP.toml", help="the sweep file (TOML; docs/sweeps.md)")
     p.add_argument("--out", default="sweep-output", metavar="DIR", help="output folder (default ./sweep-output)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
@@ -41,16 +41,11 @@ def main(args) -> int:
             raise InputError("--dask: dask.distributed is not installed (pip install -e \".[dask]\")")
     spec = read_sweep(args.sweep)
     out = Path(args.out)
-    bar = task("sweep", 1, "points")
-
-    def progress(done: int, total: int) -> None:
-        bar.total = total
-        bar.update(done)
-
+    progress = Counter("sweep", "points")
     try:
         summary = run_sweep(spec, out, workers=args.workers, resume=args.resume, progress=progress, dask=args.dask)
     finally:
-        bar.close()
+        progress.close()
     rows = read_table(summary["path"])
     written = figure(rows, spec.axis_names, spec.kind, out / "sweep.png",
                      f"sweep of {spec.base_name}: peak |u2| at the output point", formats)

@@ -84,10 +84,6 @@ LOCK_NAME = ".lock"
 
 #: Longest compiler stderr quoted in a BuildError (the first errors are the useful ones).
 MAX_STDERR_CHARS = 4000
-#: A compile's rough duration where the caller gives none: the headers' fixed cost plus straight-line code at
-#: this many bytes a second (the unrolled form in docs/kernels-forms.json; tables compile faster).
-COMPILE_S_FIXED = 4.0
-COMPILE_BYTES_PER_S = 12_000.0
 COMPILE_TIMEOUT_S = int(os.environ.get("BEAMGEN_COMPILE_TIMEOUT", "1200"))
 
 _NAME_RE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$")
@@ -336,8 +332,8 @@ def _unwritable(directory: pathlib.Path, exc: OSError) -> BuildError:
 
 
 def build_library(source: str, name: str, cflags: Sequence[str] | None = None,
-                  include_dirs: Sequence[pathlib.Path] | None = None, *, expected_s: float | None = None,
-                  announce: bool = True) -> pathlib.Path:
+                  include_dirs: Sequence[pathlib.Path] | None = None, *,
+                  expected_s: float | None = None) -> pathlib.Path:
     """Path of ``lib.so`` built from ``source``, from the cache if a valid entry exists, else compiled now.
 
     ``include_dirs`` (default: the time loops' headers, templates/c/runtime) are on the include path, and their
@@ -347,8 +343,9 @@ def build_library(source: str, name: str, cflags: Sequence[str] | None = None,
     threads or processes, are serialised by an flock on the entry's lock file: one compiles, the others then find
     the valid entry. Raises NoCompilerError, BuildError (compiler failed; unwritable cache, naming the directory).
 
-    A compile is announced first (:func:`generator.progress.notice`, with ``expected_s`` or an estimate from the
-    source's size) unless ``announce`` is false (a caller that announced the whole build already).
+    A compile that a caller expects to take ``expected_s`` seconds (contract.build_seconds) is announced first
+    (:func:`generator.progress.build_notice`); without it, nothing is said (a caller that announced the whole
+    build already, or a benchmark that reports its own progress).
     """
     if not _NAME_RE.match(name):
         raise ValueError(f"kernel name {name!r} must match {_NAME_RE.pattern}")
@@ -373,9 +370,8 @@ def build_library(source: str, name: str, cflags: Sequence[str] | None = None,
         fcntl.flock(lock_fd, fcntl.LOCK_EX)
         if entry_is_valid(entry, key):  # another process finished it while we waited
             return lib_path
-        if announce:
-            seconds = expected_s if expected_s is not None else COMPILE_S_FIXED + len(source) / COMPILE_BYTES_PER_S
-            build_notice(f"compiling kernel {name} (first use", seconds)
+        if expected_s is not None:
+            build_notice(f"compiling kernel {name} (first use", expected_s)
         _build_entry(entry, source, name, cc, identity, flags, key, include_dirs)
     finally:
         os.close(lock_fd)  # releases the flock

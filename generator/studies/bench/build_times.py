@@ -34,7 +34,7 @@ def study(sizes=SIZES, log=lambda message: None) -> dict:
                     files = generate("mixed", (n, n, n, n), scene=scene, form=form).files
                     generated = time.perf_counter()
                     name, source = next((k[:-2], v) for k, v in files.items() if k.endswith(".c"))
-                    build_library(source, name, announce=False)
+                    build_library(source, name)
                     compiled = time.perf_counter()
                     rows.append({"form": form, "n": n, "generate_s": generated - start,
                                  "compile_s": compiled - generated, "c_bytes": len(source)})

@@ -41,6 +41,15 @@ def _values(rows: list[dict], key: str) -> str | None:
     return "; ".join(values) if values else None
 
 
+def _mark_failed(ax, bad: list[dict], xa: str, ya: str) -> None:
+    """A 2-D map's failed or diverged points as red crosses (with their legend below the axes), and its labels."""
+    if bad:
+        ax.scatter([r[xa] for r in bad], [r[ya] for r in bad], marker="x", color="red", label="diverged or failed")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8, frameon=False)
+    ax.set_xlabel(axis_label(xa))
+    ax.set_ylabel(axis_label(ya))
+
+
 def figure(rows: list[dict], axes: list[str], kind: str, path: Path, title: str, formats=DEFAULT_FORMATS) -> list[Path]:
     """peak |u2| over the sweep's numeric axes; failed or diverged points are marked, not drawn as values. The
     title is ``title`` and, below it, the method, the counts and the number of points (of them, how many failed)."""
@@ -59,20 +68,12 @@ def figure(rows: list[dict], axes: list[str], kind: str, path: Path, title: str,
             grid[ys.index(r[ya]), xs.index(r[xa])] = r["peak_abs_u2"]
         mesh = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="viridis")
         fig.colorbar(mesh, ax=ax, label=PEAK_LABEL)
-        if bad:
-            ax.scatter([r[xa] for r in bad], [r[ya] for r in bad], marker="x", color="red", label="diverged or failed")
-            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8, frameon=False)
-        ax.set_xlabel(axis_label(xa))
-        ax.set_ylabel(axis_label(ya))
+        _mark_failed(ax, bad, xa, ya)
     elif kind == "lhs" and len(numeric) >= 2:
         xa, ya = numeric[0], numeric[1]
         sc = ax.scatter([r[xa] for r in ok], [r[ya] for r in ok], c=[r["peak_abs_u2"] for r in ok], cmap="viridis")
         fig.colorbar(sc, ax=ax, label=PEAK_LABEL)
-        if bad:
-            ax.scatter([r[xa] for r in bad], [r[ya] for r in bad], marker="x", color="red", label="diverged or failed")
-            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8, frameon=False)
-        ax.set_xlabel(axis_label(xa))
-        ax.set_ylabel(axis_label(ya))
+        _mark_failed(ax, bad, xa, ya)
     elif numeric:
         xa = numeric[0]
         groups: dict = {}

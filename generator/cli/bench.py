@@ -53,6 +53,9 @@ def add(sub) -> None:
     parser.add_argument("--build-times", action="store_true",
                         help="instead: generate and compile times of the cantilever's specialised kernels against n "
                              "(what a first simulate waits for; about 5 min)")
+    parser.add_argument("--loop-variants", action="store_true",
+                        help="instead: the compiled Radau loop against its variants (scipy's step-size controller, "
+                             "LU solves), side by side on the rtol grid (about 3 min)")
     parser.add_argument("--specialization", action="store_true",
                         help="instead: general against specialised kernels (op counts, per-call cost, 30 s runs)")
     add_figure_format(parser)
@@ -88,6 +91,14 @@ def main(args) -> int:
         from ..studies.bench import exact_cost
 
         print(exact_cost.table(exact_cost.study(max(args.repeats, 7))))
+        return 0
+    if args.loop_variants:
+        from ..studies.bench import loop_variants
+
+        rows = loop_variants.study(max(args.repeats, 7), log=log)
+        if args.json:
+            Path(args.json).write_text(json.dumps(rows, indent=1) + "\n")
+        print(loop_variants.table(rows))
         return 0
     if args.derive:
         from ..studies.derive_bench import report

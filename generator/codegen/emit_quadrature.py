@@ -15,7 +15,8 @@ import sympy as sp
 
 from ..contract import FUNCTIONS
 from .printing import KernelCPrinter
-from .quadrature import PAIRS, VALUE_NAMES, QuadratureProgram
+from ..model.nodes import coordinate_range
+from .quadrature import PAIRS, VALUE_NAMES, QuadratureProgram, jac_columns
 from .templating import double_literal
 
 #: The kinetic functions of a quadrature kernel, and what each computes
@@ -62,13 +63,22 @@ def _template_values(prog: QuadratureProgram) -> dict:
     rhs_names = {name for name, _ in prog.pointwise["rhs"][1]}
     jac_names = {name for name, _ in prog.pointwise["jac"][1]}
     projected = []
-    for j, p in enumerate(prog.model.projected):
+    for plan in prog.strains:
+        j, p = plan.j, plan.strain
         nu = prog.counts[2 if p.basis == "psi1" else 3]
         grads = [v for v in VALUE_NAMES if f"g{v}{j}" in rhs_names]
         hess = [(f"{VALUE_NAMES[i1]}{VALUE_NAMES[i2]}", f"h{VALUE_NAMES[i1]}{VALUE_NAMES[i2]}{j}")
                 for i1, i2 in PAIRS if f"h{VALUE_NAMES[i1]}{VALUE_NAMES[i2]}{j}" in jac_names]
+        linear = {"lo": plan.lo, "r": plan.hi - plan.lo} if plan.terms else None
+        # loop bounds over q as C text: all of q is 0 .. NQ; B_j's nonzero columns, and those of its nodal part
+        bound = lambda lo, hi: ("0", "NQ") if (lo, hi) == (0, prog.n) else (str(lo), str(hi))
+        col_from, col_to = bound(*jac_columns(plan, prog.counts))
+        nodal = (0, 0) if plan.nodal is None else coordinate_range(plan.nodal.uses, *prog.counts[:2])
+        nodal_from, nodal_to = bound(*nodal)
         projected.append({"j": j, "nu": nu, "weight": p.weight, "grads": grads, "hess": hess,
-                          "grad": {v: f"g{v}{j}" if v in grads else "0.0" for v in VALUE_NAMES}})
+                          "grad": {v: f"g{v}{j}" if v in grads else "0.0" for v in VALUE_NAMES},
+                          "nodal": plan.nodal is not None, "linear": linear, "zero_bj": nodal != (0, prog.n),
+                          "col_from": col_from, "col_to": col_to, "nodal_from": nodal_from, "nodal_to": nodal_to})
     pairs = [f"{VALUE_NAMES[i1]}{VALUE_NAMES[i2]}" for i1, i2 in PAIRS]
     return {
         "projected": projected,
@@ -76,7 +86,8 @@ def _template_values(prog: QuadratureProgram) -> dict:
         "sigma_init": {v: f"d{v}" if f"d{v}" in rhs_names else "0.0" for v in VALUE_NAMES},
         "pairs": pairs,
         "c_init": {pair: f"d{pair}" if f"d{pair}" in jac_names else "0.0" for pair in pairs},
-        "node_weights": sorted({p.weight for p in prog.model.projected} | {d.weight for d in prog.model.densities}),
+        "node_weights": sorted({pl.strain.weight for pl in prog.strains if pl.nodal is not None}
+                               | {d.weight for d in prog.model.densities}),
         "uses_a": "a" in prog.uses, "uses_b": "b" in prog.uses, "uses_c": "c" in prog.uses,
     }
 
@@ -128,10 +139,19 @@ def numpy_spec(prog: QuadratureProgram) -> dict:
     return {
         "n": prog.n, "mu1": prog.counts[0], "mu2": prog.counts[1], "nodes": prog.nodes,
         "uses": sorted(prog.uses), "blocks": blocks,
-        "projected": [{"j": j, "weight": p.weight, "nu": prog.counts[2 if p.basis == "psi1" else 3]}
-                      for j, p in enumerate(prog.model.projected)],
+        "projected": [_numpy_strain(plan, prog.counts) for plan in prog.strains],
         "outputs": {key: [name for name, _ in outputs] for key, (_, outputs) in prog.pointwise.items()},
     }
+
+
+def _numpy_strain(plan, counts) -> dict:
+    """A projected strain in the numpy walker's spec; a split one (generator/codegen/quadrature.py) adds whether
+    it has a nodal part and the coordinates [lo, hi) of its linear one."""
+    p = plan.strain
+    out = {"j": plan.j, "weight": p.weight, "nu": counts[2 if p.basis == "psi1" else 3]}
+    if plan.terms:
+        out.update(nodal=plan.nodal is not None, lo=plan.lo, hi=plan.hi)
+    return out
 
 
 def render_numpy(prog: QuadratureProgram, header: dict, meta: dict, kinetic_sources: list[dict], point_sources,

@@ -15,6 +15,13 @@ B_j = d e_j / d q. A rhs costs O(n_g n) and a Jacobian O(n_g n^2), with no n^3 t
 (constant modal coefficients, linear in the state) are the unrolled program of the kinetic part (``optimize``),
 and ydot = (qd, M^-1 (f_kin - Q)).
 
+A projected strain's part that is linear in the local values with constant coefficients (the mixed method's
+a in s1 = a + b^2/2, Eq. 17, and the whole of s2 = c, Eq. 18) is projected once: e_j = E_j q + Psi_j (w W_j r_j)
+with E_j = d e_j / d q of that part (generator/model/nodes.py, ``linear_projection``) and r_j the rest. Its
+force is E_j^T p_j and its share of B_j is E_j, so the kernel evaluates only r_j at the nodes. At
+(10,10,10,10) this drops the fields a and c from the node loops of the mixed method: a third less work per rhs
+and per Jacobian.
+
 The node count n_g follows from the modes (:func:`node_count`): the integrand of highest wavenumber is resolved
 by a single Gauss-Legendre rule, which integrates e^{iKx} over [0, L] to rounding once the rule's polynomial
 degree 2 n_g - 1 passes K L / 2 by a margin (tests/codegen/test_quadrature.py shows the convergence).
@@ -28,9 +35,9 @@ import numpy as np
 import sympy as sp
 
 from ..model.modal import gauss_legendre
-from ..model.nodes import block_values
+from ..model.nodes import block_values, coordinate_range
 from ..symbolic.derive import DerivedSystem
-from ..symbolic.pointwise import FIELD_MODES, PointwiseModel, pointwise_model
+from ..symbolic.pointwise import FIELD_MODES, FIELDS, PointwiseFunction, PointwiseModel, ProjectedStrain, pointwise_model
 from .optimize import Program, kinetic_program, operation_counts as program_ops
 from .printing import lambdify_cse
 
@@ -59,6 +66,49 @@ class ArraySpec:
         return int(np.prod(self.shape))
 
 
+@dataclass(frozen=True)
+class StrainPlan:
+    """How a kernel evaluates projected strain j: s_j = sum coefficient x value over ``terms`` (projected once,
+    E_j, over the coordinates [lo, hi)) + ``nodal`` (evaluated at the nodes; None where s_j is all linear)."""
+
+    j: int
+    strain: ProjectedStrain
+    nodal: PointwiseFunction | None
+    terms: tuple[tuple[str, float], ...] = ()
+    lo: int = 0
+    hi: int = 0
+
+
+def strain_plans(model: PointwiseModel, counts) -> list[StrainPlan]:
+    """The split of each projected strain into its linear part (constant partials) and the rest. A constant
+    partial in a value makes the strain affine in it, so the rest is free of that value."""
+    plans = []
+    for j, p in enumerate(model.projected):
+        f = p.strain
+        terms = [(v, g) for v, g in zip(FIELDS, f.gradient) if g.is_number and g != 0]
+        rest = sp.Add(f.expr, *[-g * v for v, g in terms])
+        if any(sp.simplify(sp.diff(rest, v)) != 0 for v, _ in terms):  # not separated as written: no split
+            terms, rest = [], f.expr
+        if not terms:
+            plans.append(StrainPlan(j, p, f))
+            continue
+        names = tuple((v.name, float(g)) for v, g in terms)
+        lo, hi = coordinate_range({v for v, _ in names}, counts[0], counts[1])
+        plans.append(StrainPlan(j, p, PointwiseFunction.of(rest) if rest != 0 else None, names, lo, hi))
+    return plans
+
+
+def nodal_uses(model: PointwiseModel, plans: list[StrainPlan]) -> set[str]:
+    """The local values the kernel evaluates at the nodes: those of the strains' nodal parts and the densities."""
+    out: set[str] = set()
+    for plan in plans:
+        if plan.nodal is not None:
+            out |= plan.nodal.uses
+    for d in model.densities:
+        out |= d.function.uses
+    return out
+
+
 @dataclass
 class QuadratureProgram:
     """Everything a quadrature kernel needs (see the module docstring)."""
@@ -76,6 +126,7 @@ class QuadratureProgram:
     uses: set[str]
     jac_structure: list[tuple[int, int]] = field(default_factory=list)
     ops: dict[str, int] = field(default_factory=dict)
+    strains: list[StrainPlan] = field(default_factory=list)  # one per projected strain, in the model's order
 
 
 def node_count(model: PointwiseModel, counts) -> int:
@@ -102,14 +153,17 @@ def node_count(model: PointwiseModel, counts) -> int:
     return int(math.ceil(0.5 * (omega + 4.0 * omega ** (1.0 / 3.0)) + NODE_MARGIN))
 
 
-def pointwise_code(model: PointwiseModel) -> dict[str, tuple[list, list]]:
+def pointwise_code(model: PointwiseModel, plans: list[StrainPlan]) -> dict[str, tuple[list, list]]:
     """The emitted pointwise functions: (CSE assignments, outputs) for the rhs ("rhs": strains, their gradients,
     the densities' weighted gradient), the Jacobian ("jac": also the Hessians) and the energy ("energy": the
-    strains and the densities' weighted value). Node weights enter as the symbols W_EA, W_EI."""
+    strains and the densities' weighted value). Node weights enter as the symbols W_EA, W_EI. A strain enters
+    by its nodal part (``plans``)."""
     W = {w: sp.Symbol(f"W_{w}", real=True) for w in ("EA", "EI")}
     outs: dict[str, list] = {"rhs": [], "jac": [], "energy": []}
-    for j, p in enumerate(model.projected):
-        f = p.strain
+    for plan in plans:
+        j, f = plan.j, plan.nodal
+        if f is None:
+            continue
         for key in ("rhs", "jac", "energy"):
             outs[key].append((f"s{j}", f.expr))
         for v, gexpr in zip(VALUE_NAMES, f.gradient):
@@ -161,21 +215,29 @@ def section_rule(nodes: int, scene) -> tuple[int, tuple[list[float], list[float]
     return len(ts), (ts, ws)
 
 
-def block_specs(model: PointwiseModel, counts, n: int, nodes: int, uses: set[str]) -> list[ArraySpec]:
-    """The data blocks of a quadrature kernel, in par order after the scalar parameters."""
+def block_specs(model: PointwiseModel, counts, n: int, nodes: int, uses: set[str],
+                plans: list[StrainPlan]) -> list[ArraySpec]:
+    """The data blocks of a quadrature kernel, in par order after the scalar parameters: a strain's Psi_j where
+    it has a nodal part, its E_j where it has a linear one (``plans``)."""
     mu1, mu2 = counts[0], counts[1]
     arrays = [ArraySpec("w", (nodes,), ["nodes", "weights"])]
-    for weight in sorted({p.weight for p in model.projected} | {d.weight for d in model.densities}):
+    weights = {pl.strain.weight for pl in plans if pl.nodal is not None} | {d.weight for d in model.densities}
+    for weight in sorted(weights):
         arrays.append(ArraySpec(f"W_{weight}", (nodes,), ["node_weight", weight]))
     for v in VALUE_NAMES:
         if v in uses:
             fld, deriv = FIELD_MODES[v]
             count = mu1 if fld == "phi1" else mu2
             arrays.append(ArraySpec(f"D_{v}", (count, nodes), ["node_values", fld, deriv, count]))
-    for j, p in enumerate(model.projected):
+    for plan in plans:
+        j, p = plan.j, plan.strain
         nu = counts[BASIS_COUNT[p.basis]]
-        arrays.append(ArraySpec(f"Psi{j}", (nu, nodes), ["node_values", p.basis, 0, nu]))
+        if plan.nodal is not None:
+            arrays.append(ArraySpec(f"Psi{j}", (nu, nodes), ["node_values", p.basis, 0, nu]))
         arrays.append(ArraySpec(f"G{j}", (nu, nu), ["gram_inverse", p.basis, nu]))
+        if plan.terms:
+            arrays.append(ArraySpec(f"E{j}", (nu, plan.hi - plan.lo), ["linear_projection", p.basis, nu, p.weight,
+                                                                       [list(t) for t in plan.terms], mu1, mu2]))
     arrays.append(ArraySpec("Minv", (n, n), ["mass_inverse", n]))
     return arrays
 
@@ -198,20 +260,21 @@ def build_quadrature(system: DerivedSystem, scene=None) -> QuadratureProgram:
     n = system.n
     kinetic = kinetic_program(system)
     general = system.minv_values is None
-    uses = model.uses
+    plans = strain_plans(model, counts)
+    uses = nodal_uses(model, plans)
     nodes = node_count(model, counts)
     rule = _rule(nodes)
     if not general and scene.section is not None:
         nodes, rule = section_rule(nodes, scene)
-    arrays = block_specs(model, counts, n, nodes, uses)
+    arrays = block_specs(model, counts, n, nodes, uses, plans)
     if not general:
         minv = np.zeros((n, n))
         for (i, j), v in system.minv_values.items():
             minv[i, j] = v
         fill_blocks(arrays, scene, rule, minv)
-    code = pointwise_code(model)
+    code = pointwise_code(model, plans)
     prog = QuadratureProgram(kinetic, model, counts, n, nodes, rule, arrays, _kinetic_parameters(kinetic, system),
-                             code, general, uses, jac_structure=_jac_structure(n))
+                             code, general, uses, jac_structure=_jac_structure(n), strains=plans)
     prog.ops = operation_counts(prog)
     return prog
 
@@ -230,6 +293,13 @@ def _kinetic_parameters(kinetic: Program, system: DerivedSystem) -> list[sp.Symb
     return sorted((s for s in used if s not in local and s not in y and s not in INPUTS), key=lambda s: s.name)
 
 
+def jac_columns(plan: StrainPlan, counts) -> tuple[int, int]:
+    """[lo, hi) of the coordinates that B_j = d e_j / d q has nonzero columns for: its nodal values' and its
+    linear part's (a on q1, b and c on q2)."""
+    values = set(plan.nodal.uses if plan.nodal is not None else ()) | {v for v, _ in plan.terms}
+    return coordinate_range(values, counts[0], counts[1])
+
+
 def _jac_structure(n: int) -> list[tuple[int, int]]:
     """[[0, I], [A, B]]: the strain energy couples every coordinate with every other through the stresses, and
     M^-1 spreads the inertial terms over its blocks, so A and B are taken as full."""
@@ -244,13 +314,18 @@ def operation_counts(prog: QuadratureProgram) -> dict[str, int]:
     field_ops = 2 * g * sum(mu1 if v == "a" else mu2 for v in prog.uses)
     pt_rhs = g * sum(sp.count_ops(e) for _, e in prog.pointwise["rhs"][0]) + g * sum(
         sp.count_ops(e) for _, e in prog.pointwise["rhs"][1])
-    proj = sum(2 * g * prog.counts[BASIS_COUNT[p.basis]] * 2 + 2 * prog.counts[BASIS_COUNT[p.basis]] ** 2
-               for p in prog.model.projected)
+    nus = [prog.counts[BASIS_COUNT[pl.strain.basis]] for pl in prog.strains]
+    proj = sum(2 * g * nu * 2 * (pl.nodal is not None) + 2 * nu * nu + 4 * nu * (pl.hi - pl.lo)
+               for pl, nu in zip(prog.strains, nus))
     rhs = kin["fkin"] + field_ops + pt_rhs + proj + field_ops + 2 * n * n
     pt_jac = g * sum(sp.count_ops(e) for _, e in prog.pointwise["jac"][0]) + g * sum(
         sp.count_ops(e) for _, e in prog.pointwise["jac"][1])
-    local = 2 * g * (mu1 * mu1 + 2 * mu1 * mu2 + 4 * mu2 * mu2)
-    bterm = sum(2 * g * prog.counts[BASIS_COUNT[p.basis]] * n + 2 * prog.counts[BASIS_COUNT[p.basis]] * n * n
-                for p in prog.model.projected)
+    nb = len(prog.uses & {"b", "c"})
+    local = 2 * g * (("a" in prog.uses) * (mu1 * mu1 + nb * mu1 * mu2) + nb * nb * mu2 * mu2)
+    bterm = 0
+    for pl, nu in zip(prog.strains, nus):
+        lo, hi = jac_columns(pl, prog.counts)
+        nodal = 0 if pl.nodal is None else (mu1 * ("a" in pl.nodal.uses) + mu2 * bool(pl.nodal.uses & {"b", "c"}))
+        bterm += 2 * g * nu * nodal + 2 * nu * (hi - lo) ** 2
     jac = kin["dfkin"] + field_ops + pt_jac + proj + local + bterm + 2 * n * n * n
     return {"rhs": int(rhs), "jac": int(jac), "out": int(kin["u12"]), "energy": int(kin["tparts"] + rhs)}

@@ -9,7 +9,13 @@ scene, numpy only: a kernel specialised to a scene folds them in, a general kern
 * ``["node_weight", W]``                   the section data W(x_g) (EA or EI);
 * ``["node_values", field, deriv, count]`` members 1..count of a field's family, differentiated deriv times, at
                                            the nodes, field-major (row i holds member i at every node);
-* ``["gram_inverse", basis, count]``       (K^S)^-1 or (K^B)^-1 (Eqs. 40-41) of a strain basis.
+* ``["gram_inverse", basis, count]``       (K^S)^-1 or (K^B)^-1 (Eqs. 40-41) of a strain basis;
+* ``["linear_projection", basis, count, W, terms, mu1, mu2]``
+                                           E = d e / d q of a strain's linear part s = sum of coefficient x value
+                                           over ``terms`` ([value, coefficient] pairs, values a, b, c) projected
+                                           on ``count`` members of ``basis`` with weight W, e_k = int W psi_k s dx
+                                           (Eqs. 23-24) by the rule: count rows, one column per coordinate of
+                                           :func:`coordinate_range`.
 """
 from __future__ import annotations
 
@@ -44,4 +50,34 @@ def block_values(spec, scene, rule) -> np.ndarray:
         K = np.array([[ev.integral(gram_key(basis, i, j)) for j in range(1, count + 1)] for i in range(1, count + 1)])
         label = "K^S (Eq. 40)" if basis == "psi1" else "K^B (Eq. 41)"
         return stable_inverse(K, label)[0].ravel()
+    if kind == "linear_projection":
+        return _linear_projection(spec, scene, rule).ravel()
     raise ValueError(f"unknown block {spec!r}")
+
+
+#: The modal field and x-derivative of each local value, and whether it depends on q2 (else q1)
+_VALUE_MODES = {"a": ("phi1", 1, False), "b": ("phi2", 1, True), "c": ("phi2", 2, True)}
+
+
+def coordinate_range(values, mu1: int, mu2: int) -> tuple[int, int]:
+    """[lo, hi) of the coordinates that a set of local values depends on: a on q1, b and c on q2."""
+    lo = 0 if "a" in values else mu1
+    hi = mu1 + mu2 if set(values) & {"b", "c"} else mu1
+    return lo, hi
+
+
+def _linear_projection(spec, scene, rule) -> np.ndarray:
+    """E = d e / d q of a strain's linear part (the ``linear_projection`` block above)."""
+    _, basis, count, weight, terms, mu1, mu2 = spec
+    _, w = node_positions(scene, rule)
+    wW = w * block_values(["node_weight", weight], scene, rule)
+    psi = block_values(["node_values", basis, 0, count], scene, rule).reshape(count, -1)
+    lo, hi = coordinate_range({v for v, _ in terms}, mu1, mu2)
+    E = np.zeros((count, hi - lo))
+    for value, coefficient in terms:
+        fld, deriv, on_q2 = _VALUE_MODES[value]
+        members = mu2 if on_q2 else mu1
+        D = block_values(["node_values", fld, deriv, members], scene, rule).reshape(members, -1)
+        start = (mu1 if on_q2 else 0) - lo
+        E[:, start:start + members] += float(coefficient) * ((psi * wW) @ D.T)
+    return E

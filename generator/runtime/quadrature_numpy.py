@@ -50,12 +50,20 @@ class QuadratureKernel:
         return {name: np.broadcast_to(np.asarray(v, dtype=float), (self.ng,))
                 for name, v in zip(self.outputs[key], values)}
 
-    def _project(self, j: int, S, d):
-        p = self.projected[j]
-        w, W, Psi, G = d["w"], d[f"W_{p['weight']}"], d[f"Psi{j}"], d[f"G{j}"]
-        e = Psi @ (w * W * S)
+    def _project(self, p: dict, pt: dict, d, y):
+        """e_j, p_j and the stress N_j at the nodes (None for an all-linear strain) of projected strain p: its
+        nodal part from the pointwise values pt, its linear part (lo, hi) as E_j q."""
+        j = p["j"]
+        G = d[f"G{j}"]
+        if p.get("nodal", True):
+            w, W, Psi = d["w"], d[f"W_{p['weight']}"], d[f"Psi{j}"]
+            e = Psi @ (w * W * pt[f"s{j}"])
+        else:
+            e = np.zeros(G.shape[0])
+        if "lo" in p:
+            e = e + d[f"E{j}"] @ np.asarray(y[p["lo"]:p["hi"]])
         pj = G @ e
-        return e, pj, W * (pj @ Psi)
+        return e, pj, (W * (pj @ Psi) if p.get("nodal", True) else None)
 
     def _par(self, par):
         return np.asarray(par, dtype=float)[:self.n_scalars] if self.n_scalars is not None else par
@@ -78,12 +86,18 @@ class QuadratureKernel:
         pt = self._point("rhs", A, B, C, d)
         zero = np.zeros(self.ng)
         SA, SB, SC = (pt.get(f"d{v}", zero).copy() for v in "abc")
-        for j in range(len(self.projected)):
-            _, _, N = self._project(j, pt[f"s{j}"], d)
+        linear = []
+        for p in self.projected:
+            j = p["j"]
+            _, pj, N = self._project(p, pt, d, y)
             for v, S in zip("abc", (SA, SB, SC)):
                 if f"g{v}{j}" in pt:
                     S += N * pt[f"g{v}{j}"]
+            if "lo" in p:
+                linear.append((p, pj))
         f = f - self._forces(SA, SB, SC, d)
+        for p, pj in linear:  # the linear parts' forces E_j^T p_j
+            f[p["lo"]:p["hi"]] -= d[f"E{p['j']}"].T @ pj
         n = self.n
         out = np.empty(2 * n) if out is None else out
         out[:n] = np.asarray(y)[n:]
@@ -101,19 +115,22 @@ class QuadratureKernel:
         rows = {"a": (slice(0, self.mu1), d.get("D_a")), "b": (slice(self.mu1, n), d.get("D_b")),
                 "c": (slice(self.mu1, n), d.get("D_c"))}
         w = d["w"]
-        for j in range(len(self.projected)):
-            p = self.projected[j]
-            _, _, N = self._project(j, pt[f"s{j}"], d)
+        for p in self.projected:
+            j = p["j"]
+            _, _, N = self._project(p, pt, d, y)
             for pair in PAIRS:
                 if f"h{pair}{j}" in pt:
                     Cm[pair] += N * pt[f"h{pair}{j}"]
             # B_j = d e_j / dq, and K += B_j^T G_j B_j
             Bj = np.zeros((p["nu"], n))
-            sw = d[f"Psi{j}"] * (w * d[f"W_{p['weight']}"])  # (nu, ng)
-            for v in "abc":
-                if f"g{v}{j}" in pt:
-                    cols, D = rows[v]
-                    Bj[:, cols] += sw @ (D * pt[f"g{v}{j}"]).T
+            if p.get("nodal", True):
+                sw = d[f"Psi{j}"] * (w * d[f"W_{p['weight']}"])  # (nu, ng)
+                for v in "abc":
+                    if f"g{v}{j}" in pt:
+                        cols, D = rows[v]
+                        Bj[:, cols] += sw @ (D * pt[f"g{v}{j}"]).T
+            if "lo" in p:
+                Bj[:, p["lo"]:p["hi"]] += d[f"E{j}"]
             F[:, :n] -= Bj.T @ (d[f"G{j}"] @ Bj)
         for pair in PAIRS:
             v1, v2 = pair
@@ -139,8 +156,8 @@ class QuadratureKernel:
         A, B, C = self._fields(y, d)
         pt = self._point("energy", A, B, C, d)
         V = float(np.sum(d["w"] * pt["dv"])) if "dv" in pt else 0.0
-        for j in range(len(self.projected)):
-            e, pj, _ = self._project(j, pt[f"s{j}"], d)
+        for p in self.projected:
+            e, pj, _ = self._project(p, pt, d, y)
             V += 0.5 * float(e @ pj)
         out = np.empty(3) if out is None else out
         out[:] = (t[0], V, t[1] + V)

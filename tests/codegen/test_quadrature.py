@@ -5,6 +5,7 @@
 * Its node count resolves the integrals: twice the nodes change nothing beyond rounding, and the rule's margin
   is what it takes (fewer nodes are measurably wrong).
 * The exact method's C and numpy kernels agree, and its Jacobian is the derivative of its right-hand side.
+* A strain's linear part is split off symbolically and projected once; what stays at the nodes is the rest.
 """
 from __future__ import annotations
 
@@ -130,3 +131,25 @@ def test_exact_and_mixed_agree_for_small_deformation():
     for y in _states(ke.states, size=1e-4):
         y[ke.states // 2:] = 0.0
         assert _rel(ke.rhs(y, U, pe), km.rhs(y, U, pm)) < 1e-3
+
+
+def test_linear_parts_are_split_off_and_only_the_rest_goes_through_the_nodes():
+    """The mixed method: s1 = a + b^2/2 (Eq. 17) keeps b^2/2 at the nodes and projects a once (E_0 over q1);
+    s2 = c (Eq. 18) is all linear (E_1 over q2, nothing at the nodes), so b is the one field the kernel
+    evaluates. The exact method's strains have no constant partial and are not split."""
+    import sympy as sp
+
+    from generator.symbolic.pointwise import pointwise_model
+
+    a, b, c = sp.symbols("a b c", real=True)
+    counts = (4, 3, 5, 2)
+    mixed = Q.strain_plans(pointwise_model("mixed"), counts)
+    assert [p.terms for p in mixed] == [(("a", 1.0),), (("c", 1.0),)]
+    assert sp.simplify(mixed[0].nodal.expr - b**2 / 2) == 0 and mixed[1].nodal is None
+    assert [(p.lo, p.hi) for p in mixed] == [(0, 4), (4, 7)]
+    assert Q.nodal_uses(pointwise_model("mixed"), mixed) == {"b"}
+    exact = Q.strain_plans(pointwise_model("exact"), counts)
+    assert all(not p.terms and p.nodal is p.strain.strain for p in exact)
+    # the kernel reads the blocks it needs only: E0 and E1, no Psi1 and no node tables of a or c
+    src = generate("mixed", counts, form="quadrature").sources["c"]
+    assert "E0_OF" in src and "E1_OF" in src and "Psi1_OF" not in src and "D_a_OF" not in src and "D_c_OF" not in src

@@ -122,7 +122,9 @@ def test_jacobi_integral_drift_shrinks_with_the_tolerance(scene, kernel, integra
 def test_long_run_about_the_steady_state_conserves_the_jacobi_integral(scene, kernel):
     """A single-mode vibration about the stretched state at constant omega: 100 s, native and scipy Radau.
 
-    The same Radau IIA method drifts alike in both; the drift is far below the tolerance and falls with it."""
+    The drift is far below the tolerance and falls with it. Both are Radau IIA; the native loop's PI step-size
+    controller (templates/c/runtime/beamgen_radau5.h) takes its steps more evenly than scipy's, and drifts no more
+    (measured 8.9e-11 against 6.2e-10 at rtol 1e-4)."""
     s = dataclasses.replace(scene, motion=Motion("constant", stress.STEADY_OMEGA, 15.0))
     y0 = stress.steady_start(s, (5, 5, 5, 5))
     assert abs(y0[5] - stress.STEADY_BUMP) < 1e-15 and np.all(y0[:5] > -1e-3)  # q2_1 bump, axial stretched
@@ -133,7 +135,7 @@ def test_long_run_about_the_steady_state_conserves_the_jacobi_integral(scene, ke
         h = run.table[:, 5]
         drift[integrator, rtol] = np.abs(h - h[0]).max() / abs(h[0])
     assert drift["native", 1e-5] < 0.2 * drift["native", 1e-4] < 1e-8
-    assert 0.5 < drift["radau", 1e-4] / drift["native", 1e-4] < 2.0
+    assert drift["radau", 1e-4] < 1e-8 and drift["native", 1e-4] < 2.0 * drift["radau", 1e-4]
 
 
 def test_monomial_strain_basis_is_detected_and_warned(scene, capsys):

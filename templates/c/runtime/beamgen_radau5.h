@@ -9,6 +9,13 @@
  * the same cubic collocation polynomial for dense output and as Newton predictor.
  *
  * Deviations from scipy, all deliberate:
+ *   - after an accepted step that follows another, the new step size comes from Soederlind's PI.4.2 controller
+ *     (radau5_pi_factor) instead of scipy's predictive one. On the beam scenes the error estimate swings by a
+ *     factor of 4 from step to step at a constant step size; the predictive controller grows h on each low value
+ *     and is rejected on the next attempt, a limit cycle that rejected one attempt in five (at (10,10,10,10)
+ *     and rtol 2e-5: 140 rejections in 794 attempts; with PI.4.2, 10 in 712), each rejection costing a Newton
+ *     solve and two factorisations. The first step and every rejection keep scipy's rule. Define
+ *     RADAU5_SCIPY_CONTROLLER to build scipy's controller throughout (docs/benchmarks.md compares the two);
  *   - a converged Newton solution that gives a non-finite y_new or error norm is treated like a Newton
  *     failure (h halved, LU recomputed) instead of being accepted (scipy accepts a NaN error norm);
  *   - first_step larger than the interval is clamped rather than rejected;
@@ -65,6 +72,17 @@ BEAMGEN_INLINE double radau5_predict_factor(double h_abs, double h_abs_old, doub
     else
         multiplier = h_abs / h_abs_old * pow(error_norm_old / error_norm, 0.25);
     return (multiplier < 1.0 ? multiplier : 1.0) * pow(error_norm, -0.25); /* error_norm == 0 -> inf */
+}
+
+/* Soederlind's PI.4.2 step-size factor (G. Soederlind, Digital filters in adaptive time-stepping, ACM TOMS 29,
+   2003) for an error estimate of order k = 4: (1/e_n)^(3/(5k)) e_{n-1}^(1/(5k)), where e_n and e_{n-1} are the
+   error norms of this accepted step and the one before. The second factor damps the step-to-step swings of the
+   estimate that an elementary or predictive controller turns into rejected attempts. The floor keeps a zero
+   error norm (a state at rest) from making 0 * inf: the factor is then capped by RADAU5_MAX_FACTOR. */
+BEAMGEN_INLINE double radau5_pi_factor(double error_norm, double error_norm_old)
+{
+    const double e = error_norm > 1e-300 ? error_norm : 1e-300, e_old = error_norm_old > 1e-300 ? error_norm_old : 1e-300;
+    return pow(e, -3.0 / 20.0) * pow(e_old, 1.0 / 20.0);
 }
 
 /* Collocation polynomial of the last accepted step (scipy RadauDenseOutput):
@@ -361,7 +379,12 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
 
         /* ---- accepted: scipy's tail of _step_impl ---- */
         const int recompute_jac = n_iter > 2 && rate > 1e-3;
+#ifdef RADAU5_SCIPY_CONTROLLER
         double factor = radau5_predict_factor(hs, h_abs_old, error_norm, error_norm_old);
+#else
+        double factor = error_norm_old < 0.0 ? radau5_predict_factor(hs, h_abs_old, error_norm, error_norm_old)
+                                             : radau5_pi_factor(error_norm, error_norm_old);
+#endif
         factor = safety * factor;
         if (factor > RADAU5_MAX_FACTOR) factor = RADAU5_MAX_FACTOR;
         if (!recompute_jac && factor < 1.2)

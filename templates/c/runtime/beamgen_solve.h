@@ -113,6 +113,42 @@ BEAMGEN_INLINE void radau5_lu_solve_real(int n, const double *lu, const int *piv
     }
 }
 
+/* y[j] -= l x[j] (j < m) on the real and imaginary parts. The same operations in the same order as C99's complex
+   product, whose check for a NaN result (a compare and a branch per entry, and no vectors) took a fifth of a
+   Radau run's samples at 20 coordinates; the entries here are finite (checked before the factorisation). C99
+   lays a complex number out as two doubles (6.2.5), so the arrays are read as such. */
+BEAMGEN_INLINE void radau5_caxpy_neg(int m, double complex l, const double complex *x, double complex *y)
+{
+    const double lr = creal(l), li = cimag(l);
+    const double *xs = (const double *)x;
+    double *ys = (double *)y;
+    for (int j = 0; j < m; ++j) {
+        const double xr = xs[2 * j], xi = xs[2 * j + 1];
+        ys[2 * j] -= lr * xr - li * xi;
+        ys[2 * j + 1] -= lr * xi + li * xr;
+    }
+}
+
+/* x y with the operations of C99's product, without its NaN check (radau5_caxpy_neg) */
+BEAMGEN_INLINE double complex radau5_cmul(double complex x, double complex y)
+{
+    const double xr = creal(x), xi = cimag(x), yr = creal(y), yi = cimag(y);
+    return (xr * yr - xi * yi) + I * (xr * yi + xi * yr);
+}
+
+/* sum_j x[j] y[j] over j < m, subtracted from s, with the operations of C99's product (radau5_caxpy_neg) */
+BEAMGEN_INLINE double complex radau5_cdot_sub(int m, double complex s, const double complex *x, const double complex *y)
+{
+    double sr = creal(s), si = cimag(s);
+    const double *xs = (const double *)x, *ys = (const double *)y;
+    for (int j = 0; j < m; ++j) {
+        const double xr = xs[2 * j], xi = xs[2 * j + 1], yr = ys[2 * j], yi = ys[2 * j + 1];
+        sr -= xr * yr - xi * yi;
+        si -= xr * yi + xi * yr;
+    }
+    return sr + I * si;
+}
+
 /* |re| + |im|, the pivot measure of LAPACK zgetrf (izamax / dcabs1). */
 BEAMGEN_INLINE double radau5_cabs1(double complex z) { return fabs(creal(z)) + fabs(cimag(z)); }
 
@@ -138,10 +174,9 @@ BEAMGEN_INLINE int radau5_lu_complex(int n, double complex *a, int *piv)
         for (int i = k + 1; i < n; ++i) {
             double complex *ri = a + (size_t)i * n;
             const double complex *rk = a + (size_t)k * n;
-            const double complex l = ri[k] * inv;
+            const double complex l = radau5_cmul(ri[k], inv);
             ri[k] = l;
-            if (l != 0.0)
-                for (int j = k + 1; j < n; ++j) ri[j] -= l * rk[j];
+            if (l != 0.0) radau5_caxpy_neg(n - k - 1, l, rk + k + 1, ri + k + 1);
         }
     }
     return 0;
@@ -155,15 +190,12 @@ BEAMGEN_INLINE void radau5_lu_solve_complex(int n, const double complex *lu, con
     }
     for (int i = 1; i < n; ++i) {
         const double complex *ri = lu + (size_t)i * n;
-        double complex s = b[i];
-        for (int j = 0; j < i; ++j) s -= ri[j] * b[j];
-        b[i] = s;
+        b[i] = radau5_cdot_sub(i, b[i], ri, b);
     }
     for (int i = n - 1; i >= 0; --i) {
         const double complex *ri = lu + (size_t)i * n;
-        double complex s = b[i];
-        for (int j = i + 1; j < n; ++j) s -= ri[j] * b[j];
-        b[i] = s * ri[i]; /* ri[i] = 1 / pivot */
+        const double complex s = radau5_cdot_sub(n - i - 1, b[i], ri + i + 1, b + i + 1);
+        b[i] = radau5_cmul(s, ri[i]); /* ri[i] = 1 / pivot */
     }
 }
 
@@ -207,11 +239,12 @@ BEAMGEN_INLINE int radau5_second_order(int n, const double *J)
 #if defined(BEAMGEN_AVX2) && !defined(RADAU5_NO_VECTOR_SOLVE)
 #define RADAU5_VECTOR_SOLVE 1
 #endif
-/* Largest m for the inverses: measured side by side, 10 % faster than LU at m = 10, 10 % slower at m = 20 */
-#define RADAU5_VECTOR_MAX_M 12
-#if RADAU5_VECTOR_MAX_M > 12
-#error "the inverse solves keep at most three vectors per row (m <= 12)"
+/* Largest m for the inverses (MAX_NV vectors per row). At m = 20 they made a Radau run 0.82x the time of LU
+   (docs/architecture.md; `bench --loop-variants` measures it). */
+#ifndef RADAU5_VECTOR_MAX_M
+#define RADAU5_VECTOR_MAX_M 24
 #endif
+#define RADAU5_VECTOR_MAX_NV ((RADAU5_VECTOR_MAX_M + 3) / 4)
 typedef struct {
     int reduced;
     double cr;         /* MU_REAL / h of the factors */
@@ -476,28 +509,24 @@ BEAMGEN_INLINE void radau5_solve_real(int n, const radau5_factors *F, double *b,
     const double cinv = 1.0 / F->cr;
 #ifdef RADAU5_VECTOR_SOLVE
     if (vector) {
-        /* Each product keeps its sums in registers (nv <= 3 vectors, RADAU5_VECTOR_MAX_M): accumulated through
-           memory, the sums were bound by store-to-load latency. The order of the sums is that of j. */
+        /* The sums are arrays of nv vectors: with n fixed at compile time (BEAMGEN_FIXED_STATES) the loops over v
+           unroll and the sums stay in registers; accumulated through memory, they were bound by store-to-load
+           latency. The order of the sums is that of j. */
         const int nv = (m + 3) / 4;
         const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0};
-        beamgen_v4d r0 = zero, r1 = zero, r2 = zero, z0 = zero, z1 = zero, z2 = zero;
+        beamgen_v4d r[RADAU5_VECTOR_MAX_NV], z[RADAU5_VECTOR_MAX_NV];
+        for (int v = 0; v < nv; ++v) r[v] = z[v] = zero;
         for (int j = 0; j < m; ++j) { /* r = A b1 */
             const double bj = b[j];
             const beamgen_v4d *col = F->AT + (size_t)j * nv;
-            r0 += col[0] * bj;
-            if (nv > 1) r1 += col[1] * bj;
-            if (nv > 2) r2 += col[2] * bj;
+            for (int v = 0; v < nv; ++v) r[v] += col[v] * bj;
         }
-        beamgen_v4d r[3] = {r0, r1, r2};
         for (int i = 0; i < m; ++i) RADAU5_EL(r, nv, 0, i) = b[m + i] + RADAU5_EL(r, nv, 0, i) * cinv;
         for (int j = 0; j < m; ++j) { /* z = S^-1 r */
             const double rj = RADAU5_EL(r, nv, 0, j);
             const beamgen_v4d *col = F->X + (size_t)j * nv;
-            z0 += col[0] * rj;
-            if (nv > 1) z1 += col[1] * rj;
-            if (nv > 2) z2 += col[2] * rj;
+            for (int v = 0; v < nv; ++v) z[v] += col[v] * rj;
         }
-        const beamgen_v4d z[3] = {z0, z1, z2};
         for (int i = 0; i < m; ++i) {
             const double zi = RADAU5_EL(z, nv, 0, i);
             b[m + i] = zi;
@@ -527,33 +556,30 @@ BEAMGEN_INLINE void radau5_solve_complex(int n, const radau5_factors *F, double 
         const int nv = (m + 3) / 4;
         const double cr = creal(cinv), ci = cimag(cinv);
         const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0}; /* sums in registers, as radau5_solve_real */
-        beamgen_v4d tr0 = zero, tr1 = zero, tr2 = zero, ti0 = zero, ti1 = zero, ti2 = zero;
+        beamgen_v4d tr[RADAU5_VECTOR_MAX_NV], ti[RADAU5_VECTOR_MAX_NV], zr[RADAU5_VECTOR_MAX_NV], zi[RADAU5_VECTOR_MAX_NV];
+        for (int v = 0; v < nv; ++v) tr[v] = ti[v] = zr[v] = zi[v] = zero;
         for (int j = 0; j < m; ++j) { /* t = A b1 */
             const double br = creal(b[j]), bi = cimag(b[j]);
             const beamgen_v4d *col = F->AT + (size_t)j * nv;
-            tr0 += col[0] * br; ti0 += col[0] * bi;
-            if (nv > 1) { tr1 += col[1] * br; ti1 += col[1] * bi; }
-            if (nv > 2) { tr2 += col[2] * br; ti2 += col[2] * bi; }
+            for (int v = 0; v < nv; ++v) { tr[v] += col[v] * br; ti[v] += col[v] * bi; }
         }
-        beamgen_v4d tr[3] = {tr0, tr1, tr2}, ti[3] = {ti0, ti1, ti2};
         for (int i = 0; i < m; ++i) { /* r = b2 + t / c, into t */
             const double a = RADAU5_EL(tr, nv, 0, i), e = RADAU5_EL(ti, nv, 0, i);
             RADAU5_EL(tr, nv, 0, i) = creal(b[m + i]) + (a * cr - e * ci);
             RADAU5_EL(ti, nv, 0, i) = cimag(b[m + i]) + (a * ci + e * cr);
         }
-        beamgen_v4d zr0 = zero, zr1 = zero, zr2 = zero, zi0 = zero, zi1 = zero, zi2 = zero;
         for (int j = 0; j < m; ++j) { /* z = S^-1 r */
             const double rr = RADAU5_EL(tr, nv, 0, j), ri = RADAU5_EL(ti, nv, 0, j);
             const beamgen_v4d *cr_ = F->Xre + (size_t)j * nv, *ci_ = F->Xim + (size_t)j * nv;
-            zr0 += cr_[0] * rr - ci_[0] * ri; zi0 += cr_[0] * ri + ci_[0] * rr;
-            if (nv > 1) { zr1 += cr_[1] * rr - ci_[1] * ri; zi1 += cr_[1] * ri + ci_[1] * rr; }
-            if (nv > 2) { zr2 += cr_[2] * rr - ci_[2] * ri; zi2 += cr_[2] * ri + ci_[2] * rr; }
+            for (int v = 0; v < nv; ++v) {
+                zr[v] += cr_[v] * rr - ci_[v] * ri;
+                zi[v] += cr_[v] * ri + ci_[v] * rr;
+            }
         }
-        const beamgen_v4d zr[3] = {zr0, zr1, zr2}, zi[3] = {zi0, zi1, zi2};
         for (int i = 0; i < m; ++i) {
             const double complex z2 = RADAU5_EL(zr, nv, 0, i) + I * RADAU5_EL(zi, nv, 0, i);
             b[m + i] = z2;
-            b[i] = (b[i] + z2) * cinv;
+            b[i] = radau5_cmul(b[i] + z2, cinv);
         }
         return;
     }
@@ -561,10 +587,10 @@ BEAMGEN_INLINE void radau5_solve_complex(int n, const radau5_factors *F, double 
     for (int i = 0; i < m; ++i) {
         double complex s = 0.0;
         for (int j = 0; j < m; ++j) s += F->A[(size_t)i * m + j] * b[j];
-        b[m + i] += s * cinv;
+        b[m + i] += radau5_cmul(s, cinv);
     }
     radau5_lu_solve_complex(m, F->lu_c, F->piv_c, b + m);
-    for (int i = 0; i < m; ++i) b[i] = (b[i] + b[m + i]) * cinv;
+    for (int i = 0; i < m; ++i) b[i] = radau5_cmul(b[i] + b[m + i], cinv);
 }
 
 #endif /* BEAMGEN_SOLVE_H */

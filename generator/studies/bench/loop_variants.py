@@ -1,0 +1,120 @@
+"""The compiled Radau loop against its own variants, side by side: what each of its departures from a plain port buys.
+
+The loop (templates/c/runtime/beamgen_radau5.h) departs from scipy's Radau in two ways that change its cost on the
+beam scenes, and each can be built out with a define:
+
+* ``scipy-controller`` (``-DRADAU5_SCIPY_CONTROLLER``): scipy's predictive step-size controller after every
+  accepted step, instead of the PI.4.2 controller;
+* ``lu-solves`` (``-DRADAU5_VECTOR_MAX_M=12``): LU factors and triangular solves for the reduced Newton systems
+  above m = 12 coordinates, instead of explicit inverses in four-lane vectors (beamgen_solve.h).
+
+The same specialised kernel source is compiled once per variant (the cache keys the flags), and every rtol of the
+work-precision grid runs on all variants in turn, ``repeats`` rounds, each round starting from another variant.
+The error is max |u2 - u2_ref| over the output grid against the default build at rtol 1e-12, as in the
+work-precision study (work_precision.py). Rows give median CPU times, accepted steps, rejected attempts and
+factorisations, and the cost at err <= 1e-6 m (the cheapest grid point) of each variant against the default.
+"""
+from __future__ import annotations
+
+import statistics
+import time
+
+#: The variants: name -> extra compiler flags (on top of the build's own)
+VARIANTS = {"default": (), "scipy-controller": ("-DRADAU5_SCIPY_CONTROLLER",),
+            "lu-solves": ("-DRADAU5_VECTOR_MAX_M=12",)}
+RTOLS = (5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 1e-6)
+CASES = (("cantilever", (5, 5, 5, 5)), ("cantilever", (10, 10, 10, 10)), ("simply-supported", (10, 10, 11, 10)))
+TARGET_M = 1e-6
+
+
+def _kernels(scene, counts, variants) -> dict:
+    """The case's specialised C kernel built once per variant."""
+    from ...pipeline import kernel_sources
+    from ...runtime import build
+    from ...runtime.kernel import load_prebuilt
+
+    meta, sources, _ = kernel_sources("mixed", counts, scene=scene, specialize=True)
+    base = build.effective_cflags()
+    return {name: load_prebuilt(meta, build.build_library(sources["c"], meta["kernel"], (*base, *extra)))
+            for name, extra in variants.items()}
+
+
+def study(repeats: int = 7, cases=CASES, rtols=RTOLS, variants=VARIANTS, log=lambda message: None) -> list[dict]:
+    """One row per case, variant and rtol: {scene, counts, variant, rtol, cpu_s, err_m, ok, steps, rejected, nlu}.
+    ``variants`` must hold "default" (the reference run's build)."""
+    import numpy as np
+
+    from ...model.scene import Counts, builtin, with_counts
+    from ...runtime.params import parameter_values
+    from ...runtime.simulate import integrate, output_times
+
+    rows = []
+    for scene_name, counts in cases:
+        scene = with_counts(builtin(scene_name), Counts(*counts))
+        log(f"loop variants: {scene_name} {counts}: building {len(variants)} variants")
+        kernels = _kernels(scene, counts, variants)
+        default = kernels["default"]
+        par = parameter_values(default.meta, scene)
+        t_out = output_times(scene.t_end, 0.01)
+        out, inputs = np.empty(2), scene.motion.inputs
+
+        def u2(rows_):
+            return np.array([default.out(y, inputs(t), par, out)[1] for t, y in zip(t_out, rows_)])
+
+        ref = integrate(default, scene, par, t_out, "native", 1e-12, 1e-15)
+        if not ref.ok:
+            raise RuntimeError(f"reference run failed: {ref.message}")
+        u2_ref = u2(ref.rows)
+        names = list(kernels)
+        for rtol in rtols:
+            cpu: dict[str, list[float]] = {name: [] for name in names}
+            last = {}
+            for r in range(max(repeats, 1)):
+                for name in names[r % len(names):] + names[:r % len(names)]:  # another first variant each round
+                    start = time.process_time()
+                    res = integrate(kernels[name], scene, par, t_out, "native", rtol, rtol * 1e-3)
+                    cpu[name].append(time.process_time() - start)
+                    last[name] = res
+            for name in names:
+                res = last[name]
+                err = float(np.max(np.abs(u2(res.rows) - u2_ref))) if res.ok else None
+                rows.append({"scene": scene_name, "counts": list(counts), "variant": name, "rtol": rtol,
+                             "cpu_s": statistics.median(cpu[name]), "err_m": err, "ok": res.ok,
+                             "steps": int(res.stats["n_accepted"]), "rejected": int(res.stats["n_rejected"]),
+                             "nlu": int(res.stats["nlu"])})
+            log(f"  rtol {rtol:g}: " + ", ".join(f"{n} {1e3 * statistics.median(cpu[n]):.2f} ms" for n in names))
+    return rows
+
+
+def at_target(rows: list[dict]) -> list[dict]:
+    """Per case and variant, the cheapest row with err <= 1e-6 m, and its cost over the default's."""
+    best: dict[tuple, dict] = {}
+    for r in rows:
+        if r["err_m"] is None or r["err_m"] > TARGET_M:
+            continue
+        key = (r["scene"], tuple(r["counts"]), r["variant"])
+        if key not in best or r["cpu_s"] < best[key]["cpu_s"]:
+            best[key] = r
+    out = []
+    for (scene, counts, variant), r in sorted(best.items()):
+        ref = best.get((scene, counts, "default"))
+        out.append({**r, "vs_default": r["cpu_s"] / ref["cpu_s"] if ref else None})
+    return out
+
+
+def table(rows: list[dict]) -> str:
+    from ...formatting import fmt
+
+    lines = ["| case | variant | rtol | CPU (ms) | err u2 (m) | steps | rejected | factorisations |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        err = "failed" if r["err_m"] is None else f"{r['err_m']:.2e}"
+        lines.append(f"| {r['scene']} {','.join(map(str, r['counts']))} | {r['variant']} | {r['rtol']:g} | "
+                     f"{fmt(1e3 * r['cpu_s'])} | {err} | {r['steps']} | {r['rejected']} | {r['nlu']} |")
+    lines += ["", "At err <= 1e-6 m (each variant's cheapest grid point):", "",
+              "| case | variant | rtol | CPU (ms) | err u2 (m) | cost / default |", "|---|---|---|---|---|---|"]
+    for r in at_target(rows):
+        ratio = "-" if r["vs_default"] is None else f"{r['vs_default']:.2f}"
+        lines.append(f"| {r['scene']} {','.join(map(str, r['counts']))} | {r['variant']} | {r['rtol']:g} | "
+                     f"{fmt(1e3 * r['cpu_s'])} | {r['err_m']:.2e} | {ratio} |")
+    return "\n".join(lines)

@@ -19,8 +19,8 @@ A projected strain's part that is linear in the local values with constant coeff
 a in s1 = a + b^2/2, Eq. 17, and the whole of s2 = c, Eq. 18) is projected once: e_j = E_j q + Psi_j (w W_j r_j)
 with E_j = d e_j / d q of that part (generator/model/nodes.py, ``linear_projection``) and r_j the rest. Its
 force is E_j^T p_j and its share of B_j is E_j, so the kernel evaluates only r_j at the nodes. At
-(10,10,10,10) this drops the fields a and c from the node loops of the mixed method: the rhs costs 0.69x and
-the Jacobian 0.47x (docs/architecture.md).
+(10,10,10,10) this drops the fields a and c from the node loops of the mixed method: the rhs costs 0.67x and
+the Jacobian 0.50x (docs/architecture.md).
 
 The node count n_g follows from the modes (:func:`node_count`): the integrand of highest wavenumber is resolved
 by a single Gauss-Legendre rule, which integrates e^{iKx} over [0, L] to rounding once the rule's polynomial

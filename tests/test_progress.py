@@ -173,10 +173,15 @@ def test_ctrl_c_in_a_compiled_run_exits_130_with_the_rows_so_far(tmp_path):
     """SIGINT during a long native run: the loop stops at its next progress check, the CSV holds the rows up to
     then, and the command exits 130 with one line naming the time."""
     out = tmp_path / "long.csv"
+    root = Path(__file__).resolve().parents[1]
+    # the kernel built and cached first, so that the signal reaches the loop and not the compiler's first use
+    subprocess.run([sys.executable, "-m", "generator", "simulate", "cantilever", "--t-end", "0.1", "--out",
+                    str(tmp_path / "warm.csv")], check=True, capture_output=True, cwd=root)
+    # SIGINT as a terminal delivers it: the default disposition, whatever the test runner's process has
     proc = subprocess.Popen([sys.executable, "-m", "generator", "simulate", "cantilever", "--t-end", "1e6",
-                             "--dt-out", "10", "--out", str(out)], stderr=subprocess.PIPE, text=True,
-                            cwd=Path(__file__).resolve().parents[1])
-    time.sleep(3.0)  # start-up and kernel load take about a second; the run takes over a minute
+                             "--dt-out", "10", "--out", str(out)], stderr=subprocess.PIPE, text=True, cwd=root,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(3.0)  # start-up and kernel load take about a second; the run takes about 20 s
     proc.send_signal(signal.SIGINT)
     err = proc.stderr.read()
     assert proc.wait(timeout=60) == 130, err

@@ -281,19 +281,24 @@ def test_ctrl_c_during_a_native_run_ends_it_as_interrupted_with_the_rows(cantile
     import threading
 
     scene, kernel, par = cantilever
-    full = simulate.run(kernel, scene, integrator="native", rtol=1e-10, atol=1e-13, par=par)
+    run = dict(integrator="native", rtol=1e-10, atol=1e-13, par=par, t_end=90.0)  # about 1.5 s: room for the signal
+    full = simulate.run(kernel, scene, **run)
     first = threading.Event()
 
     def progress(t):
         first.set()
 
-    sender = threading.Thread(target=lambda: first.wait(10) and os.kill(os.getpid(), signal.SIGINT))
-    sender.start()
-    res = simulate.run(kernel, scene, integrator="native", rtol=1e-10, atol=1e-13, par=par, progress=progress)
-    sender.join()
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # Python's own, whatever the runner set
+    try:
+        sender = threading.Thread(target=lambda: first.wait(10) and os.kill(os.getpid(), signal.SIGINT))
+        sender.start()
+        res = simulate.run(kernel, scene, progress=progress, **run)
+        sender.join()
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert not res.ok and res.message == "interrupted" and 0 < len(res.t) < len(full.t)
     assert np.array_equal(res.table, full.table[:len(res.t)])
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def test_an_exception_in_the_callback_stops_the_loop_and_is_raised(cantilever):

@@ -159,8 +159,12 @@ def test_ctrl_c_keeps_every_finished_row(tmp_path):
         if done >= 50 and len(seen) == 1 + next(i for i, d in enumerate(seen) if d >= 50):  # once, past 50 rows
             threading.Thread(target=signal.raise_signal, args=(signal.SIGINT,)).start()
 
-    with pytest.raises(KeyboardInterrupt):
-        R.run_sweep(spec, tmp_path, workers=2, progress=progress)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # Python's own, whatever the runner set
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            R.run_sweep(spec, tmp_path, workers=2, progress=progress)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     with (tmp_path / "sweep.csv").open(newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert 50 <= len(rows) < 1000 and all(r["status"] == "ok" and r["point"] for r in rows)

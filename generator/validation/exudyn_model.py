@@ -71,8 +71,8 @@ For the output material point x_o (``output_x``), with p(t) its current (global)
 d = p - (r + x_o) a1(t) and u1 = d . a1, u2 = d . a2 [m] -- the displacement from the undeformed position,
 in components of the rotating frame A.
 
-Verification (scene 1 unless noted; scripts in the author's scratch area, not part of the project)
------------------------------------------------------------------------------------------------------
+Verification (scene 1 unless noted; one-off checks made when the model was written, not re-run by the tests)
+-------------------------------------------------------------------------------------------------------------
 * Rigid-like check: EI x 1e4 gives max|u2(L)| = 6.29e-5 m (vs 0.574 m for the flexible beam), equal within
   1.2e-8 m to the quasi-static tip deflection 11 q0 L^4 / (120 EI) under the Euler load q = -rho omega_dot x,
   and u1(L) -> rho Omega^2 L^3 / (3 EA) = 5.143e-4 m; root position error 0, root slope-angle error < 1e-12 rad.

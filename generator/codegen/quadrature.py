@@ -35,10 +35,9 @@ import numpy as np
 import sympy as sp
 
 from ..model.modal import gauss_legendre
-from ..model.nodes import block_values, coordinate_range
+from ..model.nodes import FIELD_MODES, block_values, coordinate_range
 from ..symbolic.derive import DerivedSystem
-from ..symbolic.pointwise import (FIELD_MODES, FIELDS, PointwiseFunction, PointwiseModel, ProjectedStrain,
-                                  pointwise_model)
+from ..symbolic.pointwise import FIELDS, PointwiseFunction, PointwiseModel, ProjectedStrain, pointwise_model
 from .optimize import Program, kinetic_program, operation_counts as program_ops
 from .printing import lambdify_cse
 
@@ -82,14 +81,12 @@ class StrainPlan:
 
 def strain_plans(model: PointwiseModel, counts) -> list[StrainPlan]:
     """The split of each projected strain into its linear part (constant partials) and the rest. A constant
-    partial in a value makes the strain affine in it, so the rest is free of that value."""
+    partial g in a value v makes the strain affine in v: s = g v + s|_(v = 0), and the rest is s at v = 0."""
     plans = []
     for j, p in enumerate(model.projected):
         f = p.strain
         terms = [(v, g) for v, g in zip(FIELDS, f.gradient) if g.is_number and g != 0]
-        rest = sp.Add(f.expr, *[-g * v for v, g in terms])
-        if any(sp.simplify(sp.diff(rest, v)) != 0 for v, _ in terms):  # not separated as written: no split
-            terms, rest = [], f.expr
+        rest = f.expr.subs({v: 0 for v, _ in terms})
         if not terms:
             plans.append(StrainPlan(j, p, f))
             continue

@@ -23,6 +23,10 @@ import numpy as np
 
 from .modal import gram_key, ModalEvaluator, scene_family, stable_inverse, weight_profile, weight_value
 
+#: What each local value is in modes: (modal field, x-derivative) -- a = phi1 q1 differentiated once, b = phi2 q2
+#: once, c = phi2 q2 twice (the pointwise functions of generator/symbolic/pointwise.py take these values)
+FIELD_MODES: dict[str, tuple[str, int]] = {"a": ("phi1", 1), "b": ("phi2", 1), "c": ("phi2", 2)}
+
 
 def node_positions(scene, rule) -> tuple[np.ndarray, np.ndarray]:
     """(x_g, w_g) of the rule ``(nodes, weights)`` on [-1, 1], scaled to [0, L]."""
@@ -55,10 +59,6 @@ def block_values(spec, scene, rule) -> np.ndarray:
     raise ValueError(f"unknown block {spec!r}")
 
 
-#: The modal field and x-derivative of each local value, and whether it depends on q2 (else q1)
-_VALUE_MODES = {"a": ("phi1", 1, False), "b": ("phi2", 1, True), "c": ("phi2", 2, True)}
-
-
 def coordinate_range(values, mu1: int, mu2: int) -> tuple[int, int]:
     """[lo, hi) of the coordinates that a set of local values depends on: a on q1, b and c on q2."""
     lo = 0 if "a" in values else mu1
@@ -75,7 +75,8 @@ def _linear_projection(spec, scene, rule) -> np.ndarray:
     lo, hi = coordinate_range({v for v, _ in terms}, mu1, mu2)
     E = np.zeros((count, hi - lo))
     for value, coefficient in terms:
-        fld, deriv, on_q2 = _VALUE_MODES[value]
+        fld, deriv = FIELD_MODES[value]
+        on_q2 = fld == "phi2"
         members = mu2 if on_q2 else mu1
         D = block_values(["node_values", fld, deriv, members], scene, rule).reshape(members, -1)
         start = (mu1 if on_q2 else 0) - lo

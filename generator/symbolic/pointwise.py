@@ -33,8 +33,6 @@ import sympy as sp
 
 a, b, c = sp.symbols("a b c", real=True)
 FIELDS: tuple[sp.Symbol, ...] = (a, b, c)
-#: What each local value is in modes: (modal field, x-derivative) -- a = phi1 q1 differentiated once, ...
-FIELD_MODES: dict[str, tuple[str, int]] = {"a": ("phi1", 1), "b": ("phi2", 1), "c": ("phi2", 2)}
 
 
 @dataclass(frozen=True)

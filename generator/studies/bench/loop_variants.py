@@ -10,8 +10,8 @@ beam scenes, and each can be built out with a define:
 
 The same specialised kernel source is compiled once per variant (the cache keys the flags), and every rtol of the
 work-precision grid runs on all variants in turn, ``repeats`` rounds, each round starting from another variant.
-The error is max |u2 - u2_ref| over the output grid against the default build at rtol 1e-12, as in the
-work-precision study (work_precision.py). Rows give median CPU times, accepted steps, rejected attempts and
+The error is max |u2 - u2_ref| over the output grid against the work-precision study's reference (the default
+build at rtol 1e-12; work_precision.Case). Rows give median CPU times, accepted steps, rejected attempts and
 factorisations, and the cost at err <= 1e-6 m (the cheapest grid point) of each variant against the default.
 """
 from __future__ import annotations
@@ -27,44 +27,32 @@ CASES = (("cantilever", (5, 5, 5, 5)), ("cantilever", (10, 10, 10, 10)), ("simpl
 TARGET_M = 1e-6
 
 
-def _kernels(scene, counts, variants) -> dict:
-    """The case's specialised C kernel built once per variant."""
+def _variants(case, variants) -> dict:
+    """The case's specialised C kernel once per variant: its own build for "default", the same source with the
+    variant's extra flags for the others."""
     from ...pipeline import kernel_sources
     from ...runtime import build
     from ...runtime.kernel import load_prebuilt
 
-    meta, sources, _ = kernel_sources("mixed", counts, scene=scene, specialize=True)
+    meta, sources, _ = kernel_sources("mixed", case.counts, scene=case.scene, specialize=True)
     base = build.effective_cflags()
-    return {name: load_prebuilt(meta, build.build_library(sources["c"], meta["kernel"], (*base, *extra)))
+    return {name: case.kernels["c"] if not extra else
+            load_prebuilt(meta, build.build_library(sources["c"], meta["kernel"], (*base, *extra)))
             for name, extra in variants.items()}
 
 
 def study(repeats: int = 7, cases=CASES, rtols=RTOLS, variants=VARIANTS, log=lambda message: None) -> list[dict]:
     """One row per case, variant and rtol: {scene, counts, variant, rtol, cpu_s, err_m, ok, steps, rejected, nlu}.
-    ``variants`` must hold "default" (the reference run's build)."""
-    import numpy as np
-
-    from ...model.scene import Counts, builtin, with_counts
-    from ...runtime.params import parameter_values
-    from ...runtime.simulate import integrate, output_times
+    The reference and the error are the work-precision study's (``work_precision.Case``)."""
+    from ...runtime.simulate import integrate
+    from .work_precision import Case
 
     rows = []
     for scene_name, counts in cases:
-        scene = with_counts(builtin(scene_name), Counts(*counts))
+        case = Case(scene_name, counts, log=log)
         log(f"loop variants: {scene_name} {counts}: building {len(variants)} variants")
-        kernels = _kernels(scene, counts, variants)
-        default = kernels["default"]
-        par = parameter_values(default.meta, scene)
-        t_out = output_times(scene.t_end, 0.01)
-        out, inputs = np.empty(2), scene.motion.inputs
-
-        def u2(rows_):
-            return np.array([default.out(y, inputs(t), par, out)[1] for t, y in zip(t_out, rows_)])
-
-        ref = integrate(default, scene, par, t_out, "native", 1e-12, 1e-15)
-        if not ref.ok:
-            raise RuntimeError(f"reference run failed: {ref.message}")
-        u2_ref = u2(ref.rows)
+        kernels = _variants(case, variants)
+        scene, par, t_out = case.scene, case.par, case.t_out
         names = list(kernels)
         for rtol in rtols:
             cpu: dict[str, list[float]] = {name: [] for name in names}
@@ -77,7 +65,7 @@ def study(repeats: int = 7, cases=CASES, rtols=RTOLS, variants=VARIANTS, log=lam
                     last[name] = res
             for name in names:
                 res = last[name]
-                err = float(np.max(np.abs(u2(res.rows) - u2_ref))) if res.ok else None
+                err = case.error(res.ok, res.rows)
                 rows.append({"scene": scene_name, "counts": list(counts), "variant": name, "rtol": rtol,
                              "cpu_s": statistics.median(cpu[name]), "err_m": err, "ok": res.ok,
                              "steps": int(res.stats["n_accepted"]), "rejected": int(res.stats["n_rejected"]),

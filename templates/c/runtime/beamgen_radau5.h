@@ -12,8 +12,8 @@
  *   - after an accepted step that follows another, the new step size comes from Soederlind's PI.4.2 controller
  *     (radau5_pi_factor) instead of scipy's predictive one. On the beam scenes the error estimate swings by a
  *     factor of 4 from step to step at a constant step size; the predictive controller grows h on each low value
- *     and is rejected on the next attempt, a limit cycle that rejected one attempt in five (at (10,10,10,10)
- *     and rtol 2e-5: 140 rejections in 794 attempts; with PI.4.2, 10 in 712), each rejection costing a Newton
+ *     and is rejected on the next attempt, a limit cycle that rejected one attempt in six (at (10,10,10,10)
+ *     and rtol 2e-5: 140 rejections in 794 attempts; with PI.4.2, 10 in 716), each rejection costing a Newton
  *     solve and two factorisations. The first step and every rejection keep scipy's rule. Define
  *     RADAU5_SCIPY_CONTROLLER to build scipy's controller throughout (docs/benchmarks.md compares the two);
  *   - a converged Newton solution that gives a non-finite y_new or error norm is treated like a Newton

@@ -10,7 +10,7 @@
 #define BEAMGEN_FIXED_STATES 20 /* the time loops are built for this state count */
 #include <math.h>
 #include <string.h>
-#include "beamgen_support.h" /* templates/c/runtime: compile with -I on that folder */
+#include "beamgen_support.h" /* generator/runtime/c: compile with -I on that folder */
 #include "beamgen_quadrature.h"
 
 #define NQ 10
@@ -783,5 +783,5 @@ void bg_exact_5_5_6_5_quad_energy(const double *restrict y, const double *restri
     out[2] = t[1] + V; /* h = T2 - T0 + V */
 }
 
-/* ---- the compiled time loops over the kernel above: Radau IIA (order 5) and Rodas5P (templates/c/runtime) ---- */
+/* ---- the compiled time loops over the kernel above: Radau IIA (order 5) and Rodas5P (generator/runtime/c) ---- */
 #include "beamgen_integrators.h"

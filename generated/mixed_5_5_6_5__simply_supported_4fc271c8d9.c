@@ -8,7 +8,7 @@
 #define BEAMGEN_PREFIX bg_mixed_5_5_6_5__simply_supported_4fc271c8d9
 #define BEAMGEN_FIXED_STATES 20 /* the time loops are built for this state count */
 #include <math.h>
-#include "beamgen_support.h" /* templates/c/runtime: compile with -I on that folder */
+#include "beamgen_support.h" /* generator/runtime/c: compile with -I on that folder */
 
 /* ydot = (qd, M^-1 f): the first-order right-hand side (Lagrange equations, Eqs. 19-20) */
 BEAMGEN_HOT void bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs(const double *restrict y, const double *restrict u, const double *restrict par, double *restrict out)
@@ -538,5 +538,5 @@ BEAMGEN_AVX2 static void bg_mixed_5_5_6_5__simply_supported_4fc271c8d9_rhs_stage
 }
 #endif
 
-/* ---- the compiled time loops over the kernel above: Radau IIA (order 5) and Rodas5P (templates/c/runtime) ---- */
+/* ---- the compiled time loops over the kernel above: Radau IIA (order 5) and Rodas5P (generator/runtime/c) ---- */
 #include "beamgen_integrators.h"

@@ -24,7 +24,7 @@ FORMS: tuple[str, ...] = ("auto", "unrolled", "tables", "quadrature")
 #: Where a kernel runs: compiled C (loaded with ctypes) or generated numpy.
 BACKENDS: tuple[str, ...] = ("c", "numpy")
 
-#: The compiled time loops inside every C kernel (templates/c/runtime), and scipy's solve_ivp methods.
+#: The compiled time loops inside every C kernel (generator/runtime/c), and scipy's solve_ivp methods.
 COMPILED_INTEGRATORS: dict[str, str] = {
     "native": "Radau IIA of order 5, compiled into the kernel (the default with the C backend)",
     "rodas": "Rodas5P, a Rosenbrock method of order 5(4), compiled into the kernel",

@@ -18,8 +18,9 @@ def template_root() -> Path:
 
 
 def runtime_headers() -> Path:
-    """The hand-written C of the compiled time loops (templates/c/runtime): kernels include it."""
-    return template_root() / "c" / "runtime"
+    """The hand-written C of the compiled time loops, generator/runtime/c: kernels compile with -I on it. It is
+    package data (pyproject.toml), so a checkout and an installed package find it at the same place."""
+    return PACKAGE / "runtime" / "c"
 
 
 def generated_dir() -> Path:

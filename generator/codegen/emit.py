@@ -171,7 +171,7 @@ def _symbol_map(kernel: Kernel, system_y) -> dict[sp.Symbol, str]:
 C_CHUNK = 250
 
 #: The functions the compiled time loops call at every stage or step: built for AVX2 beside the baseline ISA
-#: (BEAMGEN_HOT in templates/c/runtime/beamgen_support.h).
+#: (BEAMGEN_HOT in generator/runtime/c/beamgen_support.h).
 HOT_FUNCTIONS = ("rhs", "jac")
 
 

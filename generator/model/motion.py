@@ -2,7 +2,7 @@
 
 Every profile is compiled here into a *motion program* (:func:`Motion.program`): a flat float64 array that two
 evaluators read with the same operations in the same order, :meth:`Motion.inputs` below (the numpy backend and
-scipy's integrators) and ``templates/c/runtime/beamgen_motion.h`` (the compiled time loops). The program holds
+scipy's integrators) and ``generator/runtime/c/beamgen_motion.h`` (the compiled time loops). The program holds
 channels, each a piecewise function of time made of polynomial and sinusoidal terms:
 
 * theta(t), the angle of frame A about a3, whose derivatives give omega3 = theta' and omega3_dot = theta'';

@@ -1,4 +1,4 @@
-"""Many runs of one C kernel in one call into its compiled loop: ``<prefix>_batch`` (templates/c/runtime/
+"""Many runs of one C kernel in one call into its compiled loop: ``<prefix>_batch`` (generator/runtime/c/
 beamgen_batch.h) integrates each run from rest on its output grid and reduces it in C to what a sweep's row holds,
 with the decisions of :func:`generator.runtime.simulate.run` (the failure checks, the divergence bound, the slope
 limit) made in the same order on the same numbers, so the numbers are those of ``run`` bit for bit. Python builds

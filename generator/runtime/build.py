@@ -16,7 +16,7 @@ headers): everything that determines the binary. An entry is valid only if ``man
 into place with ``os.replace``; the manifest is written last, so a crash at any point leaves either a valid entry or
 one that is detected as invalid and rebuilt, never one that is loaded half-written.
 
-The kernels include the hand-written C of the compiled time loops (templates/c/runtime): its folder is on the
+The kernels include the hand-written C of the compiled time loops (generator/runtime/c): its folder is on the
 compiler's include path, and the bytes of its headers are part of the key. Loaded functions are called with the
 one calling convention of ``generator.runtime.abi`` (arrays as plain addresses).
 """
@@ -336,7 +336,7 @@ def build_library(source: str, name: str, cflags: Sequence[str] | None = None,
                   expected_s: float | None = None) -> pathlib.Path:
     """Path of ``lib.so`` built from ``source``, from the cache if a valid entry exists, else compiled now.
 
-    ``include_dirs`` (default: the time loops' headers, templates/c/runtime) are on the include path, and their
+    ``include_dirs`` (default: the time loops' headers, generator/runtime/c) are on the include path, and their
     headers' bytes are part of the key.
 
     ``name`` (letters, digits, ``_.-``) only labels the entry directory. Concurrent builds of the same entry, in

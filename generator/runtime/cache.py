@@ -30,7 +30,8 @@ def source_cache_dir() -> Path:
 
 @lru_cache(maxsize=1)
 def generator_fingerprint() -> str:
-    """sha256 over the generator's Python sources and templates: the code that writes a kernel."""
+    """sha256 over the generator's Python sources, templates and the time loops' headers (generator/runtime/c, inside
+    the package): the code that writes a kernel and what it includes."""
     templates = template_root()
     roots = [PACKAGE] if PACKAGE in templates.parents else [PACKAGE, templates]  # installed: inside the package
     digest = hashlib.sha256()

@@ -1,6 +1,6 @@
 """The compiled time loops of a C kernel, called from Python (numpy + ctypes only).
 
-Every C kernel includes the hand-written loops of templates/c/runtime (beamgen_integrators.h): Radau IIA of
+Every C kernel includes the hand-written loops of generator/runtime/c (beamgen_integrators.h): Radau IIA of
 order 5 (``<prefix>_integrate``, a port of scipy's Radau) and Rodas5P (``<prefix>_rodas_integrate``), with the
 arguments and return codes of beamgen_loop.h, and ``<prefix>_motion``, the inputs u(t) of a motion program.
 """

@@ -1,4 +1,4 @@
-"""The Rodas5P coefficients, read from their one source, templates/c/runtime/beamgen_rodas5p_tableau.h.
+"""The Rodas5P coefficients, read from their one source, generator/runtime/c/beamgen_rodas5p_tableau.h.
 
 The tests check them against the method's properties (order 5, L-stability, the dense output) on problems
 with known solutions (tests/runtime/test_rodas.py); the header documents the form of the method.

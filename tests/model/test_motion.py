@@ -1,5 +1,5 @@
 """Motion programs (generator/model/motion.py): every profile is written once, compiled into a program that the
-numpy side and the compiled loops (templates/c/runtime/beamgen_motion.h) evaluate alike.
+numpy side and the compiled loops (generator/runtime/c/beamgen_motion.h) evaluate alike.
 
 * The two evaluators agree bit for bit, on the paper's spin-up and on a program that uses every feature
   (polynomial and sinusoidal segments, root translation, a uniform field).

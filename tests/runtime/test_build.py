@@ -404,3 +404,27 @@ def test_a_changed_header_is_a_new_entry(cache, tmp_path):
     (p2, v2), (p3, v3) = results
     assert (v2, v3) == (2.0, 3.0) and p2 != p3
     assert build.entry_is_valid(p2.parent) and build.entry_is_valid(p3.parent)
+
+
+def test_the_time_loops_headers_are_in_the_key_and_in_the_generator_fingerprint(cache, tmp_path, monkeypatch):
+    """By default the key holds the bytes of the headers in generator/runtime/c (paths.runtime_headers), and the
+    source cache's fingerprint of the generator covers them: one edited byte of a loop is a new library and a new
+    generator. Checked on a copy of the package's headers, edited."""
+    from generator.runtime import cache as source_cache
+
+    headers = sorted(runtime_headers().glob("*.h"))
+    assert {"beamgen_integrators.h", "beamgen_support.h"} <= {p.name for p in headers}
+    package = tmp_path / "generator"
+    copy = package / "runtime" / "c"
+    copy.mkdir(parents=True)
+    for path in headers:
+        (copy / path.name).write_bytes(path.read_bytes())
+    monkeypatch.setattr(build, "runtime_headers", lambda: copy)
+    monkeypatch.setattr(source_cache, "PACKAGE", package)
+    monkeypatch.setattr(source_cache, "template_root", lambda: package / "templates")
+    fingerprint = source_cache.generator_fingerprint.__wrapped__  # uncached
+    before = build.build_library(DEMO_SOURCE, "demo"), fingerprint()
+    edited = copy / "beamgen_support.h"
+    edited.write_bytes(edited.read_bytes() + b"/* edited */\n")
+    after = build.build_library(DEMO_SOURCE, "demo"), fingerprint()
+    assert before[0] != after[0] and before[1] != after[1]

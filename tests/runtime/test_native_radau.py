@@ -1,4 +1,4 @@
-"""Compiled Radau IIA (order 5) time loop (templates/c/runtime/beamgen_radau5.h, called through
+"""Compiled Radau IIA (order 5) time loop (generator/runtime/c/beamgen_radau5.h, called through
 generator/runtime/integrators.py).
 
 Three small test systems are written as C rhs/jac here, each in its own translation unit that includes the

@@ -1,5 +1,5 @@
-"""Rodas5P: its coefficients (templates/c/runtime/beamgen_rodas5p_tableau.h, read by generator/runtime/rosenbrock.py)
-and the compiled loop (templates/c/runtime/beamgen_rodas5p.h).
+"""Rodas5P: its coefficients (generator/runtime/c/beamgen_rodas5p_tableau.h, read by generator/runtime/rosenbrock.py)
+and the compiled loop (generator/runtime/c/beamgen_rodas5p.h).
 
 The coefficients are checked against what the method must be, on problems with known solutions: the order of
 the stability function and of the solution of a non-autonomous problem, L-stability, and the order of the dense

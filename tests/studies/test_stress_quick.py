@@ -123,7 +123,7 @@ def test_long_run_about_the_steady_state_conserves_the_jacobi_integral(scene, ke
     """A single-mode vibration about the stretched state at constant omega: 100 s, native and scipy Radau.
 
     The drift is far below the tolerance and falls with it. Both are Radau IIA; the native loop's PI step-size
-    controller (templates/c/runtime/beamgen_radau5.h) takes its steps more evenly than scipy's, and drifts no more
+    controller (generator/runtime/c/beamgen_radau5.h) takes its steps more evenly than scipy's, and drifts no more
     (measured 8.9e-11 against 6.2e-10 at rtol 1e-4)."""
     s = dataclasses.replace(scene, motion=Motion("constant", stress.STEADY_OMEGA, 15.0))
     y0 = stress.steady_start(s, (5, 5, 5, 5))

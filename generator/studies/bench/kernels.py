@@ -19,12 +19,12 @@ def c_from_c(source: str, prefix: str, y, u, par, repeats: int = 7) -> dict[str,
 
     import numpy as np
 
-    from ...paths import runtime_headers, template_root
+    from ...paths import runtime_headers
     from ...runtime import build
 
     cc = build.find_compiler()
     flags = [f for f in build.effective_cflags() if f not in ("-shared", "-fPIC")]
-    harness = template_root() / "c" / "bench" / "harness.c"
+    harness = Path(__file__).with_name("harness.c")
     with tempfile.TemporaryDirectory(prefix="beamgen-harness-") as tmp:
         tmp = Path(tmp)
         (tmp / "kernel.c").write_text(source)

@@ -1,6 +1,6 @@
 """The compiled Radau loop against its own variants, side by side: what each of its departures from a plain port buys.
 
-The loop (templates/c/runtime/beamgen_radau5.h) departs from scipy's Radau in two ways that change its cost on the
+The loop (generator/runtime/c/beamgen_radau5.h) departs from scipy's Radau in two ways that change its cost on the
 beam scenes, and each can be built out with a define:
 
 * ``scipy-controller`` (``-DRADAU5_SCIPY_CONTROLLER``): scipy's predictive step-size controller after every

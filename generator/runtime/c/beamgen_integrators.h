@@ -12,7 +12,7 @@
  *   int  BG(batch)(...)                                          many runs of either loop in one call, each
  *                                                               reduced to a sweep's row, beamgen_batch.h
  *
- * with the contract of beamgen_loop.h. Compile with this folder on the include path (-I templates/c/runtime).
+ * with the contract of beamgen_loop.h. Compile with this folder on the include path (-I generator/runtime/c).
  */
 #ifndef BEAMGEN_INTEGRATORS_H
 #define BEAMGEN_INTEGRATORS_H

@@ -25,7 +25,7 @@ def add(sub) -> None:
 
 
 def main(args) -> int:
-    from ..codegen.inspect_equations import inspect, legend
+    from .notation import legend, render
 
     if args.legend:
         print(legend(args.format))
@@ -34,7 +34,9 @@ def main(args) -> int:
         raise InputError("--format: markdown is only for --legend (the equations print as text or latex)")
     if args.scene is None:
         raise InputError("inspect: give SCENE (or --legend)")
+    from ..codegen.inspection import inspection
+
     scene = scene_with_counts(args)
-    print(inspect(scene, args.method, scene.counts.as_tuple(), args.format, args.ops, not args.no_specialize,
-                  args.form))
+    inspected = inspection(scene, args.method, scene.counts.as_tuple(), not args.no_specialize, args.form)
+    print(render(inspected, args.format, args.ops))
     return EXIT_OK

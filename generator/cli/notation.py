@@ -1,4 +1,5 @@
-"""``inspect``: the derived equations of motion in the paper's notation, as text or LaTeX, op counts, and the legend.
+"""``inspect``'s presentation: the derived equations of motion in the paper's notation, as text or LaTeX, their op
+counts, and the legend (generator/codegen/inspection.py computes what they show).
 
 One table (:data:`FAMILIES`) names every symbol family the equations, outputs and kernels use: its text name,
 its LaTeX typography and its definition (the integrals of the paper's Eqs. 29-41 and the project's own). The
@@ -14,12 +15,16 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import sympy as sp
 from sympy.printing.str import StrPrinter
 
 from ..names import program
-from ..symbolic.derive import derive
+
+if TYPE_CHECKING:
+    from ..codegen.inspection import Inspection
+    from ..symbolic.pointwise import PointwiseModel
 
 
 # ------------------------------------------------------------------------------------------------ the table
@@ -383,36 +388,25 @@ def equations_text(system, fmt: str = "text") -> str:
     return "\n".join(lines)
 
 
-def inspect(scene, method: str, counts, fmt: str = "text", ops_only: bool = False, specialize: bool = True,
-            form: str = "auto") -> str:
-    from ..contract import resolve_form
-    from .emit import build_kernel
-
-    form = resolve_form(method, counts, form)
-    system = derive(method, counts, kinetic_only=form == "quadrature", rotary=scene.rotary_inertia)
-    kernel = build_kernel(system, scene if specialize else None, form)
-    ops = kernel.meta["ops"]
-    op_lines = [f"ops {name} {n}" for name, n in sorted(ops.items())]
+def render(inspection: Inspection, fmt: str = "text", ops_only: bool = False) -> str:
+    """What ``inspect`` prints: the equations in ``fmt`` (text or latex), the quadrature form's strain energy, and
+    the operation counts (only those, as ``ops NAME N`` lines, with ``ops_only``)."""
+    op_lines = [f"ops {name} {n}" for name, n in sorted(inspection.ops.items())]
     if ops_only:
         return "\n".join(op_lines)
-    title = ("operation counts of the emitted code after CSE" if form == "unrolled"
-             else f"floating-point operations per call of the {form} form")
+    title = ("operation counts of the emitted code after CSE" if inspection.form == "unrolled"
+             else f"floating-point operations per call of the {inspection.form} form")
     comment = "%" if fmt == "latex" else "#"
     block = [f"{comment} {title}"] + ([f"% {line}" for line in op_lines] if fmt == "latex" else op_lines)
-    text = equations_text(system, fmt)
-    if system.kinetic_only:
-        text += "\n\n" + _pointwise_text(method, comment)
+    text = equations_text(inspection.system, fmt)
+    if inspection.pointwise is not None:
+        text += "\n\n" + _pointwise_text(inspection.pointwise, comment)
     return text + "\n\n" + "\n".join(block)
 
 
-def _pointwise_text(method: str, comment: str) -> str:
+def _pointwise_text(model: PointwiseModel, comment: str) -> str:
     """The strain energy of a quadrature-form kernel: its pointwise functions of a = u1,x, b = u2,x, c = u2,xx,
     integrated at Gauss-Legendre nodes (generator/symbolic/pointwise.py)."""
-    import sympy as sp
-
-    from ..symbolic.pointwise import pointwise_model
-
-    model = pointwise_model(method)
     lines = [f"{comment} strain energy, pointwise in a = u1,x, b = u2,x, c = u2,xx (quadrature form; the equations "
              f"above are the inertial part, f = f_inertial - dV/dq):"]
     for p in model.projected:
@@ -462,7 +456,7 @@ def legend(fmt: str = "text") -> str:
 def _legend_markdown() -> str:
     lines = [f"# {LEGEND_TITLE}", "",
              "<!-- Generated: python -m generator inspect --legend --format markdown > docs/legend.md "
-             "(tests/codegen/test_inspect.py checks that it is up to date). -->", "", _INTRO, ""]
+             "(tests/cli/test_inspect.py checks that it is up to date). -->", "", _INTRO, ""]
     for section, families in _rows():
         lines += [f"## {section[0].upper()}{section[1:]}", "",
                   "| text | LaTeX | stands for | note | paper | methods |", "|---|---|---|---|---|---|"]

@@ -1,4 +1,5 @@
-"""``inspect``'s printed equations (text and LaTeX) and its legend (generator/codegen/inspect_equations.py).
+"""``inspect``'s printed equations (text and LaTeX) and its legend (generator/cli/notation.py, printing what
+generator/codegen/inspection.py computes).
 
 The LaTeX form is compiled where a LaTeX engine is installed; everywhere its structure is checked: one balanced
 align* environment, ``\\\\`` only inside it, every line outside it a ``%`` comment or empty. The text and the
@@ -15,7 +16,8 @@ from pathlib import Path
 import pytest
 
 from generator.cli import main as cli_main
-from generator.codegen.inspect_equations import inspect, latex_name, legend
+from generator.cli.notation import latex_name, legend, render
+from generator.codegen.inspection import inspection
 from generator.model.scene import builtin, parse_counts, with_counts
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -33,7 +35,8 @@ def _scene():
 def printed():
     """{(method, format): inspect's output} at counts 2,2,2,2."""
     scene = _scene()
-    return {(m, fmt): inspect(scene, m, COUNTS, fmt) for m in PAPER_METHODS for fmt in ("text", "latex")}
+    shown = {m: inspection(scene, m, COUNTS) for m in PAPER_METHODS}
+    return {(m, fmt): render(shown[m], fmt) for m in PAPER_METHODS for fmt in ("text", "latex")}
 
 
 def _symbols(text_output: str) -> set[str]:

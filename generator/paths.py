@@ -1,7 +1,11 @@
-"""Where the project's files are, in a checkout and in an installed package (standard library only)."""
+"""Where the project's files are, in a checkout and in an installed package (standard library only).
+
+A checkout keeps templates/, generated/ and docs/validation/references at its top; an installed package
+has them inside the package, as the sub-packages that pyproject.toml's package-dir maps them to (generator.templates,
+generator.generated, generator.references), so they are found as folders of :data:`PACKAGE` there.
+"""
 from __future__ import annotations
 
-from importlib.resources import files
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
@@ -14,7 +18,7 @@ REPO_DOCS = PACKAGE.parent / "docs"
 def template_root() -> Path:
     """templates/ at the top of the repository, or the installed package generator.templates."""
     root = PACKAGE.parent / "templates"
-    return root if root.is_dir() else Path(str(files("generator.templates")))
+    return root if root.is_dir() else PACKAGE / "templates"
 
 
 def runtime_headers() -> Path:
@@ -25,7 +29,7 @@ def runtime_headers() -> Path:
 
 def generated_dir() -> Path:
     """The committed kernels: generated/ in a checkout, or the installed package generator.generated."""
-    return REPO_GENERATED if REPO_GENERATED.is_dir() else Path(str(files("generator.generated")))
+    return REPO_GENERATED if REPO_GENERATED.is_dir() else PACKAGE / "generated"
 
 
 #: docs/validation/references at the top of a checkout: the committed reference curves (``validate --update``)
@@ -34,4 +38,6 @@ REPO_REFERENCES = PACKAGE.parent / "docs" / "validation" / "references"
 
 def references_dir() -> Path:
     """The committed reference curves: docs/validation/references in a checkout, or generator.references."""
-    return REPO_REFERENCES if REPO_REFERENCES.is_dir() else Path(str(files("generator.references")))
+    # not importlib.resources: generator.references has no __init__.py, and str() of the namespace package's
+    # MultiplexedPath is its repr, not a path
+    return REPO_REFERENCES if REPO_REFERENCES.is_dir() else PACKAGE / "references"

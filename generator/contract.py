@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from functools import lru_cache
 
 from .names import FORMS
 
@@ -52,23 +53,31 @@ def resolve_form(method: str, counts, form: str = "auto") -> str:
     return "quadrature" if mu1 + mu2 > QUADRATURE_ABOVE else "unrolled"
 
 
-#: Seconds to generate and to compile the kernel a first ``simulate`` at counts n,n,n,n builds (specialised to the
-#: cantilever), measured on the project's 2-core machine: ``bench --build-times`` (docs/build-times.json) for the
-#: unrolled and quadrature forms, ``bench --kernels`` (docs/kernels-forms.json, general kernels) for the tables
-#: form. They give the rough duration a build notice announces (:func:`build_seconds`).
-BUILD_SECONDS: dict[str, dict[int, tuple[float, float]]] = {
-    "unrolled": {2: (1.0, 8.2), 3: (1.0, 10.3), 5: (4.1, 10.4), 8: (15.4, 15.5), 10: (22.7, 19.9)},
-    "tables": {2: (0.05, 4.1), 5: (0.14, 4.1), 8: (0.4, 4.6), 10: (1.2, 5.5), 15: (4.7, 5.7), 20: (6.8, 6.1),
-               30: (27.1, 5.4), 40: (58.3, 7.5)},
-    "quadrature": {2: (0.3, 9.4), 5: (0.8, 10.6), 10: (3.0, 10.6), 20: (10.4, 12.5), 30: (24.5, 15.8),
-                   40: (43.6, 21.0)},
-}
+#: Where the durations of the build notices come from (:func:`build_seconds`): seconds to generate and to compile
+#: the kernel a first ``simulate`` at counts n,n,n,n builds, measured on the project's 2-core machine and
+#: committed in docs/. The unrolled and quadrature forms: the cantilever's specialised kernels of
+#: ``bench --build-times`` (docs/build-times.json, its "rows"); the tables form: the general kernels of
+#: ``bench --kernels`` (docs/kernels-forms.json, its "generation"). {form: (file, list of rows)}
+BUILD_TIMES: dict[str, tuple[str, str]] = {"unrolled": ("build-times.json", "rows"),
+                                           "quadrature": ("build-times.json", "rows"),
+                                           "tables": ("kernels-forms.json", "generation")}
+
+
+@lru_cache(maxsize=None)
+def build_times(form: str) -> tuple[tuple[int, tuple[float, float]], ...]:
+    """The measured (n, (generate_s, compile_s)) of ``form`` (:data:`BUILD_TIMES`), in increasing n: read once,
+    when an estimate of the form is first asked for, not at import."""
+    from .paths import measurement
+
+    name, rows = BUILD_TIMES[form]
+    table = json.loads(measurement(name).read_text())[rows]
+    return tuple(sorted((r["n"], (r["generate_s"], r["compile_s"])) for r in table if r["form"] == form))
 
 
 def build_seconds(form: str, counts) -> tuple[float, float]:
-    """(generate, compile) seconds a kernel of ``form`` at ``counts`` roughly takes: :data:`BUILD_SECONDS`
-    interpolated log-log at the mean count (and extrapolated along its last segment beyond n = 40)."""
-    table = sorted(BUILD_SECONDS["quadrature" if form not in BUILD_SECONDS else form].items())
+    """(generate, compile) seconds a kernel of ``form`` at ``counts`` roughly takes: :func:`build_times`
+    interpolated log-log at the mean count (and extrapolated along its last segment beyond the largest n)."""
+    table = build_times(form if form in BUILD_TIMES else "quadrature")
     counts = [int(c) for c in counts]
     n = max(sum(counts) / len(counts), 1.0)
     if n <= table[0][0]:

@@ -1,8 +1,9 @@
 """Where the project's files are, in a checkout and in an installed package (standard library only).
 
-A checkout keeps templates/, generated/ and docs/validation/references at its top; an installed package
-has them inside the package, as the sub-packages that pyproject.toml's package-dir maps them to (generator.templates,
-generator.generated, generator.references), so they are found as folders of :data:`PACKAGE` there.
+A checkout keeps templates/, generated/, docs/validation/references and the measurements of docs/ at its top; an
+installed package has them inside the package, as the sub-packages that pyproject.toml's package-dir maps them to
+(generator.templates, generator.generated, generator.references, generator.docs), so they are found as folders of
+:data:`PACKAGE` there.
 """
 from __future__ import annotations
 
@@ -41,3 +42,10 @@ def references_dir() -> Path:
     # not importlib.resources: generator.references has no __init__.py, and str() of the namespace package's
     # MultiplexedPath is its repr, not a path
     return REPO_REFERENCES if REPO_REFERENCES.is_dir() else PACKAGE / "references"
+
+
+def measurement(name: str) -> Path:
+    """A committed measurement that the code reads, docs/<name> (build-times.json, kernels-forms.json): in a checkout,
+    or in the installed package generator.docs (pyproject.toml packages these)."""
+    path = REPO_DOCS / name
+    return path if path.is_file() else PACKAGE / "docs" / name

@@ -4,6 +4,7 @@ from __future__ import annotations
 import io
 import itertools
 import json
+import math
 import os
 import signal
 import subprocess
@@ -14,7 +15,9 @@ from pathlib import Path
 import pytest
 
 from generator import cli, progress
-from generator.contract import BUILD_SECONDS, build_seconds
+from generator.contract import BUILD_TIMES, build_seconds, build_times
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
 class Terminal(io.StringIO):
@@ -79,27 +82,45 @@ def test_a_report_line_clears_a_bar_drawn_on_the_terminal(capsys):
     assert capsys.readouterr().out == "ok   exact  cl  1,1\n"
 
 
-def test_build_estimates_follow_the_measured_table():
-    for form, table in BUILD_SECONDS.items():
-        for n, measured in table.items():
-            assert build_seconds(form, (n, n, n, n)) == pytest.approx(measured)
-        nodes = sorted(table)
-        for lo, hi in zip(nodes, nodes[1:]):
-            mid = build_seconds(form, ((lo + hi) / 2,) * 4)
-            for k in (0, 1):
-                low, high = sorted((table[lo][k], table[hi][k]))
-                assert low <= mid[k] <= high
+def _measured(form: str) -> dict[int, tuple[float, float]]:
+    """{n: (generate_s, compile_s)} of ``form`` as the committed JSON says (bench --build-times, bench --kernels)."""
+    name, rows = ("kernels-forms.json", "generation") if form == "tables" else ("build-times.json", "rows")
+    table = [r for r in json.loads((DOCS / name).read_text())[rows] if r["form"] == form]
+    assert len({r["n"] for r in table}) == len(table) >= 3, f"{form}: one row per n, three at least"
+    return {r["n"]: (r["generate_s"], r["compile_s"]) for r in table}
+
+
+@pytest.mark.parametrize("form", ("unrolled", "tables", "quadrature"))
+def test_build_estimates_are_the_committed_measurements_interpolated_log_log(form):
+    measured = _measured(form)
+    assert set(BUILD_TIMES) == {"unrolled", "tables", "quadrature"}
+    for n, times in measured.items():
+        assert build_seconds(form, (n, n, n, n)) == pytest.approx(times, rel=1e-12)
+    nodes = sorted(measured)
+    for n0, n1 in itertools.pairwise(nodes):
+        n = (n0 + n1) / 2  # the mean count of (n0, n1, n0, n1)
+        expected = [measured[n0][k] * (n / n0) ** (math.log(measured[n1][k] / measured[n0][k]) / math.log(n1 / n0))
+                    for k in (0, 1)]
+        assert build_seconds(form, (n0, n1, n0, n1)) == pytest.approx(expected, rel=1e-12)
+    # below the smallest count: its figures; beyond the largest: along the last segment
+    assert build_seconds(form, (1, 1, 1, 1)) == pytest.approx(measured[nodes[0]], rel=1e-12)
+    far = build_seconds(form, (2 * nodes[-1],) * 4)
+    n0, n1 = nodes[-2:]
+    for k in (0, 1):
+        slope = math.log(measured[n1][k] / measured[n0][k]) / math.log(n1 / n0)
+        assert far[k] == pytest.approx(measured[n1][k] * 2 ** slope, rel=1e-12)
+
+
+def test_two_counts_and_an_unknown_form_and_the_read_is_lazy():
     # the methods without strain counts give two counts; an unknown form takes the quadrature numbers
-    assert build_seconds("unrolled", (5, 5)) == pytest.approx(BUILD_SECONDS["unrolled"][5])
-
-
-def test_the_estimates_are_the_measured_build_times():
-    """BUILD_SECONDS holds docs/build-times.json (python -m generator bench --build-times), rounded to 0.1 s."""
-    measured = json.loads((Path(__file__).resolve().parents[1] / "docs" / "build-times.json").read_text())
-    for row in measured["rows"]:
-        assert BUILD_SECONDS[row["form"]][row["n"]] == (round(row["generate_s"], 1), round(row["compile_s"], 1))
-    assert {(r["form"], r["n"]) for r in measured["rows"]} == {
-        (form, n) for form in ("unrolled", "quadrature") for n in BUILD_SECONDS[form]}
+    assert build_seconds("unrolled", (5, 5)) == pytest.approx(_measured("unrolled")[5], rel=1e-12)
+    assert build_seconds("other", (20, 20)) == build_seconds("quadrature", (20, 20, 20, 20))
+    assert build_times("quadrature") == tuple(sorted(_measured("quadrature").items()))
+    # importing the contract (and loading the runtime) reads no JSON: the tables are read on the first estimate
+    code = ("import generator.contract as c, generator.runtime.kernel, generator.pipeline; "
+            "print(c.build_times.cache_info().currsize)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "0"
 
 
 def test_a_kernel_built_on_first_use_is_announced_with_its_duration(tmp_path, monkeypatch, capsys):

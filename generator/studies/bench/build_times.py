@@ -2,8 +2,8 @@
 
 Each row times code generation (derivation, CSE, emission) and the C compile of the cantilever's specialised
 mixed kernel at counts n,n,n,n, in the form ``--form auto`` picks there and in the other form where it is cheap,
-with a cache of its own so that every compile is real. ``contract.BUILD_SECONDS``, the table behind the build
-notices, holds these numbers (docs/build-times.json).
+with a cache of its own so that every compile is real. The build notices read these numbers from
+docs/build-times.json (``contract.build_times``).
 """
 from __future__ import annotations
 

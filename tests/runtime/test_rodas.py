@@ -1,4 +1,4 @@
-"""Rodas5P: its coefficients (generator/runtime/c/beamgen_rodas5p_tableau.h, read by generator/runtime/rosenbrock.py)
+"""Rodas5P: its coefficients (generator/runtime/c/beamgen_rodas5p_tableau.h, read by rosenbrock.py beside this file)
 and the compiled loop (generator/runtime/c/beamgen_rodas5p.h).
 
 The coefficients are checked against what the method must be, on problems with known solutions: the order of
@@ -14,12 +14,12 @@ import shutil
 import numpy as np
 import pytest
 
-from generator.runtime import rosenbrock as rb
+import rosenbrock as rb
 from generator.runtime.integrators import NativeRadau, NativeRodas
 from test_native_radau import LIN_PAR, LIN_Y0, compile_test_systems, constant, lin_exact_constant, rel_err, spin_up
 
 
-# --- the method, in numpy (the form of the rosenbrock module's docstring) -------------------------------------
+# --- the method, in numpy (the form that beamgen_rodas5p_tableau.h documents) -------------------------------
 def rodas_step(f, jac, dfdt, t, y, h):
     """One Rodas5P step: (y_new, k) with k the eight stage increments (complex y gives a complex step)."""
     y = np.atleast_1d(np.asarray(y))

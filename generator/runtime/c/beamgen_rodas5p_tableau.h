@@ -8,7 +8,7 @@
  *
  * and y_new = u_7 + k_7. The method is stiffly accurate, and k_7 is the error estimate (embedded order 4).
  * Dense output on the step: y(t + theta h) = (1 - theta) y + theta (y_new + (1 - theta) (g0 + theta (g1 + theta g2)))
- * with g_r = sum_j H[r][j] k_j. generator/runtime/rosenbrock.py reads these arrays for the tests of the method's
+ * with g_r = sum_j H[r][j] k_j. tests/runtime/rosenbrock.py reads these arrays for the tests of the method's
  * properties (tests/runtime/test_rodas.py); keep one initialiser per line, as below.
  */
 #ifndef BEAMGEN_RODAS5P_TABLEAU_H

@@ -1,14 +1,13 @@
-"""The Rodas5P coefficients, read from their one source, generator/runtime/c/beamgen_rodas5p_tableau.h.
-
-The tests check them against the method's properties (order 5, L-stability, the dense output) on problems
-with known solutions (tests/runtime/test_rodas.py); the header documents the form of the method.
+"""The Rodas5P coefficients, read from their one source, generator/runtime/c/beamgen_rodas5p_tableau.h, for the
+tests: test_rodas.py checks them against the method's properties (order 5, L-stability, the dense output) on
+problems with known solutions. The header documents the form of the method; the package itself never reads it.
 """
 from __future__ import annotations
 
 import re
 from functools import lru_cache
 
-from ..paths import runtime_headers
+from generator.paths import runtime_headers
 
 TABLEAU = "beamgen_rodas5p_tableau.h"
 STAGES = 8

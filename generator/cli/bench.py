@@ -101,7 +101,7 @@ def main(args) -> int:
         print(loop_variants.table(rows))
         return 0
     if args.derive:
-        from ..studies.derive_bench import report
+        from ..studies.bench.derivation import report
 
         try:
             sizes = [int(s) for s in args.derive.split(",")]
@@ -112,7 +112,7 @@ def main(args) -> int:
         print(report(sizes))
         return 0
     if args.specialization:
-        from ..studies.spec_bench import report
+        from ..studies.bench.specialization import report
 
         print(report(max(args.repeats, 1)))
         return 0

@@ -8,7 +8,7 @@ from __future__ import annotations
 import statistics
 import time
 
-from ..symbolic.derive import derive
+from ...symbolic.derive import derive
 
 
 def measure(n: int, repeats: int = 3) -> dict:

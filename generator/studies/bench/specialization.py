@@ -10,11 +10,11 @@ import time
 
 import numpy as np
 
-from ..pipeline import kernel
-from ..model.scene import builtin
-from ..names import PAPER_METHODS as METHODS
-from ..runtime.params import parameter_values
-from ..runtime.simulate import run
+from ...pipeline import kernel
+from ...model.scene import builtin
+from ...names import PAPER_METHODS as METHODS
+from ...runtime.params import parameter_values
+from ...runtime.simulate import run
 
 
 def _per_call(fn, y, u, par, out, calls: int) -> float:

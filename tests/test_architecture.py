@@ -8,10 +8,17 @@
 A layer may import only the layers listed for it in ALLOWED (imports inside functions count too). The runtime,
 the model and the analysis never import SymPy or jinja2; the base layer imports no third-party package. No
 module imports itself through a circle. The checker is tested on a made-up package that breaks each rule.
+
+The rooms of what is no module (:func:`room_problems`, from pyproject.toml): templates/ holds jinja2 templates
+only; every other file of the package (the time loops' C headers in runtime/c, the bench harness) is package data
+of its package, every Python package is listed, and every data pattern matches a file, so that a non-editable
+install has what a checkout has.
 """
 from __future__ import annotations
 
 import ast
+import fnmatch
+import tomllib
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "generator"
@@ -180,3 +187,85 @@ def test_the_checker_reports_each_kind_of_broken_rule(tmp_path):
     assert not any("model.scene" in p for p in problems)
     clean = _fake_package(tmp_path / "clean", {"model/scene.py": "from ..errors import InputError\n", "errors.py": ""})
     assert check(clean) == []
+
+
+def _files(folder: Path) -> list[Path]:
+    return sorted(p for p in folder.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
+
+
+def room_problems(root: Path) -> list[str]:
+    """Every file out of its room in the project at ``root`` (pyproject.toml's packages, package-dir and
+    package-data), one line each."""
+    config = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]
+    packages, dirs, data = config["packages"], config["package-dir"], config["package-data"]
+
+    def folder(package: str) -> Path:
+        head = max((p for p in dirs if package == p or package.startswith(p + ".")), key=len)
+        return root / dirs[head] / Path(*package[len(head):].split(".")[1:])
+
+    problems = []
+    for path in _files(root / dirs["generator.templates"]):
+        if path.suffix != ".j2" and path.name != "__init__.py":
+            problems.append(f"{path.relative_to(root)}: templates/ holds jinja2 templates only")
+    code = root / dirs["generator"]
+    for init in sorted(code.rglob("__init__.py")):
+        package = ".".join(("generator", *init.parent.relative_to(code).parts))
+        if package not in packages:
+            problems.append(f"{package}: a package missing from pyproject.toml's packages")
+    owners = {folder(p): p for p in packages if folder(p) == code or code in folder(p).parents}
+    for path in _files(code):
+        if path.suffix in (".py", ".pyc"):
+            continue
+        owner = max((f for f in owners if f in path.parents), key=lambda f: len(f.parts))
+        rel = path.relative_to(owner).as_posix()
+        if not any(fnmatch.fnmatch(rel, pattern) for pattern in data.get(owners[owner], ())):
+            problems.append(f"{path.relative_to(root)}: not package data of {owners[owner]} (pyproject.toml)")
+    for package, patterns in data.items():
+        for pattern in patterns:
+            if not any(fnmatch.fnmatch(p.relative_to(folder(package)).as_posix(), pattern)
+                       for p in _files(folder(package))):
+                problems.append(f"{package}: package data {pattern!r} matches no file")
+    return problems
+
+
+def test_every_file_is_in_its_room():
+    problems = room_problems(PACKAGE.parent)
+    assert not problems, "\n".join(problems)
+    # the measurements the code reads from docs/ are installed with it
+    from generator.contract import BUILD_TIMES
+
+    config = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert {name for name, _ in BUILD_TIMES.values()} <= set(config["package-data"]["generator.docs"])
+
+
+def test_the_rooms_checker_reports_each_kind_of_misplaced_file(tmp_path):
+    """A made-up project: a header among the templates, a header and a sub-package that pyproject.toml does not
+    declare, a data pattern left behind by a move. Each is reported; the declared layout reports nothing."""
+    files = {"templates/__init__.py": "", "templates/c/kernel.c.j2": "", "generator/__init__.py": "",
+             "generator/runtime/__init__.py": "", "generator/runtime/c/loop.h": ""}
+    pyproject = """[tool.setuptools]
+packages = ["generator", "generator.runtime", "generator.templates"%s]
+[tool.setuptools.package-dir]
+"generator" = "generator"
+"generator.templates" = "templates"
+[tool.setuptools.package-data]
+"generator.templates" = ["c/*.j2"%s]
+"generator.runtime" = ["c/*.h"]
+"""
+    for rel, text in files.items():
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text(text)
+    (tmp_path / "pyproject.toml").write_text(pyproject % ("", ""))
+    assert room_problems(tmp_path) == []
+    (tmp_path / "templates/c/support.h").write_text("")
+    (tmp_path / "generator/studies/bench").mkdir(parents=True)
+    for rel in ("generator/studies/__init__.py", "generator/studies/bench/__init__.py",
+                "generator/studies/bench/harness.c"):
+        (tmp_path / rel).write_text("")
+    (tmp_path / "pyproject.toml").write_text(pyproject % (', "generator.studies"', ', "c/runtime/*.h"'))
+    assert room_problems(tmp_path) == [
+        "templates/c/support.h: templates/ holds jinja2 templates only",
+        "generator.studies.bench: a package missing from pyproject.toml's packages",
+        "generator/studies/bench/harness.c: not package data of generator.studies (pyproject.toml)",
+        "generator.templates: package data 'c/runtime/*.h' matches no file",
+    ]

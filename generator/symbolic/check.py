@@ -14,8 +14,9 @@ import sympy as sp
 from .check_result import CheckResult
 from .derive import DerivedSystem, derive
 from .hand import hand_equations
+from .lagranges_method import lagranges_method
 from ..names import PAPER_METHODS as METHODS
-from .symbols import INPUTS, omega, omega_dot, v1, v1_dot, v2, v2_dot
+from .symbols import INPUTS
 
 EXACT_COUNTS = [(1, 1, 1, 1), (2, 2, 2, 2), (2, 3, 3, 2), (2, 2, 3, 2)]  # (2,2,3,2): nu1 = mu1 + 1, as with the constant
 NUMERIC_COUNTS = [(5, 5, 5, 5), (10, 10, 10, 10)]
@@ -67,29 +68,8 @@ def compare_numeric(method: str, counts, seed: int = 1, trials: int = 2) -> Chec
 
 def compare_lagranges_method(method: str, counts, rotary: bool = False) -> CheckResult:
     """The third route: sympy.physics.mechanics.LagrangesMethod on the same T and V."""
-    from sympy.physics.mechanics import LagrangesMethod, dynamicsymbols
-
     system = derive(method, counts, rotary=rotary)
-    t = dynamicsymbols._t
-    c = system.coords
-    qs = [dynamicsymbols(s.name) for s in c.q]
-    w, a1, a2 = (sp.Function(n)(t) for n in ("w", "a1", "a2"))
-    to_dyn = {s: q for s, q in zip(c.q, qs)}
-    to_dyn.update({s: q.diff(t) for s, q in zip(c.qd, qs)})
-    to_dyn.update({omega: w, v1: a1, v2: a2})
-    L = (system.T - system.substituted_V()).xreplace(to_dyn)
-    lm = LagrangesMethod(L, qs)
-    lm.form_lagranges_equations()
-    back = {w.diff(t): omega_dot, a1.diff(t): v1_dot, a2.diff(t): v2_dot}
-    back.update({q.diff(t): s for s, q in zip(c.qd, qs)})
-    back.update({q: s for s, q in zip(c.q, qs)})
-    back.update({w: omega, a1: v1, a2: v2})
-
-    def plain(e):
-        return e.subs(back)  # derivatives first (they contain the functions), then the functions
-
-    M_lm = lm.mass_matrix.applyfunc(plain)
-    f_lm = lm.forcing.applyfunc(plain)
+    M_lm, f_lm = lagranges_method(system.coords, system.T - system.substituted_V())
     bad_M = any(sp.expand(M_lm[i, j] - system.M[i, j]) != 0 for i in range(system.n) for j in range(system.n))
     f_derived = system.substituted_f()
     bad_f = [i for i in range(system.n) if sp.expand(f_lm[i] - f_derived[i]) != 0]

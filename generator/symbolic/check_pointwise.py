@@ -17,8 +17,8 @@ import sympy as sp
 
 from .check_result import CheckResult
 from .derive import derive
+from .lagranges_method import lagranges_method
 from .pointwise import FIELDS, a, b, c, exact_axial_strain, exact_curvature, pointwise_model, von_karman_order
-from .symbols import omega, omega_dot, v1, v1_dot, v2, v2_dot
 
 POINT_SAMPLES = 20
 NODES = 3
@@ -107,25 +107,10 @@ def _quadrature_V(method: str, coords):
 
 def compare_quadrature_lagranges(method: str, seed: int = 5):
     """LagrangesMethod on T and the quadrature form's V, against f_kin - Q assembled by the chain rule."""
-    from sympy.physics.mechanics import LagrangesMethod, dynamicsymbols
-
-
     system = derive(method, (1, 1, 1, 1), kinetic_only=True)
-    c_ = system.coords
-    V, Q, node_syms = _quadrature_V(method, c_)
-    t = dynamicsymbols._t
-    qs = [dynamicsymbols(s.name) for s in c_.q]
-    w, a1, a2 = (sp.Function(n)(t) for n in ("w", "a1", "a2"))
-    to_dyn = {s: q for s, q in zip(c_.q, qs)}
-    to_dyn.update({s: q.diff(t) for s, q in zip(c_.qd, qs)})
-    to_dyn.update({omega: w, v1: a1, v2: a2})
-    lm = LagrangesMethod((system.T - V).xreplace(to_dyn), qs)
-    lm.form_lagranges_equations()
-    back = {w.diff(t): omega_dot, a1.diff(t): v1_dot, a2.diff(t): v2_dot}
-    back.update({q.diff(t): s for s, q in zip(c_.qd, qs)})
-    back.update({q: s for s, q in zip(c_.q, qs)})
-    back.update({w: omega, a1: v1, a2: v2})
-    f_lm = [e.subs(back) for e in lm.forcing]
+    V, Q, node_syms = _quadrature_V(method, system.coords)
+    M_lm, forcing = lagranges_method(system.coords, system.T - V)
+    f_lm = list(forcing)
     f_assembled = [fk - Qi for fk, Qi in zip(system.f, Q)]
     rng = random.Random(seed)
     free = set().union(*(e.free_symbols for e in f_lm + f_assembled))
@@ -135,7 +120,7 @@ def compare_quadrature_lagranges(method: str, seed: int = 5):
         for x, y in zip(f_lm, f_assembled):
             xv, yv = sp.N(x.xreplace(vals), 40), sp.N(y.xreplace(vals), 40)
             worst = max(worst, float(abs(xv - yv) / max(abs(yv), sp.Float(1e-30))))
-    bad_M = any(sp.simplify(lm.mass_matrix.subs(back)[i, j] - system.M[i, j]) != 0
+    bad_M = any(sp.simplify(M_lm[i, j] - system.M[i, j]) != 0
                 for i in range(system.n) for j in range(system.n))
     ok = worst < 1e-20 and not bad_M
     return CheckResult("LagrangesMethod", method, (1, 1, 1, 1), ok,

@@ -2,10 +2,17 @@
 
 Each file is written to a temporary file in its own directory and moved into place with ``os.replace``. A set
 of files is written in an order the caller chooses (``last``), so that the file that makes the set valid (a
-kernel's ``.json``, which holds the hashes of the others) lands last.
+kernel's ``.json``, which holds the hashes of the others) lands last. A process killed mid-write leaves the old
+file (and at most a stray ``.NAME.*.tmp`` beside it), never a torn one (tests/studies/test_kill_mid_write.py).
+
+Two writes are not whole files and so not here: a sweep's table while it runs, a journal of whole lines that the
+sweep rewrites through this module once it completes (studies/sweep/run.py); and the scratch files a compiler
+reads in a private temporary directory (runtime/build.py's probe, the kernels bench's C harness), which no one
+else can see before they are complete.
 """
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from pathlib import Path
@@ -28,6 +35,11 @@ def write_atomic(path: str | Path, data: str | bytes, mode: int = 0o644, fsync: 
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_json(path: str | Path, data, sort_keys: bool = False) -> None:
+    """``data`` as JSON (one-space indent, a final newline) to ``path``, atomically."""
+    write_atomic(path, json.dumps(data, indent=1, sort_keys=sort_keys) + "\n")
 
 
 def write_files_atomic(directory: str | Path, files: Mapping[str, str | bytes],

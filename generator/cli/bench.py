@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 from ..errors import InputError
+from ..files import write_atomic, write_json
 from ..names import FORMS
 from .options import add_figure_format, command, figure_formats, log
 
@@ -77,14 +78,14 @@ def main(args) -> int:
         result = sweep_bench.study(repeats=args.repeats, dask_workers=(1, 2) if dask_available() else ())
         print(sweep_bench.table(result))
         if args.json:
-            Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
+            write_json(args.json, result)
         return 0
     if args.build_times:
         from ..studies.bench import build_times
 
         result = build_times.study(log=log)
         if args.json:
-            Path(args.json).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+            write_json(args.json, result, sort_keys=True)
         print(build_times.table(result))
         return 0
     if args.exact_cost:
@@ -97,7 +98,7 @@ def main(args) -> int:
 
         rows = loop_variants.study(max(args.repeats, 7), log=log)
         if args.json:
-            Path(args.json).write_text(json.dumps(rows, indent=1) + "\n")
+            write_json(args.json, rows)
         print(loop_variants.table(rows))
         return 0
     if args.derive:
@@ -127,8 +128,8 @@ def main(args) -> int:
         result = ex.study(repeats=max(args.repeats, 1), log=log)
         markdown = ex.report(result)
         path = Path(args.json or out / "exudyn.json")
-        path.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
-        (out / "exudyn.md").write_text(markdown)
+        write_json(path, result, sort_keys=True)
+        write_atomic(out / "exudyn.md", markdown)
         print(markdown)
         log(f"wrote {path} and {out / 'exudyn.md'}")
         return 0
@@ -155,7 +156,7 @@ def main(args) -> int:
             result.get("speedup_at_1e-6", {}).update({k: v for k, v in extra.get("speedup_at_1e-6", {}).items()
                                                       if k not in result.get("speedup_at_1e-6", {})})
         if "per_call" in result:
-            (out / "kernels.md").write_text(kernel_tables(result))
+            write_atomic(out / "kernels.md", kernel_tables(result))
         else:
             for case in result["cases"]:  # recompute the derived figures (older JSON may lack some)
                 rows = [r for r in result["rows"] if r["scene"] == case["scene"] and r["modes"] == case["modes"]]
@@ -163,8 +164,8 @@ def main(args) -> int:
                 case["summary"]["interpolated_at_1e-6_cpu"] = wp.interpolated(rows, key="cpu_s")
                 result["summary"][f"{case['scene']}@{','.join(map(str, case['modes']))}"] = case["summary"]
             if args.json:
-                Path(args.json).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
-            (out / "bench.md").write_text(tables(result))
+                write_json(args.json, result, sort_keys=True)
+            write_atomic(out / "bench.md", tables(result))
             plot(result, out, formats)
         return 0
     if args.timeout is not None:
@@ -186,7 +187,7 @@ def main(args) -> int:
 
 
 def _write(out: Path, json_path, result: dict, markdown: str) -> None:
-    Path(json_path).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
-    (out / ("kernels.md" if "per_call" in result else "bench.md")).write_text(markdown)
+    write_json(json_path, result, sort_keys=True)
+    write_atomic(out / ("kernels.md" if "per_call" in result else "bench.md"), markdown)
     print(markdown)
     log(f"wrote {json_path} and {out}")

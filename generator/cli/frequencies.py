@@ -1,11 +1,11 @@
 """``frequencies``: natural frequencies about the steady state at constant spin rates, Campbell diagrams."""
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 from ..errors import InputError
+from ..files import write_json
 from .options import (EXIT_OK, add_backend, add_figure_format, add_method, add_modes, add_scene, command,
                       figure_formats, log)
 
@@ -81,9 +81,7 @@ def main(args) -> int:
         res = results_dict(scene, args.method, counts, spectra(dyn, omegas, scene.beam.L), args.count, dyn)
         print(format_table(res))
         if args.json:
-            with open(args.json, "w") as fh:
-                json.dump(res, fh, indent=1)
-                fh.write("\n")
+            write_json(args.json, res)
     if args.critical:
         print(critical_report(dyn, scene))
     return EXIT_OK

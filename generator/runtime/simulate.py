@@ -325,10 +325,16 @@ def run(kernel: RuntimeKernel, scene, *, integrator: str | None = None, rtol: fl
 
 
 def write_csv(result: SimResult, target: str | Path | TextIO) -> None:
-    """The result as CSV (one header row, then one row per output time) to a path or an open text stream."""
+    """The result as CSV (one header row, then one row per output time) to a path, written atomically (the
+    whole text, then files.write_atomic), or to an open text stream, row by row."""
     if isinstance(target, (str, Path)):
-        with open(target, "w") as fh:
-            write_csv(result, fh)
+        import io
+
+        from ..files import write_atomic
+
+        text = io.StringIO()
+        write_csv(result, text)
+        write_atomic(target, text.getvalue())
         return
     target.write(",".join(result.columns) + "\n")
     for row in result.table:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+from ..files import write_atomic
 from ..formatting import sig
 from .figures import DEFAULT_FORMATS, pyplot, save
 
@@ -226,12 +227,12 @@ def study(which: str, out: Path, backend: str = "c", say=print, formats=DEFAULT_
         studies = [convergence(name, N_MAX, backend, say) for name in ("cantilever", "simply-supported")]
         figures += plot_convergence(studies, out / "convergence_u2.png", formats)
         text = "\n".join(convergence_table(s) for s in studies)
-        (out / "convergence.md").write_text(text)
+        write_atomic(out / "convergence.md", text)
         say(text)
     if which in ("strain-basis", "all"):
         st = strain_basis(STRAIN_NS, backend, say)
         figures += plot_strain_basis(st, out / "strain_basis_u2.png", formats)
         text = strain_table(st)
-        (out / "strain_basis.md").write_text(text)
+        write_atomic(out / "strain_basis.md", text)
         say(text)
     return figures

@@ -23,12 +23,12 @@ docs/convergence.md). Only the standard library is imported at module top.
 """
 from __future__ import annotations
 
-import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
+from ..files import write_atomic
 from ..formatting import sig
 from ..names import METHODS
 from ..paths import REPO_DOCS
@@ -112,13 +112,13 @@ def write_csv(runs: dict[str, MethodRun], path: Path) -> None:
     """One row per output time: t, then u1_<method>, u2_<method> (empty after a method's failure)."""
     longest = max(runs.values(), key=lambda r: len(r.t))
     header = ["t"] + [f"{c}_{m}" for m in runs for c in ("u1", "u2")]
-    with open(path, "w") as fh:
-        fh.write(",".join(header) + "\n")
-        for k, tk in enumerate(longest.t):
-            cells = [f"{tk:.6g}"]
-            for r in runs.values():
-                cells += [f"{r.u1[k]:.12g}", f"{r.u2[k]:.12g}"] if k < len(r.t) else ["", ""]
-            fh.write(",".join(cells) + "\n")
+    lines = [",".join(header)]
+    for k, tk in enumerate(longest.t):
+        cells = [f"{tk:.6g}"]
+        for r in runs.values():
+            cells += [f"{r.u1[k]:.12g}", f"{r.u2[k]:.12g}"] if k < len(r.t) else ["", ""]
+        lines.append(",".join(cells))
+    write_atomic(path, "\n".join(lines) + "\n")
 
 
 def reference_of(scene):
@@ -319,7 +319,7 @@ def copy_to_docs(files: list[Path]) -> list[Path]:
     DOCS_FIGURES.mkdir(exist_ok=True)
     copies = []
     for f in files:
-        shutil.copyfile(f, DOCS_FIGURES / f.name)
+        write_atomic(DOCS_FIGURES / f.name, f.read_bytes())
         copies.append(DOCS_FIGURES / f.name)
     return copies
 
@@ -347,5 +347,5 @@ def demo(out: Path, backend: str = "c", rtol: float = DEFAULT_RTOL, atol: float 
         write_csv(runs, out / f"{name}.csv")
         figures += plot_scene(scene, runs, out / fig_name, formats=formats, reference=reference)
     text = summary_markdown(results, rtol, atol, figure_format=formats[0])
-    (out / "summary.md").write_text(text)
+    write_atomic(out / "summary.md", text)
     return text, figures

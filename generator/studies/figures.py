@@ -6,9 +6,11 @@ PDF (journals refuse Type 3 fonts).
 """
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 from ..errors import InputError
+from ..files import write_atomic
 
 FORMATS: tuple[str, ...] = ("png", "pdf", "svg")
 DEFAULT_FORMATS: tuple[str, ...] = ("png",)
@@ -42,7 +44,8 @@ def check_formats(formats, field: str = "formats") -> tuple[str, ...]:
 
 def save(fig, path: Path, dpi: int = 120, formats=DEFAULT_FORMATS) -> list[Path]:
     """Lay ``fig`` out, write it once per format of ``formats`` ("png", "pdf", "svg") to ``path`` with its suffix
-    replaced by the format's, and close it; the files written, in the order of ``formats``."""
+    replaced by the format's, and close it; the files written, in the order of ``formats``. Each is rendered to
+    bytes first and written atomically (files.write_atomic)."""
     import matplotlib
 
     plt = pyplot()
@@ -54,8 +57,10 @@ def save(fig, path: Path, dpi: int = 120, formats=DEFAULT_FORMATS) -> list[Path]
         for fmt in formats:
             target = path.with_suffix("." + fmt)
             metadata = {"png": None, "pdf": {"CreationDate": None}, "svg": {"Date": None}}[fmt]
+            data = io.BytesIO()
             with matplotlib.rc_context({"pdf.fonttype": 42, "svg.hashsalt": "beamgen"}):
-                fig.savefig(target, dpi=dpi, format=fmt, metadata=metadata)
+                fig.savefig(data, dpi=dpi, format=fmt, metadata=metadata)
+            write_atomic(target, data.getvalue())
             written.append(target)
     finally:
         plt.close(fig)

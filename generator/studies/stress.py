@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import io
 import math
 import os
 import signal
@@ -23,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
+from ..files import write_atomic
 from ..paths import PACKAGE
 from ..timing import DeadlineExceeded, with_deadline
 from .common import fresh_cache
@@ -496,8 +498,9 @@ def to_markdown(rows: list[Row], command: str, total_s: float) -> str:
 
 def write_report(rows: list[Row], out: Path, command: str, total_s: float) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    (out / "stress.md").write_text(to_markdown(rows, command, total_s))
-    with open(out / "stress.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["case", "setting", "outcome", "figure", "wall_s"])
-        w.writerows([[r.case, r.setting, r.outcome, r.figure, f"{r.wall_s:.3f}"] for r in rows])
+    write_atomic(out / "stress.md", to_markdown(rows, command, total_s))
+    table = io.StringIO()
+    w = csv.writer(table)
+    w.writerow(["case", "setting", "outcome", "figure", "wall_s"])
+    w.writerows([[r.case, r.setting, r.outcome, r.figure, f"{r.wall_s:.3f}"] for r in rows])
+    write_atomic(out / "stress.csv", table.getvalue())

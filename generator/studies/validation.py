@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import InputError
+from ..files import write_atomic
 from ..formatting import sig
 from ..names import METHODS
 from .figures import DEFAULT_FORMATS, pyplot, save
@@ -222,7 +223,7 @@ def write_report(v: Validation, out: Path, formats=DEFAULT_FORMATS) -> tuple[str
     text = f"# {v.scene.name} against the geometrically exact reference\n\n{describe(v.reference)}\n\n" + table(v)
     figures = figure(v, out / f"{v.scene.name}.png", formats)
     text += f"\n![{v.scene.name}]({figures[0].name})\n"
-    (out / f"{v.scene.name}.md").write_text(text)
+    write_atomic(out / f"{v.scene.name}.md", text)
     return text, [out / f"{v.scene.name}.md", *figures]
 
 

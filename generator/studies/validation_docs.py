@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..files import write_atomic
 from ..formatting import sig
 from .bench.exudyn import report as speed_report
 from .figures import DEFAULT_FORMATS
@@ -78,5 +79,5 @@ def write_docs(out: Path, log=lambda m: None, scenes=DOC_SCENES, formats=DEFAULT
     speed_file = out / "validation" / "exudyn.json"
     speed = json.loads(speed_file.read_text()) if speed_file.is_file() else None
     page = out / "validation.md"
-    page.write_text(docs_markdown(results, speed))
+    write_atomic(page, docs_markdown(results, speed))
     return [page, *written]

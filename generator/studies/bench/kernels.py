@@ -3,11 +3,11 @@ numpy and the hand form; generation and compile time; the compiled loops' run ti
 """
 from __future__ import annotations
 
-import json
 import statistics
 import time
 from pathlib import Path
 
+from ...files import write_json
 from .startup import startup_study
 from .work_precision import COMPILED
 
@@ -145,8 +145,7 @@ def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tabl
                     scaling.append(row)
                     log(f"  {integrator} rtol 1e-6: {wall:.4f} s, {stats}")
                 if partial is not None:  # keep what is measured
-                    Path(partial).write_text(json.dumps({"per_call": per_call, "generation": generation,
-                                                         "scaling": scaling}, indent=1) + "\n")
+                    write_json(partial, {"per_call": per_call, "generation": generation, "scaling": scaling})
     fit = {}
     slope = lambda ns, values: float(np.polyfit(np.log(np.array(ns, dtype=float)),
                                                 np.log(np.array(values, dtype=float)), 1)[0])

@@ -16,12 +16,12 @@ Only the standard library is imported at module top.
 """
 from __future__ import annotations
 
-import json
 import math
 import statistics
 import time
 from pathlib import Path
 
+from ...files import write_json
 from ...progress import task
 from ...timing import DeadlineExceeded, with_deadline
 
@@ -413,6 +413,6 @@ def study(quick: bool = False, repeats: int = 3, lambdify: bool = True, explicit
         result["cases"].append({"scene": scene_name, "modes": list(counts), "setup": case.setup,
                                 "reference": case.reference, "notes": notes, "summary": summary})
         if partial is not None:  # a long run keeps what it has measured; --from-json renders it
-            Path(partial).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+            write_json(partial, result, sort_keys=True)
     bar.close()
     return result

@@ -22,10 +22,11 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
 import tempfile
 from pathlib import Path
 from typing import Iterator
+
+from ...files import write_atomic
 
 #: Chunks per worker: enough to balance the load, few enough that a task's overhead (about a millisecond) stays a
 #: small share of a chunk's runs.
@@ -43,9 +44,7 @@ def _worker_kernel(meta: dict, library: bytes, digest: str):
         folder.mkdir(exist_ok=True)
         path = folder / f"{meta['kernel']}-{digest[:16]}.so"
         if not path.is_file():
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_bytes(library)
-            os.replace(tmp, path)
+            write_atomic(path, library, mode=0o755)
         _LOADED[digest] = load_prebuilt(meta, path)
     return _LOADED[digest]
 

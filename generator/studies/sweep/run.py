@@ -5,16 +5,28 @@ row written to the table as it arrives.
 A point's row holds its axes, then ``peak_abs_u2``, ``t_peak``, ``u2_end``, ``max_abs_u1`` (m, s: on the output
 grid, as ``simulate`` writes it), ``status`` (ok, diverged or failed), ``message``, ``steps``, ``wall_s``, then the
 point's index and the integrator's other counts. A run that fails is a row with its reason, never a lost sweep.
+
+What a reader of ``sweep.csv`` may see. While the sweep runs the table is a journal of whole lines
+(:class:`TableWriter`): the header, then each chunk's rows appended in one write of whole lines and flushed, so
+Ctrl-C, a crash or a failed thread keeps every finished row. A line is a row: a line break inside a text field is
+written as a space. Only a kill in the middle of a write can leave a torn last line, one without its newline;
+``--resume`` cuts it off (:func:`drop_torn_line`) before it reads the points done and appends the rest. When
+every point has a row, :func:`complete_table` writes the final table in one atomic step (files.write_atomic), so
+a reader sees the journal or the final table, never a mix of the two. It is the one place the finished table is
+made.
 """
 from __future__ import annotations
 
 import csv
+import io
+import os
 import threading
 import time
 from pathlib import Path
 from typing import Callable
 
 from ...errors import InputError
+from ...files import write_atomic
 from .point import EXTRA, METRICS, Kernels, Point, default_workers, prepare, run_points
 from .spec import SweepSpec
 
@@ -36,42 +48,83 @@ def done_points(path: Path) -> set[int]:
         return {int(r["point"]) for r in csv.DictReader(fh) if r.get("point", "").isdigit()}
 
 
+def drop_torn_line(path: Path) -> int:
+    """Cut the journal ``path`` after its last newline (a kill mid-write can leave a last line without one); the
+    size that remains. Reads back from the end only as far as that newline."""
+    with path.open("rb+") as fh:
+        end = fh.seek(0, os.SEEK_END)
+        pos = end
+        while pos > 0:
+            start = max(0, pos - 65536)
+            fh.seek(start)
+            block = fh.read(pos - start)
+            if pos == end and block.endswith(b"\n"):
+                return end
+            k = block.rfind(b"\n")
+            if k >= 0:
+                fh.truncate(start + k + 1)
+                return start + k + 1
+            pos = start
+        fh.truncate(0)
+        return 0
+
+
+def _cell(v):
+    if isinstance(v, float):
+        return repr(v)
+    return v.replace("\r", " ").replace("\n", " ") if isinstance(v, str) else v
+
+
 class TableWriter:
-    """Appends rows to the CSV table as they arrive, flushed each time: a crash or Ctrl-C keeps every finished
-    row."""
+    """The journal: appends the rows to the CSV table as they arrive, each chunk's whole lines in one write and a
+    flush, so a crash or Ctrl-C keeps every finished row. With ``append``, an existing table is continued after
+    its torn last line, if any, is cut off."""
 
     def __init__(self, path: Path, names: list[str], append: bool):
         path.parent.mkdir(parents=True, exist_ok=True)
-        fresh = not (append and path.is_file())
+        fresh = not (append and path.is_file() and drop_torn_line(path) > 0)
+        self._names = names
         self._fh = path.open("w" if fresh else "a", newline="")
-        self._writer = csv.DictWriter(self._fh, fieldnames=names, extrasaction="ignore")
         self._lock = threading.Lock()
         if fresh:
-            self._writer.writeheader()
-            self._fh.flush()
+            self._append([], header=True)
 
     def write(self, row: dict) -> None:
         self.write_rows([row])
 
     def write_rows(self, rows: list[dict]) -> None:
-        out = [{k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()} for row in rows]
+        self._append(rows)
+
+    def _append(self, rows: list[dict], header: bool = False) -> None:
+        text = io.StringIO()
+        writer = csv.DictWriter(text, fieldnames=self._names, extrasaction="ignore")
+        if header:
+            writer.writeheader()
+        writer.writerows([{k: _cell(v) for k, v in row.items()} for row in rows])
         with self._lock:
-            self._writer.writerows(out)
+            self._fh.write(text.getvalue())
             self._fh.flush()
 
     def close(self) -> None:
         self._fh.close()
 
 
+def complete_table(path: Path) -> None:
+    """The finished sweep's table, made from the journal ``path`` (every point has its row) and written over it in
+    one atomic step. Its rows stay in the order the chunks finished."""
+    write_atomic(path, path.read_bytes())
+
+
 def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, resume: bool = False,
               progress: Callable[[int, int], None] | None = None, dask: str | None = None) -> dict:
-    """Run every point not yet in ``out/sweep.csv`` (all of them without ``resume``) and append its row. Returns
-    {"points", "ran", "skipped", "kernels", "wall_s", "path"}."""
+    """Run every point not yet in ``out/sweep.csv`` (all of them without ``resume``) and append its row; once
+    every point has run, write the final table (complete_table). Returns {"points", "ran", "skipped", "kernels",
+    "wall_s", "path"}."""
     prepared = prepare(spec)
     path = out / CSV_NAME
+    writer = TableWriter(path, columns(spec), append=resume)  # first: it cuts a torn last line off
     skip = done_points(path) if resume else set()
     todo = [p for p in prepared if p.index not in skip]
-    writer = TableWriter(path, columns(spec), append=resume)
     kernels = Kernels()
     for p in {p.structure: p for p in todo}.values():  # built (or loaded) and bound once before the clock
         try:
@@ -93,6 +146,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, resume:
             done = _run_threads(todo, kernels, spec.run, writer, workers or default_workers(), progress)
     finally:
         writer.close()
+    complete_table(path)
     return {"points": len(prepared), "ran": done, "skipped": len(skip & {p.index for p in prepared}),
             "kernels": kernels.built, "wall_s": time.perf_counter() - start, "path": path}
 

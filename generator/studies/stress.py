@@ -47,10 +47,6 @@ class Row:
     wall_s: float = 0.0
 
 
-class _WallCap(Exception):
-    """Raised from inside solve_ivp's right-hand side when a scipy run exceeds its wall budget."""
-
-
 @dataclass
 class Run:
     ok: bool

@@ -51,8 +51,8 @@ values, as provided by ``MarkerNodeCoordinates``):
 
 Each equation is multiplied by a constant (EA/L for the position rows, EA for the slope row) so that the
 constraint residual is measured in newtons like the rest of the Newton residual; this only rescales the
-Lagrange multipliers.  For index-2 integration the user function returns the exact time derivative of these
-equations (velocity level, including the d/dt of the time-dependent coefficients).
+Lagrange multipliers.  The user function also returns the exact time derivative of these equations (velocity
+level, including the d/dt of the time-dependent coefficients), which Exudyn asks for at the start.
 
 Optional tip body (cantilever or not): a point mass ``tip_mass`` [kg] at x = L (added as a constant 4x4 mass
 matrix diag(m, m, 0, 0) on the last node, ``ObjectGenericODE2``) and, if ``tip_inertia`` [kg m^2] > 0, a rigid
@@ -60,10 +60,10 @@ body (``ObjectRigidBody2D`` with mass and inertia) welded to the last node by a 
 two translations and the rotation about z (the node's rotation is the angle of its slope vector).
 
 Initial state: the beam is straight, unstressed and at rest in frame A at t = 0 (global velocity
-omega(0) e3 x p; zero for the spin-up profile).  Exudyn computes consistent initial accelerations, but it
-ignores the explicit time dependence of the constraints there; this is exact for the spin-up profile
-(omega(0) = omega_dot(0) = 0) and for hub radius 0, and slightly inconsistent (a start-up transient of the
-order of the time step) for "constant" with r > 0.
+omega(0) e3 x p; zero for a spin-up).  Exudyn computes consistent initial accelerations, but it ignores the
+explicit time dependence of the constraints there; this is exact for a spin-up (omega(0) = omega_dot(0) = 0)
+and for hub radius 0, and slightly inconsistent (a start-up transient of the order of the time step) for a
+constant rate with r > 0.
 
 Output
 ------
@@ -71,13 +71,15 @@ For the output material point x_o (``output_x``), with p(t) its current (global)
 d = p - (r + x_o) a1(t) and u1 = d . a1, u2 = d . a2 [m] -- the displacement from the undeformed position,
 in components of the rotating frame A.
 
-Verification (scene 1 unless noted; one-off checks made when the model was written, not re-run by the tests)
--------------------------------------------------------------------------------------------------------------
+Verification (scene cantilever unless noted; one-off checks made when the model was written, not re-run by the
+tests)
+-----------------------------------------------------------------------------------------------------------------
 * Rigid-like check: EI x 1e4 gives max|u2(L)| = 6.29e-5 m (vs 0.574 m for the flexible beam), equal within
   1.2e-8 m to the quasi-static tip deflection 11 q0 L^4 / (120 EI) under the Euler load q = -rho omega_dot x,
   and u1(L) -> rho Omega^2 L^3 / (3 EA) = 5.143e-4 m; root position error 0, root slope-angle error < 1e-12 rad.
-* Independent drive: ``drive="hub"`` (rigid hub + GenericJoints) agrees with the default drive within
-  1.5e-9 m (scene 1), 7e-10 m (scene 7) and 1.2e-8 m (scene 2).
+* Independent drive: a rigid hub with a prescribed rotation coordinate and the beam's ends attached to it by
+  GenericJoints (Exudyn's own idiom for a rotating cable) agreed with the constraint drive within 1.5e-9 m
+  (cantilever), 7e-10 m (cantilever-hub-tip) and 1.2e-8 m (simply-supported).
 * Energy: the Jacobi integral T - omega H_z + V (H_z angular momentum about the axis, V strain energy) obeys
   d/dt(T - omega H_z + V) = -omega_dot H_z; its residual stays below 1.1e-2 J (1.5e-6 of the kinetic energy
   7200 J) over 0..30 s, and after the spin-up (omega constant) it is constant within 2e-5 J.
@@ -90,7 +92,6 @@ itself only needs numpy.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import numbers
 import time
@@ -99,82 +100,10 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = [
-    "SpinUp",
-    "Constant",
-    "spin_up",
-    "constant",
-    "ReferenceBeam",
-    "ExudynSolveError",
-    "solve",
-    "converge",
-    "scene",
-    "scene_levels",
-    "SCENE_NUMBERS",
-    "DEFAULT_LEVELS",
-]
+__all__ = ["ReferenceBeam", "ExudynSolveError", "solve", "converge", "DEFAULT_LEVELS"]
 
 _VERBOSE = 0
 SUPPORTS = ("cantilever", "simply-supported")
-
-
-# ---------------------------------------------------------------------------------------------------------
-# prescribed hub motion: callables t -> (theta, omega, omega_dot); picklable frozen dataclasses
-# ---------------------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class SpinUp:
-    """Spin-up of the paper's Eq. 42: for 0 <= t <= T_s
-
-        omega     = Omega_s/T_s * (t - T_s/(2 pi) sin(2 pi t/T_s))
-        omega_dot = Omega_s/T_s * (1 - cos(2 pi t/T_s))
-        theta     = Omega_s/T_s * (t^2/2 + (T_s/(2 pi))^2 (cos(2 pi t/T_s) - 1))
-
-    and omega = Omega_s, omega_dot = 0, theta = theta(T_s) + Omega_s (t - T_s) for t > T_s; at rest for t < 0.
-    ``__call__(t)`` returns ``(theta, omega, omega_dot)`` [rad, rad/s, rad/s^2]; theta_ddot = omega_dot.
-    """
-
-    Omega_s: float
-    T_s: float
-
-    def __post_init__(self) -> None:
-        if not (math.isfinite(self.Omega_s) and math.isfinite(self.T_s) and self.T_s > 0):
-            raise ValueError(f"SpinUp needs finite Omega_s and T_s > 0, got {self.Omega_s!r}, {self.T_s!r}")
-
-    def __call__(self, t: float) -> tuple[float, float, float]:
-        t = float(t)
-        W, T = float(self.Omega_s), float(self.T_s)
-        if t <= 0.0:
-            return 0.0, 0.0, 0.0
-        if t <= T:
-            c = T / (2.0 * math.pi)
-            s = t / c
-            theta = W / T * (0.5 * t * t + c * c * (math.cos(s) - 1.0))
-            omega = W / T * (t - c * math.sin(s))
-            omega_dot = W / T * (1.0 - math.cos(s))
-            return theta, omega, omega_dot
-        return 0.5 * W * T + W * (t - T), W, 0.0
-
-
-@dataclass(frozen=True)
-class Constant:
-    """Constant rate from t = 0 on: theta = Omega_s t, omega = Omega_s, omega_dot = 0 (theta = 0 for t < 0)."""
-
-    Omega_s: float
-
-    def __call__(self, t: float) -> tuple[float, float, float]:
-        t = float(t)
-        W = float(self.Omega_s)
-        return (W * t if t > 0.0 else 0.0), W, 0.0
-
-
-def spin_up(Omega_s: float, T_s: float) -> SpinUp:
-    """Angle callable for the Eq. 42 spin-up (final rate ``Omega_s`` [rad/s] reached at ``T_s`` [s])."""
-    return SpinUp(float(Omega_s), float(T_s))
-
-
-def constant(Omega_s: float) -> Constant:
-    """Angle callable for a constant rate ``Omega_s`` [rad/s] from t = 0."""
-    return Constant(float(Omega_s))
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -185,7 +114,7 @@ class ReferenceBeam:
     """Rotating planar beam (SI units): rho [kg/m], EA [N], EI [N m^2], L [m], supports "cantilever" |
     "simply-supported", output_x [m] (material coordinate of the output point, 0 <= output_x <= L),
     hub_radius r [m], tip_mass [kg] and tip_inertia [kg m^2] (body at x = L), and ``angle``, a callable
-    t -> (theta, omega, omega_dot) of the hub (keyword-only; e.g. ``spin_up(6, 15)``).
+    t -> (theta, omega, omega_dot) of the hub (keyword-only; reference.ProgramAngle of a scene's motion).
     """
 
     rho: float
@@ -213,7 +142,7 @@ class ReferenceBeam:
         if not (0.0 <= self.output_x <= self.L):
             raise ValueError(f"output_x must lie in [0, L], got {self.output_x!r}")
         if self.angle is None or not callable(self.angle):
-            raise ValueError("angle must be a callable t -> (theta, omega, omega_dot), e.g. spin_up(6, 15)")
+            raise ValueError("angle must be a callable t -> (theta, omega, omega_dot)")
 
 
 class ExudynSolveError(RuntimeError):
@@ -276,26 +205,10 @@ class _PinBothEnds:
         return J
 
 
-@dataclass
-class _HubAngle:
-    """Offset user functions theta(t), omega(t) for the prescribed hub rotation coordinate."""
-
-    angle: Callable
-    calls: int = 0
-
-    def offset(self, mbs, t, itemNumber, lOffset):
-        self.calls += 1
-        return self.angle(t)[0]
-
-    def offset_t(self, mbs, t, itemNumber, lOffset):
-        self.calls += 1
-        return self.angle(t)[1]
-
-
 # ---------------------------------------------------------------------------------------------------------
 # solve
 # ---------------------------------------------------------------------------------------------------------
-def _build(beam: ReferenceBeam, elements: int, diagnostics: bool, drive_kind: str = "coordinates"):
+def _build(beam: ReferenceBeam, elements: int):
     import exudyn as exu
     import exudyn.itemInterface as ii
 
@@ -321,46 +234,21 @@ def _build(beam: ReferenceBeam, elements: int, diagnostics: bool, drive_kind: st
             nodeNumbers=[nodes[i], nodes[i + 1]], length=le, massPerLength=float(beam.rho),
             bendingStiffness=float(beam.EI), axialStiffness=float(beam.EA), useReducedOrderIntegration=0)))
 
-    if drive_kind == "coordinates":
-        k = float(beam.EA) / L
-        if beam.supports == "cantilever":
-            nG = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
-            mG = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=nG))
-            m0 = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=nodes[0]))
-            drive = _ClampRoot(beam.angle, r, k, k * L)
-            markers, nq, nae = [mG, m0], 4, 3
-        else:
-            m0 = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=nodes[0]))
-            m1 = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=nodes[-1]))
-            drive = _PinBothEnds(beam.angle, r, r + L, k)
-            markers, nq, nae = [m0, m1], 8, 4
-        mbs.AddObject(ii.ObjectConnectorCoordinateVector(
-            markerNumbers=markers, scalingMarker0=np.zeros((nae, nq)),
-            constraintUserFunction=drive.constraint, jacobianUserFunction=drive.jacobian))
-    elif drive_kind == "hub":
-        # Exudyn's idiom (Examples/ANCFrotatingCable2D.py): a rigid hub pinned at the origin whose rotation
-        # coordinate is prescribed; the beam end(s) are attached to the hub by GenericJoints.
-        oGround = mbs.AddObject(ii.ObjectGround(referencePosition=[0.0, 0.0, 0.0]))
-        nHub = mbs.AddNode(ii.NodeRigidBody2D(referenceCoordinates=[0.0, 0.0, 0.0],
-                                              initialCoordinates=[0.0, 0.0, th0], initialVelocities=[0.0, 0.0, w0]))
-        oHub = mbs.AddObject(ii.ObjectRigidBody2D(nodeNumber=nHub, mass=1.0, inertia=1.0))  # any mass: prescribed
-        mbs.AddObject(ii.ObjectJointRevolute2D(markerNumbers=[
-            mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=oGround, localPosition=[0.0, 0.0, 0.0])),
-            mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=oHub, localPosition=[0.0, 0.0, 0.0]))]))
+    k = float(beam.EA) / L
+    if beam.supports == "cantilever":
         nG = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
-        drive = _HubAngle(beam.angle)
-        mbs.AddObject(ii.ObjectConnectorCoordinate(
-            markerNumbers=[mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0)),
-                           mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=nHub, coordinate=2))],
-            offset=0.0, offsetUserFunction=drive.offset, offsetUserFunction_t=drive.offset_t))
-        ends = [(nodes[0], r)] if beam.supports == "cantilever" else [(nodes[0], r), (nodes[-1], r + L)]
-        axes = [1, 1, 0, 0, 0, 1] if beam.supports == "cantilever" else [1, 1, 0, 0, 0, 0]
-        for node, xh in ends:
-            mbs.AddObject(ii.ObjectJointGeneric(markerNumbers=[
-                mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=oHub, localPosition=[xh, 0.0, 0.0])),
-                mbs.AddMarker(ii.MarkerNodeRigid(nodeNumber=node))], constrainedAxes=axes))
+        mG = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=nG))
+        m0 = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=nodes[0]))
+        drive = _ClampRoot(beam.angle, r, k, k * L)
+        markers, nq, nae = [mG, m0], 4, 3
     else:
-        raise ValueError(f"drive must be 'coordinates' or 'hub', got {drive_kind!r}")
+        m0 = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=nodes[0]))
+        m1 = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=nodes[-1]))
+        drive = _PinBothEnds(beam.angle, r, r + L, k)
+        markers, nq, nae = [m0, m1], 8, 4
+    mbs.AddObject(ii.ObjectConnectorCoordinateVector(
+        markerNumbers=markers, scalingMarker0=np.zeros((nae, nq)),
+        constraintUserFunction=drive.constraint, jacobianUserFunction=drive.jacobian))
 
     if beam.tip_mass > 0.0 or beam.tip_inertia > 0.0:
         if beam.tip_inertia > 0.0:
@@ -385,18 +273,8 @@ def _build(beam: ReferenceBeam, elements: int, diagnostics: bool, drive_kind: st
     sens = {'p': mbs.AddSensor(ii.SensorBody(bodyNumber=elems[ie], localPosition=[xl, 0.0, 0.0],
                                              storeInternal=True, writeToFile=False,
                                              outputVariableType=exu.OutputVariableType.Position))}
-    if diagnostics:
-        sens['root_p'] = mbs.AddSensor(ii.SensorBody(bodyNumber=elems[0], localPosition=[0.0, 0.0, 0.0],
-                                                     storeInternal=True, writeToFile=False,
-                                                     outputVariableType=exu.OutputVariableType.Position))
-        sens['root_slope'] = mbs.AddSensor(ii.SensorBody(bodyNumber=elems[0], localPosition=[0.0, 0.0, 0.0],
-                                                         storeInternal=True, writeToFile=False,
-                                                         outputVariableType=exu.OutputVariableType.Director1))
-        sens['end_p'] = mbs.AddSensor(ii.SensorBody(bodyNumber=elems[-1], localPosition=[le, 0.0, 0.0],
-                                                    storeInternal=True, writeToFile=False,
-                                                    outputVariableType=exu.OutputVariableType.Position))
     mbs.Assemble()
-    return SC, mbs, sens, drive, nodes, elems
+    return SC, mbs, sens, drive  # SC owns mbs: kept alive by the caller
 
 
 def _frame_components(beam: ReferenceBeam, t: np.ndarray, p: np.ndarray, x: float):
@@ -407,8 +285,8 @@ def _frame_components(beam: ReferenceBeam, t: np.ndarray, p: np.ndarray, x: floa
     return dx * c + dy * s, -dx * s + dy * c
 
 
-def _settings(n_steps, t_end, dt_out, ne, spectral_radius, index2, newton_abs_tol, newton_rel_tol,
-              modified_newton, linear_solver):
+def _settings(n_steps, t_end, dt_out, spectral_radius, newton_abs_tol, newton_rel_tol, modified_newton,
+              linear_solver):
     import exudyn as exu
 
     ss = exu.SimulationSettings()
@@ -424,18 +302,11 @@ def _settings(n_steps, t_end, dt_out, ne, spectral_radius, index2, newton_abs_to
     ti.newton.absoluteTolerance = float(newton_abs_tol)
     ti.newton.maxIterations = 25
     ga = ti.generalizedAlpha
-    if index2:
-        ga.useIndex2Constraints = True
-        ga.useNewmark = True
-        ga.newmarkBeta = 0.25
-        ga.newmarkGamma = 0.5
-        ga.spectralRadius = 1.0
-    else:
-        if not (0.0 <= spectral_radius < 1.0):
-            raise ValueError("index-3 generalized-alpha needs 0 <= spectral_radius < 1")
-        ga.useIndex2Constraints = False
-        ga.useNewmark = False
-        ga.spectralRadius = float(spectral_radius)
+    if not (0.0 <= spectral_radius < 1.0):
+        raise ValueError("index-3 generalized-alpha needs 0 <= spectral_radius < 1")
+    ga.useIndex2Constraints = False
+    ga.useNewmark = False
+    ga.spectralRadius = float(spectral_radius)
     ga.computeInitialAccelerations = True
     ss.solutionSettings.writeSolutionToFile = False
     ss.solutionSettings.sensorsWritePeriod = float(dt_out)
@@ -460,9 +331,8 @@ def _residual_floor(beam: ReferenceBeam, ne: int) -> float:
 
 
 def solve(beam: ReferenceBeam, t_end: float = 30.0, dt_out: float = 0.01, elements: int = 32,
-          step: float = 5e-4, *, spectral_radius: float = 0.9, index2: bool = False,
-          newton_abs_tol: float | None = None, newton_rel_tol: float = 1e-10, modified_newton: bool = True,
-          linear_solver: str = "auto", drive: str = "coordinates", diagnostics: bool = False) -> dict:
+          step: float = 5e-4, *, spectral_radius: float = 0.9, newton_abs_tol: float | None = None,
+          newton_rel_tol: float = 1e-10, modified_newton: bool = True, linear_solver: str = "auto") -> dict:
     """Integrate the ANCF model of ``beam`` from t = 0 to ``t_end`` [s] with the constant step ``step`` [s]
     and ``elements`` equal cable elements; sample the output every ``dt_out`` [s] (``dt_out/step`` and
     ``t_end/dt_out`` must be integers).
@@ -470,29 +340,23 @@ def solve(beam: ReferenceBeam, t_end: float = 30.0, dt_out: float = 0.01, elemen
     Integrator (Exudyn ``SolveDynamic``, solverType GeneralizedAlpha, constant step, step adaptation off):
     generalized-alpha with index-3 (position-level) constraints and spectral radius at infinity
     ``spectral_radius`` (Exudyn requires < 1 for index 3; the default 0.9 damps only the unresolved
-    high-frequency (axial) modes, the method stays second-order accurate; 0.98 and 0.6 change the scene-1
-    error at step 1e-3 by -1 % and +28 %).  ``index2=True`` selects Newmark beta = 1/4, gamma = 1/2 (implicit
-    trapezoidal rule, no damping) with index-2 (velocity-level) constraints -- NOT recommended: the root slope
-    direction then drifts (3.6e-4 rad in scene 1 at step 1e-3, tip error 3.6e-3 m).
+    high-frequency (axial) modes, the method stays second-order accurate; 0.98 and 0.6 change the cantilever's
+    error at step 1e-3 by -1 % and +28 %; the undamped trapezoidal rule with index-2 constraints let the root
+    slope direction drift by 3.6e-4 rad in the cantilever at step 1e-3, a tip error of 3.6e-3 m).
     Newton (``modified_newton``: Jacobian reused between steps, updated when the contraction is poor; the
     iteration still runs to the tolerance): converged when the 2-norm of the residual [N] (ODE2 forces and
     the scaled constraints) falls below ``newton_abs_tol`` (or by the factor ``newton_rel_tol``, which in
     practice never triggers).  The default absolute tolerance is 10x an estimate of the round-off floor
-    (max(EA/le, EI/le^3) * 2.2e-16 * (r + L) * sqrt(#coordinates), e.g. 8e-6 N for scene 1 with 16
+    (max(EA/le, EI/le^3) * 2.2e-16 * (r + L) * sqrt(#coordinates), e.g. 8e-6 N for the cantilever with 16
     elements); if Exudyn's Newton fails it is retried with 10x and 100x that tolerance (``attempts``).
-    Changing the tolerance by 10x..100x moves the scene-1 output by < 4e-8 m.
+    Changing the tolerance by 10x..100x moves the cantilever's output by < 4e-8 m.
     ``linear_solver``: "auto" = "sparse" (Eigen SparseLU; faster than "dense" from 16 elements up).
-    ``drive``: "coordinates" (default; the coordinate-vector constraints described in the module docstring)
-    or "hub" (Exudyn's own idiom: a rigid hub with prescribed rotation coordinate, beam ends attached by
-    GenericJoints) -- the two agree to ~1e-9 m and serve as a cross-check.
 
     Returns a dict: t, u1, u2 (numpy arrays, m, on the grid 0, dt_out, ..., t_end), cpu_s
     (time.process_time spent in SolveDynamic of the successful attempt), cpu_total_s (all attempts), wall_s,
     build_cpu_s, elements, step, t_end, dt_out, settings, attempts, and Exudyn's solver statistics: steps,
     newton_iterations, jacobian_updates, rejected_modified_newton_steps, exudyn_timer_total_s,
-    user_function_calls.  With ``diagnostics=True`` also root_u (n x 2: root displacement from r*a1, frame-A
-    components), root_slope_angle (angle of r'(0) relative to a1, rad), root_stretch (|r'(0)| - 1) and end_u
-    (n x 2: displacement of x = L from (r + L) a1).
+    user_function_calls.
     Raises ``ExudynSolveError`` if Exudyn's solver fails with every tolerance tried.
     """
     import exudyn as exu
@@ -520,9 +384,9 @@ def solve(beam: ReferenceBeam, t_end: float = 30.0, dt_out: float = 0.01, elemen
     attempts = []
     for newton_abs_tol in tols:
         c_build = time.process_time()
-        SC, mbs, sens, drive_uf, nodes, elems = _build(beam, ne, diagnostics, drive)
+        SC, mbs, sens, drive_uf = _build(beam, ne)
         build_cpu = time.process_time() - c_build
-        ss, linear_solver_used = _settings(n_steps, t_end, dt_out, ne, spectral_radius, index2, newton_abs_tol,
+        ss, linear_solver_used = _settings(n_steps, t_end, dt_out, spectral_radius, newton_abs_tol,
                                            newton_rel_tol, modified_newton, linear_solver)
         c0, w0 = time.process_time(), time.perf_counter()
         err = None
@@ -557,11 +421,9 @@ def solve(beam: ReferenceBeam, t_end: float = 30.0, dt_out: float = 0.01, elemen
     out = dict(t=t_grid, u1=u1, u2=u2, cpu_s=cpu, wall_s=wall, build_cpu_s=build_cpu, elements=ne,
                cpu_total_s=sum(a_['cpu_s'] for a_ in attempts), attempts=attempts,
                step=float(step), t_end=float(t_end), dt_out=float(dt_out),
-               settings=dict(integrator=("Newmark/trapezoidal, index 2" if index2 else
-                                         "generalized-alpha, index 3"),
-                             spectral_radius=(1.0 if index2 else float(spectral_radius)),
+               settings=dict(integrator="generalized-alpha, index 3", spectral_radius=float(spectral_radius),
                              newton_abs_tol=float(newton_abs_tol), newton_rel_tol=float(newton_rel_tol),
-                             modified_newton=bool(modified_newton), linear_solver=linear_solver, drive=drive,
+                             modified_newton=bool(modified_newton), linear_solver=linear_solver,
                              exudyn_version=exu.__version__))
     if solver is not None:
         it = solver.it
@@ -570,18 +432,6 @@ def solve(beam: ReferenceBeam, t_end: float = 30.0, dt_out: float = 0.01, elemen
                    rejected_modified_newton_steps=int(it.rejectedModifiedNewtonSteps),
                    exudyn_timer_total_s=float(solver.timer.total))
     out['user_function_calls'] = int(drive_uf.calls)
-    if diagnostics:
-        rp = mbs.GetSensorStoredData(sens['root_p'])[:, 1:3]
-        out['root_u'] = np.stack(_frame_components(beam, t_grid, rp, 0.0), axis=1)
-        sl = mbs.GetSensorStoredData(sens['root_slope'])[:, 1:3]
-        th = np.array([beam.angle(tt)[0] for tt in t_grid])
-        c, s = np.cos(th), np.sin(th)
-        s1, s2 = sl[:, 0] * c + sl[:, 1] * s, -sl[:, 0] * s + sl[:, 1] * c
-        out['root_slope_angle'] = np.arctan2(s2, s1)
-        out['root_stretch'] = np.hypot(s1, s2) - 1.0
-        ep = mbs.GetSensorStoredData(sens['end_p'])[:, 1:3]
-        out['end_u'] = np.stack(_frame_components(beam, t_grid, ep, float(beam.L)), axis=1)
-        del r
     return out
 
 
@@ -652,51 +502,3 @@ def converge(beam: ReferenceBeam, t_end: float = 30.0, dt_out: float = 0.01,
         out['richardson_error_u2'] = last['max_du2'] / (last['ratio_du2'] - 1.0)
     return out
 
-
-# ---------------------------------------------------------------------------------------------------------
-# the paper's scenes
-# ---------------------------------------------------------------------------------------------------------
-_RHO, _EA, _EI = 1.2, 7.0e10 * 4.0e-4, 7.0e10 * 2.0e-7
-SCENE_NUMBERS = (1, 2, 3, 4, 5, 6, 7)
-
-
-def scene(number: int) -> ReferenceBeam:
-    """The seven validation scenes (rho = 1.2 kg/m, EA = 2.8e7 N, EI = 1.4e4 N m^2; t_end = 30 s):
-    1 cantilever L=10, spin-up 6 rad/s in 15 s; 2 simply-supported L=20, 6 rad/s in 15 s (output at L/2);
-    3 cantilever 10 rad/s in 15 s; 4 cantilever 6 rad/s in 5 s; 5 ... in 2 s; 6 ... in 1 s;
-    7 cantilever, hub radius 1 m, tip mass 2.4 kg, 6 rad/s in 15 s."""
-    if number == 1:
-        return ReferenceBeam(_RHO, _EA, _EI, 10.0, "cantilever", 10.0, angle=spin_up(6.0, 15.0))
-    if number == 2:
-        return ReferenceBeam(_RHO, _EA, _EI, 20.0, "simply-supported", 10.0, angle=spin_up(6.0, 15.0))
-    if number == 3:
-        return ReferenceBeam(_RHO, _EA, _EI, 10.0, "cantilever", 10.0, angle=spin_up(10.0, 15.0))
-    if number in (4, 5, 6):
-        Ts = {4: 5.0, 5: 2.0, 6: 1.0}[number]
-        return ReferenceBeam(_RHO, _EA, _EI, 10.0, "cantilever", 10.0, angle=spin_up(6.0, Ts))
-    if number == 7:
-        return ReferenceBeam(_RHO, _EA, _EI, 10.0, "cantilever", 10.0, hub_radius=1.0, tip_mass=2.4,
-                             angle=spin_up(6.0, 15.0))
-    raise ValueError(f"unknown scene {number!r}; known: {SCENE_NUMBERS}")
-
-
-def _with(beam: ReferenceBeam, **changes) -> ReferenceBeam:
-    """Copy of ``beam`` with some fields replaced (e.g. a stiffer EI for checks)."""
-    return dataclasses.replace(beam, **changes)
-
-
-def scene_levels(number: int) -> tuple[tuple[int, float], ...]:
-    """The (elements, step) ladder used for the stored reference of scene ``number`` (coarse to fine).
-
-    Scenes 1, 3, 4, 7: DEFAULT_LEVELS.  Scene 2 adds (256, 6.25e-5).  Scenes 5 and 6 (fast spin-up, very large
-    deflection, long free vibration afterwards) add (128, 6.25e-5) and (128, 3.125e-5): there the step error
-    dominates by far (the 64 -> 128 element change at step 1.25e-4 moves the output by 1.3e-5 m (scene 5) and
-    2.2e-4 m (scene 6), 128 -> 256 by 5.6e-6 m (scene 6), while halving the step moves it by 5e-4 and 2.7e-3 m).
-    """
-    if number == 2:
-        return DEFAULT_LEVELS + ((256, 6.25e-5),)
-    if number in (5, 6):
-        return DEFAULT_LEVELS + ((128, 6.25e-5), (128, 3.125e-5))
-    if number in SCENE_NUMBERS:
-        return DEFAULT_LEVELS
-    raise ValueError(f"unknown scene {number!r}; known: {SCENE_NUMBERS}")

@@ -6,6 +6,7 @@ kernels (5,5,5,5), (5,10,5,10), (5,15,5,15) that the many-modes ladder generates
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -74,14 +75,19 @@ def test_mass_matrix_condition_is_the_ratio_of_the_mode_norms(scene, kernel):
 
 
 def test_fast_spin_up_is_never_a_silent_success(scene, kernel):
-    """Ts = 1 s (omega_dot up to 12 rad/s^2: a quasi-static tip load of ~L) leaves the model's range; the run
-    must stop within the step cap and be reported as failed or diverged, never as a finite 'ok' result."""
+    """Ts = 1 s (omega_dot up to 12 rad/s^2: a quasi-static tip deflection of 9.4 m, about L, docs/stress.md)
+    leaves the model's range while the hub still accelerates. The run must end as diverged, within the step
+    cap, naming the output time at which |u2| passed L (measured: 0.72 s), and keep the rows before that time,
+    all finite and within L; never an 'ok' result."""
     harsh = dataclasses.replace(scene, motion=Motion("spin-up", 6.0, 1.0))
     run = stress.run_case(kernel, harsh, 30.0, 0.01, max_steps=200_000)
-    if run.ok:
-        assert np.isfinite(run.table).all() and np.abs(run.table[:, 2]).max() <= scene.beam.L
-    else:
-        assert run.message
+    assert not run.ok
+    said = re.fullmatch(r"DIVERGED: \|u2\| > L from t = (\S+) s", run.message)
+    assert said, run.message
+    t_diverged = float(said.group(1))
+    assert 0.2 < t_diverged < 1.0  # during the spin-up, after its resolved start
+    assert run.t[-1] == pytest.approx(t_diverged - 0.01)  # every row up to the output time before it
+    assert np.isfinite(run.table).all() and np.abs(run.table[:, 2]).max() <= scene.beam.L
     # the first 0.2 s (omega still small) are resolved and finite
     early = run.t <= 0.2
     assert early.sum() == 21 and np.isfinite(run.y[early]).all()

@@ -192,11 +192,10 @@ def test_a_thread_that_fails_stops_the_sweep_with_its_error_and_keeps_the_rows_w
     assert 1 <= len(rows) < 6 and all(r["status"] == "ok" for r in rows)
 
 
-dask = pytest.importorskip("distributed", reason="dask.distributed is part of the test extra")
-
-
 @pytest.fixture(scope="module")
 def client():
+    """A two-worker LocalCluster; the tests that need it (and only they) skip without dask.distributed."""
+    pytest.importorskip("distributed", reason="dask.distributed is part of the test extra")
     from distributed import Client, LocalCluster
 
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,

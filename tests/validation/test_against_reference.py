@@ -32,10 +32,12 @@ def test_exact_meets_its_targets_at_ten_modes(scene, target):
 
 
 def test_exact_at_the_default_counts_is_ten_times_closer_than_the_paper_on_the_cantilever():
-    """At (5, 5, 5, 5): exact 3.1e-4 of the peak, the paper's mixed method 4.07e-3 (the issue measured 0.41 %)."""
+    """At (5, 5, 5, 5): exact 3.1e-4 of the peak, the paper's mixed method 4.07e-3 (the issue measured 0.41 %).
+    That the paper's model is the worse one is a fact of the models (its von Karman truncation), so it is a
+    comparison between the two methods, not a floor under the mixed method's error."""
     exact, mixed = _run("cantilever", "exact"), _run("cantilever", "mixed")
-    assert exact.rel_u2 < 1e-3
-    assert 3e-3 < mixed.rel_u2 < 5e-3
+    assert exact.rel_u2 < 1e-3  # measured 3.1e-4
+    assert mixed.rel_u2 < 5e-3  # measured 4.07e-3
     assert mixed.rel_u2 > 10 * exact.rel_u2
 
 
@@ -90,6 +92,6 @@ def test_a_hub_and_a_tip_mass_against_the_reference_need_the_tip_mass_rod_modes(
                                   strain_basis1="axial-derivative:fixed-free-rod",
                                   strain_basis2="bending-curvature:clamped-free")
     free_rod = run_method(uniform, "exact", reference).deviation
-    assert five.completed and five.rel_u2 < 5e-4
+    assert five.completed and five.rel_u2 < 5e-4  # measured 3.2e-4
     assert seven.rel_u2 < five.rel_u2
-    assert free_rod.rel_u2 > 3e-2
+    assert free_rod.rel_u2 > 10 * five.rel_u2  # the wrong rod modes against the right ones: measured 3.7e-2

@@ -7,9 +7,9 @@ notices, holds these numbers (docs/build-times.json).
 """
 from __future__ import annotations
 
-import os
-import tempfile
 import time
+
+from ..common import fresh_cache
 
 #: (form, sizes n): the unrolled form up to n = 10 (beyond, --form auto picks quadrature), quadrature throughout
 SIZES = (("unrolled", (2, 3, 5, 8, 10)), ("quadrature", (2, 5, 10, 20, 30, 40)))
@@ -23,28 +23,20 @@ def study(sizes=SIZES, log=lambda message: None) -> dict:
     from .work_precision import machine
 
     rows = []
-    previous = os.environ.get("BEAMGEN_CACHE_DIR")
-    with tempfile.TemporaryDirectory(prefix="beamgen-build-times-") as cache:
-        os.environ["BEAMGEN_CACHE_DIR"] = cache
-        try:
-            for form, ns in sizes:
-                for n in ns:
-                    scene = with_counts(builtin("cantilever"), counts_from((n, n, n, n)))
-                    start = time.perf_counter()
-                    files = generate("mixed", (n, n, n, n), scene=scene, form=form).files
-                    generated = time.perf_counter()
-                    name, source = next((k[:-2], v) for k, v in files.items() if k.endswith(".c"))
-                    build_library(source, name)
-                    compiled = time.perf_counter()
-                    rows.append({"form": form, "n": n, "generate_s": generated - start,
-                                 "compile_s": compiled - generated, "c_bytes": len(source)})
-                    log(f"{form:10s} n = {n:2d}: generate {generated - start:6.1f} s, compile "
-                        f"{compiled - generated:6.1f} s")
-        finally:
-            if previous is None:
-                os.environ.pop("BEAMGEN_CACHE_DIR", None)
-            else:
-                os.environ["BEAMGEN_CACHE_DIR"] = previous
+    with fresh_cache():
+        for form, ns in sizes:
+            for n in ns:
+                scene = with_counts(builtin("cantilever"), counts_from((n, n, n, n)))
+                start = time.perf_counter()
+                files = generate("mixed", (n, n, n, n), scene=scene, form=form).files
+                generated = time.perf_counter()
+                name, source = next((k[:-2], v) for k, v in files.items() if k.endswith(".c"))
+                build_library(source, name)
+                compiled = time.perf_counter()
+                rows.append({"form": form, "n": n, "generate_s": generated - start,
+                             "compile_s": compiled - generated, "c_bytes": len(source)})
+                log(f"{form:10s} n = {n:2d}: generate {generated - start:6.1f} s, compile "
+                    f"{compiled - generated:6.1f} s")
     return {"rows": rows, "machine": machine()}
 
 

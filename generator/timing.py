@@ -1,8 +1,12 @@
-"""The one deadline helper: a call that gives up once a time budget is spent (studies and stress runs)."""
+"""The deadline helpers: a call that gives up once a time budget is spent (studies and stress runs), and a child
+process that is killed, with every process it started, once its time is up (the compiler, a stress build)."""
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
 import time
-from typing import Callable
+from typing import Callable, Sequence
 
 
 class DeadlineExceeded(Exception):
@@ -21,3 +25,22 @@ def with_deadline(fun: Callable, seconds: float, clock: Callable[[], float] = ti
         return fun(*args, **kwargs)
 
     return call
+
+
+def run_killed_after(cmd: Sequence[str], seconds: float, env: dict | None = None) -> subprocess.CompletedProcess | None:
+    """Run ``cmd`` (no shell, stdin empty, output captured as text) and wait up to ``seconds`` of wall time; None
+    if it was not done by then. It runs in a session of its own, so that a timeout kills its whole process group:
+    a compiler driver's cc1 and as, a child's compiler, not just the process started here. OSError if it cannot
+    start."""
+    proc = subprocess.Popen(list(cmd), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=env, start_new_session=True)
+    try:
+        stdout, stderr = proc.communicate(timeout=seconds)
+    except subprocess.TimeoutExpired:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:  # the whole group ended in the meantime
+            pass
+        proc.communicate()
+        return None
+    return subprocess.CompletedProcess(proc.args, proc.returncode, stdout, stderr)

@@ -32,7 +32,6 @@ import pathlib
 import re
 import shlex
 import shutil
-import signal
 import subprocess
 import tempfile
 import time
@@ -41,6 +40,7 @@ from typing import Sequence
 from ..files import write_atomic
 from ..paths import runtime_headers
 from ..progress import build_notice
+from ..timing import run_killed_after
 
 __all__ = [
     "BuildError",
@@ -306,18 +306,11 @@ def _compile(cc: str, flags: Sequence[str], source_path: str, out_path: str, nam
     """Run the compiler (list arguments, no shell, no chdir). Raises BuildError quoting its stderr."""
     cmd = [cc, *flags, *(f"-I{d}" for d in include_dirs), "-o", out_path, source_path, *LDLIBS]
     try:
-        # A session of its own, so that a timeout ends the driver's children (cc1, as) too, not just cc.
-        proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                text=True, start_new_session=True)
+        proc = run_killed_after(cmd, COMPILE_TIMEOUT_S)  # the driver's cc1 and as die with it on a timeout
     except OSError as exc:
         raise BuildError(f"could not run the C compiler for {name!r}: {exc}") from exc
-    try:
-        stdout, stderr = proc.communicate(timeout=COMPILE_TIMEOUT_S)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate()
-        raise BuildError(f"the C compiler did not finish building {name!r} within {COMPILE_TIMEOUT_S} s") from None
-    proc = subprocess.CompletedProcess(cmd, proc.returncode, stdout, stderr)
+    if proc is None:
+        raise BuildError(f"the C compiler did not finish building {name!r} within {COMPILE_TIMEOUT_S} s")
     if proc.returncode != 0:
         output = _trim(proc.stderr or proc.stdout or "(no output)")
         raise BuildError(

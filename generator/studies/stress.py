@@ -15,8 +15,6 @@ import dataclasses
 import io
 import math
 import os
-import signal
-import subprocess
 import sys
 import time
 import warnings
@@ -26,7 +24,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..files import write_atomic
 from ..paths import PACKAGE
-from ..timing import DeadlineExceeded, with_deadline
+from ..timing import DeadlineExceeded, run_killed_after, with_deadline
 from .common import fresh_cache
 
 #: Step cap of the native integrator (about 20-60 s of wall on this problem) and wall cap of scipy runs.
@@ -200,19 +198,13 @@ def build_kernel_guarded(counts, form: str = "tables", wall_s: float = BIG_KERNE
     root = str(PACKAGE.parent)  # the child imports this package wherever it is run from
     env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     cmd = [sys.executable, "-c", _BUILD_SNIPPET, ",".join(map(str, counts)), form]
-    # own process group: on timeout the compiler (a grandchild) must die too, not run on as an orphan
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-                            start_new_session=True)
-    try:
-        stdout, stderr = proc.communicate(timeout=wall_s)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate()
+    proc = run_killed_after(cmd, wall_s, env=env)  # on a timeout the compiler (a grandchild) dies too
+    if proc is None:
         return None, f"too slow: generate + compile not done in {wall_s:g} s"
     if proc.returncode != 0:
-        last = (stderr.strip().splitlines() or ["?"])[-1]
+        last = (proc.stderr.strip().splitlines() or ["?"])[-1]
         return None, f"build failed (exit {proc.returncode}): {last[:200]}"
-    return float(stdout.split()[-1]), ""
+    return float(proc.stdout.split()[-1]), ""
 
 
 @dataclass

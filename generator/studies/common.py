@@ -1,9 +1,10 @@
-"""What the studies share: a private, empty kernel cache for timing builds."""
+"""What the studies share: a private, empty kernel cache for timing builds, and their Markdown tables."""
 from __future__ import annotations
 
 import contextlib
 import os
 import tempfile
+from typing import Iterable, Sequence
 
 
 @contextlib.contextmanager
@@ -20,3 +21,10 @@ def fresh_cache():
                 os.environ.pop("BEAMGEN_CACHE_DIR", None)
             else:
                 os.environ["BEAMGEN_CACHE_DIR"] = saved
+
+
+def markdown_table(header: Sequence[str], rows: Iterable[Sequence]) -> list[str]:
+    """The lines of a Markdown table: the header, the rule, one line per row. Cells are written as given
+    (``str``), so a caller formats its numbers and escapes a ``|`` that belongs inside a cell."""
+    return (["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            + ["| " + " | ".join(str(cell) for cell in row) + " |" for row in rows])

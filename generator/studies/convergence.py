@@ -19,6 +19,7 @@ from pathlib import Path
 
 from ..files import write_atomic
 from ..formatting import sig
+from .common import markdown_table
 from .figures import DEFAULT_FORMATS, pyplot, save
 
 N_MAX = 10
@@ -106,23 +107,21 @@ def strain_basis(ns=STRAIN_NS, backend: str = "c", say=print) -> dict:
 def convergence_table(study: dict) -> str:
     base = study["scene"]
     n_max = max(r["n"] for r in study["rows"])
-    lines = [f"**{base.name}** (mixed; output x = {base.output_x:g} m)", "",
-             f"| n | counts (mu1,mu2,nu1,nu2) | peak u2 (m) | at t (s) | max\\|u2_n - u2_{n_max}\\| over 0..{base.motion.T_s:g} s (m) "
-             f"| over 0..{base.t_end:g} s (m) |", "|---|---|---|---|---|---|"]
-    for r in study["rows"]:
-        lines.append(f"| {r['n']} | {r['counts']} | {r['peak']:.5f} | {r['t_peak']:.2f} | {sig(r['diff_spin'], 3)} | "
-                     f"{sig(r['diff_all'], 3)} |")
+    header = ["n", "counts (mu1,mu2,nu1,nu2)", "peak u2 (m)", "at t (s)",
+              f"max\\|u2_n - u2_{n_max}\\| over 0..{base.motion.T_s:g} s (m)", f"over 0..{base.t_end:g} s (m)"]
+    rows = [(r["n"], r["counts"], f"{r['peak']:.5f}", f"{r['t_peak']:.2f}", sig(r["diff_spin"], 3),
+             sig(r["diff_all"], 3)) for r in study["rows"]]
+    lines = [f"**{base.name}** (mixed; output x = {base.output_x:g} m)", "", *markdown_table(header, rows)]
     return "\n".join(lines) + "\n"
 
 
 def strain_table(study: dict) -> str:
-    lines = [f"| n | case | counts | u2(5 s) (m) | ratio to NNC at 5 s | peak u2 over 0..{STRAIN_T_END:g} s (m) | "
-             "at t (s) | \\|peak\\| ratio to NNC | run |", "|---|---|---|---|---|---|---|---|---|"]
-    for r in study["rows"]:
-        status = "ok" if r["ok"] else f"stopped at t = {r['t_failed']:.4g} s ({r['message']})"
-        lines.append(f"| {r['n']} | {r['case']} | {r['counts']} | {sig(r['u2_5'])} | {sig(r['ratio_5'])} | "
-                     f"{sig(r['peak'])} | {r['t_peak']:.2f} | {sig(r['ratio_peak'])} | {status} |")
-    return "\n".join(lines) + "\n"
+    header = ["n", "case", "counts", "u2(5 s) (m)", "ratio to NNC at 5 s", f"peak u2 over 0..{STRAIN_T_END:g} s (m)",
+              "at t (s)", "\\|peak\\| ratio to NNC", "run"]
+    rows = [(r["n"], r["case"], r["counts"], sig(r["u2_5"]), sig(r["ratio_5"]), sig(r["peak"]), f"{r['t_peak']:.2f}",
+             sig(r["ratio_peak"]), "ok" if r["ok"] else f"stopped at t = {r['t_failed']:.4g} s ({r['message']})")
+            for r in study["rows"]]
+    return "\n".join(markdown_table(header, rows)) + "\n"
 
 
 def _spin_up_line(ax, T_s: float) -> None:

@@ -32,6 +32,7 @@ from ..files import write_atomic
 from ..formatting import sig
 from ..names import METHODS
 from ..paths import REPO_DOCS
+from .common import markdown_table
 from .curves import diverged_beyond, peak, value_at
 from .figures import DEFAULT_FORMATS, pyplot, save
 LABELS = {"mixed": "proposed (mixed)", "nnc": "NNC", "hdv": "HDV", "cl": "CL (conventional linear)",
@@ -163,10 +164,8 @@ def summary_markdown(results: dict[str, tuple], rtol: float, atol: float, figure
         fig, paper = SCENES[name]
         where = "tip x = L" if scene.supports == "cantilever" else "midpoint x = L/2"
         lines += [f"## {name} ({paper}; {where} = {scene.output_x:g} m; counts {scene.counts})", "",
-                  f"![{name}]({Path(fig).with_suffix('.' + figure_format)})", "",
-                  "| method | peak u2 (m) | at t (s) | u2(15 s) (m) | u2(30 s) (m) | error | integration (s) | "
-                  "total (s) | diverged |", "|---|---|---|---|---|---|---|---|---|"]
-        notes = []
+                  f"![{name}]({Path(fig).with_suffix('.' + figure_format)})", ""]
+        notes, rows = [], []
         if reference is not None:
             notes.append(f"- reference `{reference.name}`: peak |u2| = {sig(reference.peak_u2)} m, estimated error "
                          f"{sig(reference.error_rel, 2)} of it.")
@@ -176,9 +175,10 @@ def summary_markdown(results: dict[str, tuple], rtol: float, atol: float, figure
                 flag += f" (run stopped at t = {row['t_failed']:.4g} s)"
                 notes.append(f"- {row['method']}: the integration failed at t = {row['t_failed']:.4g} s; the curve "
                              "is shown up to there.")
-            lines.append(f"| {LABELS[row['method']]} | {sig(row['peak_u2'])} | {sig(row['t_peak'])} | "
-                         f"{sig(row['u2_15'])} | {sig(row['u2_30'])} | {_share(row['error'])} | {row['wall_s']:.3f} | "
-                         f"{row['total_s']:.2f} | {flag} |")
+            rows.append((LABELS[row["method"]], sig(row["peak_u2"]), sig(row["t_peak"]), sig(row["u2_15"]),
+                         sig(row["u2_30"]), _share(row["error"]), f"{row['wall_s']:.3f}", f"{row['total_s']:.2f}", flag))
+        lines += markdown_table(["method", "peak u2 (m)", "at t (s)", "u2(15 s) (m)", "u2(30 s) (m)", "error",
+                                 "integration (s)", "total (s)", "diverged"], rows)
         backends = {(r.result.backend, r.result.integrator) for r in runs.values()}
         lines += [""] + notes + [f"Backend / integrator: {', '.join(f'{b} / {i}' for b, i in sorted(backends))}.", ""]
     lines += [f'"Diverged" means the run failed, or its peak |u2| exceeds {DIVERGENCE_FACTOR:g} times the smallest '

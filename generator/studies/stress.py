@@ -25,7 +25,7 @@ from ..errors import InputError
 from ..files import write_atomic
 from ..paths import PACKAGE
 from ..timing import DeadlineExceeded, run_killed_after, with_deadline
-from .common import fresh_cache
+from .common import fresh_cache, markdown_table
 
 #: Step cap of the native integrator (about 20-60 s of wall on this problem) and wall cap of scipy runs.
 NATIVE_MAX_STEPS = 1_000_000
@@ -474,13 +474,13 @@ CASES = {"modes": many_modes, "motion": harsh_motion, "long": long_runs, "condit
 
 # ------------------------------------------------------------------------------------------------ report
 def to_markdown(rows: list[Row], command: str, total_s: float) -> str:
-    lines = [f"Command: `{command}` (total wall {total_s:.0f} s)", "",
-             "| case | setting | outcome | figure | wall s |", "|---|---|---|---|---|"]
     def cell(text: str) -> str:
         return text.replace("|", "\\|")  # figures say max|u2|: escape the pipes of the table
 
-    lines += [f"| {cell(r.case)} | {cell(r.setting)} | {cell(r.outcome)} | {cell(r.figure)} | {r.wall_s:.2f} |"
-              for r in rows]
+    lines = [f"Command: `{command}` (total wall {total_s:.0f} s)", "",
+             *markdown_table(["case", "setting", "outcome", "figure", "wall s"],
+                             [(cell(r.case), cell(r.setting), cell(r.outcome), cell(r.figure), f"{r.wall_s:.2f}")
+                              for r in rows])]
     return "\n".join(lines) + "\n"
 
 

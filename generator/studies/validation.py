@@ -18,6 +18,7 @@ from ..errors import InputError
 from ..files import write_atomic
 from ..formatting import sig
 from ..names import METHODS
+from .common import markdown_table
 from .figures import DEFAULT_FORMATS, pyplot, save
 
 #: Integration tolerances of the validation runs: far below the model errors being measured (a tenfold change
@@ -125,15 +126,16 @@ def _pct(x) -> str:
 def table(v: Validation) -> str:
     """The markdown table of a validation: one row per method."""
     ref = v.reference
-    lines = [f"Reference: {ref.name} ({v.source}), peak |u2| = {sig(ref.peak_u2, 6)} m, estimated error "
-             f"{sig(ref.error_rel, 2)} of it. Bars: max over the rows a run has, as shares of the peak |u2|.", "",
-             "| method | counts | max \\|Δu2\\| | max \\|Δu2\\|, spin-up | max \\|Δu1\\| | peak \\|u2\\| (m) | "
-             "CPU (s) | completed |", "|---|---|---|---|---|---|---|---|"]
+    rows = []
     for m, r in v.runs.items():
         d = r.deviation
-        done = "yes" if d.completed else f"no: stopped at t = {d.t_last:.2f} s"
-        lines.append(f"| {LABELS.get(m, m)} | {','.join(map(str, d.counts))} | {_pct(d.rel_u2)} | "
-                     f"{_pct(d.spin_up_rel_u2)} | {_pct(d.rel_u1)} | {sig(d.peak_u2, 5)} | {r.cpu_s:.3f} | {done} |")
+        rows.append((LABELS.get(m, m), ",".join(map(str, d.counts)), _pct(d.rel_u2), _pct(d.spin_up_rel_u2),
+                     _pct(d.rel_u1), sig(d.peak_u2, 5), f"{r.cpu_s:.3f}",
+                     "yes" if d.completed else f"no: stopped at t = {d.t_last:.2f} s"))
+    lines = [f"Reference: {ref.name} ({v.source}), peak |u2| = {sig(ref.peak_u2, 6)} m, estimated error "
+             f"{sig(ref.error_rel, 2)} of it. Bars: max over the rows a run has, as shares of the peak |u2|.", "",
+             *markdown_table(["method", "counts", "max \\|Δu2\\|", "max \\|Δu2\\|, spin-up", "max \\|Δu1\\|",
+                              "peak \\|u2\\| (m)", "CPU (s)", "completed"], rows)]
     notes = [f"- {LABELS.get(m, m)}: {r.deviation.message}" for m, r in v.runs.items() if r.deviation.message]
     return "\n".join(lines + ([""] + notes if notes else [])) + "\n"
 
@@ -242,10 +244,7 @@ def convergence(scene, reference, ns=CONVERGENCE_N, method: str = "exact", log=l
 
 
 def convergence_table(name: str, rows: list[dict]) -> str:
-    lines = [f"| {name}: counts | max \\|Δu2\\| | spin-up | max \\|Δu1\\| | CPU (s) | completed |",
-             "|---|---|---|---|---|---|"]
-    for r in rows:
-        done = "yes" if r["completed"] else f"no (t = {r['t_last']:.2f} s)"
-        lines.append(f"| {','.join(map(str, r['counts']))} | {_pct(r['rel_u2'])} | {_pct(r['spin_up_rel_u2'])} | "
-                     f"{_pct(r['rel_u1'])} | {r['cpu_s']:.3f} | {done} |")
-    return "\n".join(lines) + "\n"
+    cells = [(",".join(map(str, r["counts"])), _pct(r["rel_u2"]), _pct(r["spin_up_rel_u2"]), _pct(r["rel_u1"]),
+              f"{r['cpu_s']:.3f}", "yes" if r["completed"] else f"no (t = {r['t_last']:.2f} s)") for r in rows]
+    header = [f"{name}: counts", "max \\|Δu2\\|", "spin-up", "max \\|Δu1\\|", "CPU (s)", "completed"]
+    return "\n".join(markdown_table(header, cells)) + "\n"

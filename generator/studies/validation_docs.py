@@ -10,21 +10,22 @@ from pathlib import Path
 from ..files import write_atomic
 from ..formatting import sig
 from .bench.exudyn import report as speed_report
+from .common import markdown_table
 from .figures import DEFAULT_FORMATS
 from .validation import DOC_SCENES, convergence, convergence_table, figure, scene_by_name, table, validate
 
 
 def _reference_rows(results: dict) -> list[str]:
-    lines = ["| scene | motion | finest level | estimated error | Richardson estimate | ladder CPU (s) | "
-             "peak \\|u2\\| (m) |", "|---|---|---|---|---|---|---|"]
+    rows = []
     for name, (v, _) in results.items():
         r, m = v.reference, v.scene.motion
         last = r.record["records"][-1]
         rich = r.record.get("richardson_error_u2")
-        lines.append(f"| {name} | {m.profile} to {m.Omega_s:g} rad/s in {m.T_s:g} s | {last['elements']} elements, "
-                     f"step {last['step']:g} s | {sig(r.error_rel, 2)} | "
-                     f"{'-' if rich is None else sig(rich / r.peak_u2, 2)} | {r.cpu_s:.0f} | {sig(r.peak_u2, 7)} |")
-    return lines
+        rows.append((name, f"{m.profile} to {m.Omega_s:g} rad/s in {m.T_s:g} s",
+                     f"{last['elements']} elements, step {last['step']:g} s", sig(r.error_rel, 2),
+                     "-" if rich is None else sig(rich / r.peak_u2, 2), f"{r.cpu_s:.0f}", sig(r.peak_u2, 7)))
+    return markdown_table(["scene", "motion", "finest level", "estimated error", "Richardson estimate",
+                           "ladder CPU (s)", "peak \\|u2\\| (m)"], rows)
 
 
 def docs_markdown(results: dict, speed: dict | None) -> str:

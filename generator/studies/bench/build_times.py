@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 
-from ..common import fresh_cache
+from ..common import fresh_cache, markdown_table
 
 #: (form, sizes n): the unrolled form up to n = 10 (beyond, --form auto picks quadrature), quadrature throughout
 SIZES = (("unrolled", (2, 3, 5, 8, 10)), ("quadrature", (2, 5, 10, 20, 30, 40)))
@@ -41,8 +41,6 @@ def study(sizes=SIZES, log=lambda message: None) -> dict:
 
 
 def table(result: dict) -> str:
-    lines = ["| form | n | generate (s) | compile (s) | C source (kB) |", "|---|---|---|---|---|"]
-    for r in result["rows"]:
-        lines.append(f"| {r['form']} | {r['n']} | {r['generate_s']:.1f} | {r['compile_s']:.1f} | "
-                     f"{r['c_bytes'] / 1000:.0f} |")
-    return "\n".join(lines)
+    return "\n".join(markdown_table(["form", "n", "generate (s)", "compile (s)", "C source (kB)"],
+                                    [(r["form"], r["n"], f"{r['generate_s']:.1f}", f"{r['compile_s']:.1f}",
+                                      f"{r['c_bytes'] / 1000:.0f}") for r in result["rows"]]))

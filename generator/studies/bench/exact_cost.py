@@ -39,9 +39,9 @@ def study(repeats: int = 7, scenes=SCENES, rtols=RTOLS) -> list[dict]:
 
 def table(rows: list[dict]) -> str:
     from ...formatting import fmt
+    from ..common import markdown_table
 
-    lines = ["| scene | rtol | mixed (ms CPU) | exact (ms CPU) | exact / mixed |", "|---|---|---|---|---|"]
-    for r in rows:
-        lines.append(f"| {r['scene']} | {r['rtol']:g} | {fmt(1e3 * r['mixed_cpu_s'])} | {fmt(1e3 * r['exact_cpu_s'])} "
-                     f"| {r['ratio']:.2f} |")
-    return "\n".join(lines)
+    return "\n".join(markdown_table(
+        ["scene", "rtol", "mixed (ms CPU)", "exact (ms CPU)", "exact / mixed"],
+        [(r["scene"], f"{r['rtol']:g}", fmt(1e3 * r["mixed_cpu_s"]), fmt(1e3 * r["exact_cpu_s"]), f"{r['ratio']:.2f}")
+         for r in rows]))

@@ -15,6 +15,8 @@ import statistics
 import time
 from typing import Callable
 
+from ..common import markdown_table
+
 #: Exudyn's ladder (elements, step in s), cheap to dear: the runs that reach each error level cheapest in a
 #: trial of 24 settings on the cantilever (from 1e-3 at 4 elements to 7e-7 at 16 elements and 2.5e-4 s; a step
 #: must divide the 0.01 s output step).
@@ -124,19 +126,18 @@ def report(result: dict) -> str:
     lines = [f"# The exact method against Exudyn at equal error ({result['scene']})", "",
              f"Reference: the committed curve `{result['reference']}`. Error: max |Δu2| over 0..30 s / peak |u2|. "
              "CPU time of the run alone (the kernel is compiled and loaded before the clock; Exudyn's model is "
-             "built inside it). Exudyn's time at an error is interpolated on its Pareto front.", "",
-             "| exact: counts | rtol | error | CPU (s) | Exudyn's CPU at that error (s) | speedup |",
-             "|---|---|---|---|---|---|"]
-    for p in result["at_equal_error"]:
-        other = "outside its ladder" if p["exudyn_cpu_s"] is None else f"{p['exudyn_cpu_s']:.2f}"
-        lines.append(f"| {','.join(map(str, p['counts']))} | {p['rtol']:g} | {p['rel_u2']:.3g} | "
-                     f"{p['exact_cpu_s']:.4f} | {other} | "
-                     f"{'-' if p['speedup'] is None else format(p['speedup'], '.0f') + 'x'} |")
-    lines += ["", "| exact: counts | rtol | error | CPU (s) |", "|---|---|---|---|"]
-    lines += [f"| {','.join(map(str, e['counts']))} | {e['rtol']:g} | {e['rel_u2']:.3g} | {e['cpu_s']:.4f} |"
-              for e in result["exact"]]
-    lines += ["", "| Exudyn: elements | step (s) | error | CPU (s) |", "|---|---|---|---|"]
-    lines += [f"| {x['elements']} | {x['step']:g} | {x['rel_u2']:.3g} | {x['cpu_s']:.2f} |" for x in result["exudyn"]]
+             "built inside it). Exudyn's time at an error is interpolated on its Pareto front.", ""]
+    lines += markdown_table(
+        ["exact: counts", "rtol", "error", "CPU (s)", "Exudyn's CPU at that error (s)", "speedup"],
+        [(",".join(map(str, p["counts"])), f"{p['rtol']:g}", f"{p['rel_u2']:.3g}", f"{p['exact_cpu_s']:.4f}",
+          "outside its ladder" if p["exudyn_cpu_s"] is None else f"{p['exudyn_cpu_s']:.2f}",
+          "-" if p["speedup"] is None else format(p["speedup"], ".0f") + "x") for p in result["at_equal_error"]])
+    lines += ["", *markdown_table(["exact: counts", "rtol", "error", "CPU (s)"],
+                                  [(",".join(map(str, e["counts"])), f"{e['rtol']:g}", f"{e['rel_u2']:.3g}",
+                                    f"{e['cpu_s']:.4f}") for e in result["exact"]])]
+    lines += ["", *markdown_table(["Exudyn: elements", "step (s)", "error", "CPU (s)"],
+                                  [(x["elements"], f"{x['step']:g}", f"{x['rel_u2']:.3g}", f"{x['cpu_s']:.2f}")
+                                   for x in result["exudyn"]])]
     fmt = lambda v: "-" if v is None else f"{v:.0f}x"
     lines += ["", f"Speedup at equal error along the exact method's front: {fmt(result['speedup_min'])} to "
               f"{fmt(result['speedup_max'])}. Machine: {result['machine'].get('cpu', '?')}.", ""]

@@ -19,6 +19,8 @@ from __future__ import annotations
 import statistics
 import time
 
+from ..common import markdown_table
+
 #: The variants: name -> extra compiler flags (on top of the build's own)
 VARIANTS = {"default": (), "scipy-controller": ("-DRADAU5_SCIPY_CONTROLLER",),
             "lu-solves": ("-DRADAU5_VECTOR_MAX_M=12",)}
@@ -93,16 +95,16 @@ def at_target(rows: list[dict]) -> list[dict]:
 def table(rows: list[dict]) -> str:
     from ...formatting import fmt
 
-    lines = ["| case | variant | rtol | CPU (ms) | err u2 (m) | steps | rejected | factorisations |",
-             "|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        err = "failed" if r["err_m"] is None else f"{r['err_m']:.2e}"
-        lines.append(f"| {r['scene']} {','.join(map(str, r['counts']))} | {r['variant']} | {r['rtol']:g} | "
-                     f"{fmt(1e3 * r['cpu_s'])} | {err} | {r['steps']} | {r['rejected']} | {r['nlu']} |")
+    def case(r: dict) -> str:
+        return f"{r['scene']} {','.join(map(str, r['counts']))}"
+
+    lines = markdown_table(["case", "variant", "rtol", "CPU (ms)", "err u2 (m)", "steps", "rejected", "factorisations"],
+                           [(case(r), r["variant"], f"{r['rtol']:g}", fmt(1e3 * r["cpu_s"]),
+                             "failed" if r["err_m"] is None else f"{r['err_m']:.2e}", r["steps"], r["rejected"],
+                             r["nlu"]) for r in rows])
     lines += ["", "At err <= 1e-6 m (each variant's cheapest grid point):", "",
-              "| case | variant | rtol | CPU (ms) | err u2 (m) | cost / default |", "|---|---|---|---|---|---|"]
-    for r in at_target(rows):
-        ratio = "-" if r["vs_default"] is None else f"{r['vs_default']:.2f}"
-        lines.append(f"| {r['scene']} {','.join(map(str, r['counts']))} | {r['variant']} | {r['rtol']:g} | "
-                     f"{fmt(1e3 * r['cpu_s'])} | {r['err_m']:.2e} | {ratio} |")
+              *markdown_table(["case", "variant", "rtol", "CPU (ms)", "err u2 (m)", "cost / default"],
+                              [(case(r), r["variant"], f"{r['rtol']:g}", fmt(1e3 * r["cpu_s"]), f"{r['err_m']:.2e}",
+                                "-" if r["vs_default"] is None else f"{r['vs_default']:.2f}")
+                               for r in at_target(rows)])]
     return "\n".join(lines)

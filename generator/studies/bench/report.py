@@ -5,6 +5,7 @@ import math
 from pathlib import Path
 
 from ...formatting import fmt
+from ..common import markdown_table
 from ..figures import DEFAULT_FORMATS, curve_points, place_label, pyplot, save
 from .work_precision import ERROR_TARGET
 
@@ -58,15 +59,12 @@ def tables(result: dict) -> str:
                   f"(CPU {fmt(_either(ipc, 'compiled_vs_scipy_c', 'native_vs_scipy_c'), '.1f')}x).", ""]
         for k, v in case["notes"].items():
             lines.append(f"- {k}: {v}")
-        lines += ["", "| path | integrator | rtol | wall (s) | CPU (s) | err u2 (m) | nfev | njev | nlu | runs |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
-        for r in result["rows"]:
-            if f"{r['scene']}@{','.join(map(str, r['modes']))}" != key:
-                continue
-            err = fmt(r["err_max_u2"], ".2e") if r["ok"] else f"failed: {r['message']}"
-            lines.append(f"| {r['path']} | {r['integrator']} | {r['rtol']:.0e} | {r['wall_s']:.4g} | {r['cpu_s']:.4g} | {err} | "
-                         f"{r['nfev']} | {r['njev']} | {r['nlu']} | {r['runs']} |")
-        lines.append("")
+        rows = [(r["path"], r["integrator"], f"{r['rtol']:.0e}", f"{r['wall_s']:.4g}", f"{r['cpu_s']:.4g}",
+                 fmt(r["err_max_u2"], ".2e") if r["ok"] else f"failed: {r['message']}", r["nfev"], r["njev"],
+                 r["nlu"], r["runs"])
+                for r in result["rows"] if f"{r['scene']}@{','.join(map(str, r['modes']))}" == key]
+        lines += ["", *markdown_table(["path", "integrator", "rtol", "wall (s)", "CPU (s)", "err u2 (m)", "nfev",
+                                       "njev", "nlu", "runs"], rows), ""]
     return "\n".join(lines)
 
 
@@ -124,29 +122,29 @@ def plot(result: dict, out: Path, formats=DEFAULT_FORMATS) -> list[Path]:
 
 
 def kernel_tables(result: dict) -> str:
-    lines = ["# Kernel costs", "", "## Per call (CPU ns), mixed counts n,n,n,n, cantilever parameters", "",
-             "| n | form | states | C from C rhs | C from C jac | C from Python rhs | C from Python jac | numpy rhs | "
-             "numpy jac | hand rhs | hand FD jac | hand / C-from-C (rhs) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    per_call = []
     for c in result["per_call"]:
-        g = lambda k: fmt(c.get(k), ".4g")
         ratio = c["hand_rhs_ns"] / c["c_from_c_rhs_ns"] if "hand_rhs_ns" in c else None
-        lines.append(f"| {c['n']} | {c.get('form', 'unrolled')} | {c['states']} | {g('c_from_c_rhs_ns')} | {g('c_from_c_jac_ns')} | "
-                     f"{g('c_from_python_rhs_ns')} | {g('c_from_python_jac_ns')} | {g('numpy_rhs_ns')} | "
-                     f"{g('numpy_jac_ns')} | {g('hand_rhs_ns')} | {g('hand_fd_jac_ns')} | {fmt(ratio, '.0f')} |")
-    lines += ["", "## Generation and compilation (fresh cache)", "",
-              "| n | form | states | generate (s) | compile (s) | ops rhs | ops jac | C source (kB) |",
-              "|---|---|---|---|---|---|---|---|"]
-    for g in result["generation"]:
-        lines.append(f"| {g['n']} | {g.get('form', 'unrolled')} | {g['states']} | {g['generate_s']:.3g} | {g['compile_s']:.3g} | {g['ops']['rhs']} | "
-                     f"{g['ops']['jac']} | {g['c_bytes'] / 1e3:.0f} |")
-    lines += ["", "## The compiled loops (native: Radau IIA; rodas: Rodas5P), 0-30 s cantilever, rtol 1e-6, atol 1e-9", "",
-              "| n | form | loop | states | wall (s) | CPU (s) | steps | rejected | nfev | njev | nlu | rhs share | jac share | peak u2 (m) |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in result["scaling"]:
-        lines.append(f"| {r['n']} | {r.get('form', 'unrolled')} | {r.get('integrator', 'native')} | {r['states']} | "
-                     f"{r['wall_s']:.4g} | {r['cpu_s']:.4g} | {r['n_accepted']} | {r['n_rejected']} | "
-                     f"{r['nfev']} | {r['njev']} | {r['nlu']} | {r['rhs_share']:.0%} | {r['jac_share']:.0%} | "
-                     f"{fmt(r.get('peak_u2'), '.6f')} |")
+        per_call.append((c["n"], c.get("form", "unrolled"), c["states"],
+                         *(fmt(c.get(k), ".4g") for k in ("c_from_c_rhs_ns", "c_from_c_jac_ns", "c_from_python_rhs_ns",
+                                                           "c_from_python_jac_ns", "numpy_rhs_ns", "numpy_jac_ns",
+                                                           "hand_rhs_ns", "hand_fd_jac_ns")), fmt(ratio, ".0f")))
+    generation = [(g["n"], g.get("form", "unrolled"), g["states"], f"{g['generate_s']:.3g}", f"{g['compile_s']:.3g}",
+                   g["ops"]["rhs"], g["ops"]["jac"], f"{g['c_bytes'] / 1e3:.0f}") for g in result["generation"]]
+    scaling = [(r["n"], r.get("form", "unrolled"), r.get("integrator", "native"), r["states"], f"{r['wall_s']:.4g}",
+                f"{r['cpu_s']:.4g}", r["n_accepted"], r["n_rejected"], r["nfev"], r["njev"], r["nlu"],
+                f"{r['rhs_share']:.0%}", f"{r['jac_share']:.0%}", fmt(r.get("peak_u2"), ".6f"))
+               for r in result["scaling"]]
+    lines = ["# Kernel costs", "", "## Per call (CPU ns), mixed counts n,n,n,n, cantilever parameters", "",
+             *markdown_table(["n", "form", "states", "C from C rhs", "C from C jac", "C from Python rhs",
+                              "C from Python jac", "numpy rhs", "numpy jac", "hand rhs", "hand FD jac",
+                              "hand / C-from-C (rhs)"], per_call),
+             "", "## Generation and compilation (fresh cache)", "",
+             *markdown_table(["n", "form", "states", "generate (s)", "compile (s)", "ops rhs", "ops jac",
+                              "C source (kB)"], generation),
+             "", "## The compiled loops (native: Radau IIA; rodas: Rodas5P), 0-30 s cantilever, rtol 1e-6, atol 1e-9",
+             "", *markdown_table(["n", "form", "loop", "states", "wall (s)", "CPU (s)", "steps", "rejected", "nfev",
+                                  "njev", "nlu", "rhs share", "jac share", "peak u2 (m)"], scaling)]
     lines += ["", "Fitted exponents p (quantity ~ n^p): " +
               ", ".join(f"{k} {v:.2f}" for k, v in result["exponents"].items()), "", "## Start-up", ""]
     s = result["startup"]

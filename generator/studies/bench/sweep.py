@@ -25,6 +25,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from ..common import markdown_table
+
 RUN = {"rtol": 2e-4, "atol": 2e-7, "integrator": "rodas"}
 #: A sweep of fewer points than this runs SMALL_POINTS // points times a round (one of a few ms is noisy)
 SMALL_POINTS = 20
@@ -131,16 +133,16 @@ def _dask(n: int, counts, repeats: int, kernels) -> list[dict]:
 
 
 def table(result: dict) -> str:
-    lines = ["| where | points | workers | threads used | points/s | outside the compiled loop | of it in the "
-             "chunks' calls | cores busy |", "|---|---|---|---|---|---|---|---|"]
+    rows = []
     for where, key in (("threads", "in_process"), ("threads, per-point path", "per_point"),
                        ("Dask LocalCluster", "dask")):
         for r in result.get(key, []):
-            busy = f"{r['cores_busy']:.2f}" if "cores_busy" in r else ""
-            used = r.get("threads_used", "")
-            chunks = f"{100 * r['in_chunks_share']:.0f} %" if "in_chunks_share" in r else ""
-            lines.append(f"| {where} | {r['points']} | {r['workers']} | {used} | {r['points_per_s']:.0f} | "
-                         f"{100 * r['overhead_share']:.0f} % | {chunks} | {busy} |")
+            rows.append((where, r["points"], r["workers"], r.get("threads_used", ""), f"{r['points_per_s']:.0f}",
+                         f"{100 * r['overhead_share']:.0f} %",
+                         f"{100 * r['in_chunks_share']:.0f} %" if "in_chunks_share" in r else "",
+                         f"{r['cores_busy']:.2f}" if "cores_busy" in r else ""))
+    lines = markdown_table(["where", "points", "workers", "threads used", "points/s", "outside the compiled loop",
+                            "of it in the chunks' calls", "cores busy"], rows)
     if "batched_over_per_point" in result:
         lines.append(f"\nbatched / per-point path at {result['per_point'][0]['points']} points, one thread: "
                      f"{result['batched_over_per_point']:.2f}x the points per second")

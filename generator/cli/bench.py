@@ -16,6 +16,8 @@ def add(sub) -> None:
     parser = command(sub, "bench", "work-precision benchmark: run time against error, or one of the other studies",
                      description="Runs the work-precision study (docs/benchmarks.md), or with one of the options "
                                  "marked 'instead' another study. Progress goes to stderr, the tables to stdout.")
+    # the studies run instead of the work-precision study: one at a time (argparse: "not allowed with", exit 2)
+    study = parser.add_mutually_exclusive_group()
     parser.add_argument("--quick", action="store_true", help="only the cantilever at its default counts (minutes)")
     parser.add_argument("--json", default=None, metavar="FILE",
                         help="write the rows as JSON to FILE (default: OUT/bench.json, OUT/kernels.json or "
@@ -26,8 +28,8 @@ def add(sub) -> None:
                         help="runs per point, at least 1: the median is reported")
     parser.add_argument("--no-lambdify", action="store_true", help="skip the sympy.lambdify baseline")
     parser.add_argument("--explicit", action="store_true", help="add scipy DOP853 at rtol 1e-6 (~90 s per scene)")
-    parser.add_argument("--kernels", action="store_true",
-                        help="instead: per-call costs, generation and compile time, and wall time against n")
+    study.add_argument("--kernels", action="store_true",
+                       help="instead: per-call costs, generation and compile time, and wall time against n")
     parser.add_argument("--timeout", type=float, default=None, metavar="S",
                         help=f"CPU-time cap per scipy run in s (default {TIMEOUT_S:g})")
     parser.add_argument("--sizes", default="2,3,5,8,10,20", metavar="N,N,...",
@@ -37,28 +39,28 @@ def add(sub) -> None:
                              "unrolled runs only up to --unrolled-max")
     parser.add_argument("--unrolled-max", type=int, default=10, metavar="N",
                         help="with --kernels: the largest n for the unrolled form; n = 20 takes ~4 min to build")
-    parser.add_argument("--from-json", nargs="+", default=None, metavar="FILE",
-                        help="re-render the table and figures of earlier runs' JSON (merged) without running anything")
+    study.add_argument("--from-json", nargs="+", default=None, metavar="FILE",
+                       help="re-render the table and figures of earlier runs' JSON (merged) without running anything")
     parser.add_argument("--cases", default=None, metavar="SCENE:MU1,MU2,NU1,NU2;...",
                         help="run only these cases, e.g. 'cantilever:10,10,10,10' (default: the study's four)")
-    parser.add_argument("--derive", metavar="N,N,...", default=None,
-                        help="instead: the derivation's time and size at counts n,n,n,n (e.g. 5,10,20)")
-    parser.add_argument("--exudyn", action="store_true",
-                        help="instead: the exact method against Exudyn at equal error, side by side (needs the "
-                             "validate extra; about 2 min)")
-    parser.add_argument("--exact-cost", action="store_true",
-                        help="instead: a compiled exact run against a compiled mixed run, side by side (under a "
-                             "minute)")
-    parser.add_argument("--sweep", action="store_true",
-                        help="instead: sweep throughput, threads and Dask (about a minute; Dask needs the dask extra)")
-    parser.add_argument("--build-times", action="store_true",
-                        help="instead: generate and compile times of the cantilever's specialised kernels against n "
-                             "(what a first simulate waits for; about 5 min)")
-    parser.add_argument("--loop-variants", action="store_true",
-                        help="instead: the compiled Radau loop against its variants (scipy's step-size controller, "
-                             "LU solves), side by side on the rtol grid (about 3 min)")
-    parser.add_argument("--specialization", action="store_true",
-                        help="instead: general against specialised kernels (op counts, per-call cost, 30 s runs)")
+    study.add_argument("--derive", metavar="N,N,...", default=None,
+                       help="instead: the derivation's time and size at counts n,n,n,n (e.g. 5,10,20)")
+    study.add_argument("--exudyn", action="store_true",
+                       help="instead: the exact method against Exudyn at equal error, side by side (needs the "
+                            "validate extra; about 2 min)")
+    study.add_argument("--exact-cost", action="store_true",
+                       help="instead: a compiled exact run against a compiled mixed run, side by side (under a "
+                            "minute)")
+    study.add_argument("--sweep", action="store_true",
+                       help="instead: sweep throughput, threads and Dask (about a minute; Dask needs the dask extra)")
+    study.add_argument("--build-times", action="store_true",
+                       help="instead: generate and compile times of the cantilever's specialised kernels against n "
+                            "(what a first simulate waits for; about 5 min)")
+    study.add_argument("--loop-variants", action="store_true",
+                       help="instead: the compiled Radau loop against its variants (scipy's step-size controller, "
+                            "LU solves), side by side on the rtol grid (about 3 min)")
+    study.add_argument("--specialization", action="store_true",
+                       help="instead: general against specialised kernels (op counts, per-call cost, 30 s runs)")
     add_figure_format(parser)
     parser.set_defaults(run=main)
 

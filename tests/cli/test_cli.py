@@ -3,6 +3,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -45,3 +47,15 @@ def test_a_reader_that_stops_early_gets_no_traceback(tmp_path):
     proc.stdout.close()
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=300) == 141 and "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+@pytest.mark.parametrize("options", [["--sweep", "--kernels"], ["--derive", "0", "--specialization"],
+                                     ["--kernels", "--sizes", "x", "--from-json", "docs/bench.json"]])
+def test_two_bench_studies_at_once_are_one_line_exit_2_and_nothing_runs(options, capsys):
+    """Each study option runs one study instead of the work-precision study: two of them are bad input (before,
+    one was picked in silence, or a check of the one picked answered), not a run of one."""
+    from generator import cli
+
+    assert cli.main(["bench", *options]) == 2
+    err = capsys.readouterr().err
+    assert "not allowed with argument" in err and err.count("\n") == 1 and "Traceback" not in err

@@ -424,7 +424,7 @@ class ConstantSpinRun:
     u2: object
     u2_initial: float
     u2_max: float
-    growth_rate: float | None  # fitted slope of log|u2| while it grows through [1e3, 1e5] x the start
+    growth_rate: float | None  # fitted slope of log|u2| while it grows through [10, 1000] x the start
 
 
 def constant_spin_run(dyn: Dynamics, Omega: float, t_end: float = 40.0, perturbation: float = 1e-6,

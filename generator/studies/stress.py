@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import io
 import math
 import os
-import signal
-import subprocess
 import sys
 import time
 import warnings
@@ -23,9 +22,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
+from ..files import write_atomic
 from ..paths import PACKAGE
-from ..timing import DeadlineExceeded, with_deadline
-from .common import fresh_cache
+from ..timing import DeadlineExceeded, run_killed_after, with_deadline
+from .common import fresh_cache, markdown_table
 
 #: Step cap of the native integrator (about 20-60 s of wall on this problem) and wall cap of scipy runs.
 NATIVE_MAX_STEPS = 1_000_000
@@ -43,10 +43,6 @@ class Row:
     outcome: str
     figure: str
     wall_s: float = 0.0
-
-
-class _WallCap(Exception):
-    """Raised from inside solve_ivp's right-hand side when a scipy run exceeds its wall budget."""
 
 
 @dataclass
@@ -202,19 +198,13 @@ def build_kernel_guarded(counts, form: str = "tables", wall_s: float = BIG_KERNE
     root = str(PACKAGE.parent)  # the child imports this package wherever it is run from
     env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     cmd = [sys.executable, "-c", _BUILD_SNIPPET, ",".join(map(str, counts)), form]
-    # own process group: on timeout the compiler (a grandchild) must die too, not run on as an orphan
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-                            start_new_session=True)
-    try:
-        stdout, stderr = proc.communicate(timeout=wall_s)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate()
+    proc = run_killed_after(cmd, wall_s, env=env)  # on a timeout the compiler (a grandchild) dies too
+    if proc is None:
         return None, f"too slow: generate + compile not done in {wall_s:g} s"
     if proc.returncode != 0:
-        last = (stderr.strip().splitlines() or ["?"])[-1]
+        last = (proc.stderr.strip().splitlines() or ["?"])[-1]
         return None, f"build failed (exit {proc.returncode}): {last[:200]}"
-    return float(stdout.split()[-1]), ""
+    return float(proc.stdout.split()[-1]), ""
 
 
 @dataclass
@@ -484,20 +474,21 @@ CASES = {"modes": many_modes, "motion": harsh_motion, "long": long_runs, "condit
 
 # ------------------------------------------------------------------------------------------------ report
 def to_markdown(rows: list[Row], command: str, total_s: float) -> str:
-    lines = [f"Command: `{command}` (total wall {total_s:.0f} s)", "",
-             "| case | setting | outcome | figure | wall s |", "|---|---|---|---|---|"]
     def cell(text: str) -> str:
         return text.replace("|", "\\|")  # figures say max|u2|: escape the pipes of the table
 
-    lines += [f"| {cell(r.case)} | {cell(r.setting)} | {cell(r.outcome)} | {cell(r.figure)} | {r.wall_s:.2f} |"
-              for r in rows]
+    lines = [f"Command: `{command}` (total wall {total_s:.0f} s)", "",
+             *markdown_table(["case", "setting", "outcome", "figure", "wall s"],
+                             [(cell(r.case), cell(r.setting), cell(r.outcome), cell(r.figure), f"{r.wall_s:.2f}")
+                              for r in rows])]
     return "\n".join(lines) + "\n"
 
 
 def write_report(rows: list[Row], out: Path, command: str, total_s: float) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    (out / "stress.md").write_text(to_markdown(rows, command, total_s))
-    with open(out / "stress.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["case", "setting", "outcome", "figure", "wall_s"])
-        w.writerows([[r.case, r.setting, r.outcome, r.figure, f"{r.wall_s:.3f}"] for r in rows])
+    write_atomic(out / "stress.md", to_markdown(rows, command, total_s))
+    table = io.StringIO()
+    w = csv.writer(table)
+    w.writerow(["case", "setting", "outcome", "figure", "wall_s"])
+    w.writerows([[r.case, r.setting, r.outcome, r.figure, f"{r.wall_s:.3f}"] for r in rows])
+    write_atomic(out / "stress.csv", table.getvalue())

@@ -9,6 +9,7 @@ import statistics
 import time
 
 from ...symbolic.derive import derive
+from ..common import markdown_table
 
 
 def measure(n: int, repeats: int = 3) -> dict:
@@ -25,8 +26,9 @@ def measure(n: int, repeats: int = 3) -> dict:
 
 def report(sizes=(5, 10, 20)) -> str:
     """The Markdown table of derivation times and sizes for counts n,n,n,n."""
-    lines = ["| n | derive wall s | derive CPU s | coefficients | polynomial terms (f + aux) |", "|---|---|---|---|---|"]
+    rows = []
     for n in sizes:
         r = measure(n, repeats=3 if n < 20 else 1)
-        lines.append(f"| {n} | {r['wall_s']:.2f} | {r['cpu_s']:.2f} | {r['parameters']} | {r['terms']} |")
+        rows.append((n, f"{r['wall_s']:.2f}", f"{r['cpu_s']:.2f}", r["parameters"], r["terms"]))
+    lines = markdown_table(("n", "derive wall s", "derive CPU s", "coefficients", "polynomial terms (f + aux)"), rows)
     return "\n".join(lines)

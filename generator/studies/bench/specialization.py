@@ -15,6 +15,7 @@ from ...model.scene import builtin
 from ...names import PAPER_METHODS as METHODS
 from ...runtime.params import parameter_values
 from ...runtime.simulate import run
+from ..common import markdown_table
 
 
 def _per_call(fn, y, u, par, out, calls: int) -> float:
@@ -53,13 +54,18 @@ def measure(scene_name: str, method: str, repeats: int = 5) -> dict:
 
 def report(repeats: int = 5) -> str:
     """The Markdown table of op counts, per-call costs and 30 s runs, general against specialised kernels."""
-    lines = ["| scene | method | ops rhs gen/spec | ops jac gen/spec | rhs ns gen/spec (ratio) | jac ns gen/spec (ratio) "
-             "| 30 s run ms gen/spec (ratio) |", "|---|---|---|---|---|---|---|"]
+    header = ("scene", "method", "ops rhs gen/spec", "ops jac gen/spec", "rhs ns gen/spec (ratio)",
+              "jac ns gen/spec (ratio)", "30 s run ms gen/spec (ratio)")
+
+    def cell(d: dict, f: str = "{:.0f}") -> str:
+        return f"{f.format(d['general'])}/{f.format(d['special'])} ({d['general'] / d['special']:.1f}x)"
+
+    rows = []
     for scene_name in ("cantilever", "simply-supported"):
         for method in METHODS:
             r = measure(scene_name, method, repeats)
-            cell = lambda d, f="{:.0f}": f"{f.format(d['general'])}/{f.format(d['special'])} ({d['general'] / d['special']:.1f}x)"
-            lines.append(f"| {scene_name} | {method} | {r['ops_rhs']['general']}/{r['ops_rhs']['special']} | "
-                         f"{r['ops_jac']['general']}/{r['ops_jac']['special']} | {cell(r['rhs_ns'])} | "
-                         f"{cell(r['jac_ns'])} | {cell(r['sim_ms'], '{:.1f}')} |")
+            rows.append((scene_name, method, f"{r['ops_rhs']['general']}/{r['ops_rhs']['special']}",
+                         f"{r['ops_jac']['general']}/{r['ops_jac']['special']}", cell(r["rhs_ns"]),
+                         cell(r["jac_ns"]), cell(r["sim_ms"], "{:.1f}")))
+    lines = markdown_table(header, rows)
     return "\n".join(lines)

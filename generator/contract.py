@@ -1,14 +1,15 @@
 """The kernel contract shared by code generation and the runtime: names, forms and the inputs' layout.
 
 docs/architecture.md states the whole contract (functions, arguments, parameter array). This module holds what
-both sides must agree on to find a kernel: its name, which form the counts get, and what a kernel specialised
-to a scene folds in (its tag). Standard library only.
+both sides must agree on to find and call a kernel: its name, which form the counts get, what a kernel
+specialised to a scene folds in (its tag), and the lengths of the arrays it takes. Standard library only.
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import math
+from dataclasses import dataclass
 
 from .names import FORMS
 
@@ -23,6 +24,32 @@ FUNCTIONS: dict[str, str] = {
     "out": "u1, u2 at the output point, as components in the rotating frame A",
     "energy": "T (Eq. 7), V (Eq. 8/16), and the Jacobi integral h = T2 - T0 + V",
 }
+
+
+@dataclass(frozen=True)
+class ArraySizes:
+    """The lengths of the arrays a kernel's functions and compiled loops take (docs/architecture.md, "Kernel
+    contract"): y (``states``), u (``inputs``), par (``parameters``) and each function's output."""
+
+    kernel: str
+    states: int
+    parameters: int
+    inputs: int = len(INPUT_NAMES)
+
+    def output(self, function: str) -> int:
+        """Entries of ``function``'s output array: ydot, the row-major Jacobian, (u1, u2), (T, V, h)."""
+        s = self.states
+        return {"rhs": s, "jac": s * s, "out": 2, "energy": 3}[function]
+
+
+def array_sizes(meta: dict) -> ArraySizes:
+    """The array lengths of the kernel that ``meta`` describes. Its parameter array is its scalar parameters
+    (``meta["parameters"]``), then, in a quadrature kernel, its data blocks (``meta["blocks"]``, each of
+    prod(shape) entries, in order): the layout ``codegen.emit_quadrature.layout`` writes and
+    ``runtime.params.parameter_values`` fills."""
+    blocks = sum(math.prod(int(d) for d in b["shape"]) for b in meta.get("blocks", ()))
+    return ArraySizes(str(meta["kernel"]), int(meta["states"]), len(meta["parameters"]) + blocks)
+
 
 #: ``auto`` picks the quadrature form above this many coordinates mu1 + mu2, the unrolled form at or below it:
 #: the fastest 30 s run of each (docs/benchmarks.md, "Which form auto picks", measures all three forms n = 2 ... 40).

@@ -451,7 +451,8 @@ def constant_spin_run(dyn: Dynamics, Omega: float, t_end: float = 40.0, perturba
         from ..runtime.integrators import NativeRadau
 
         program = Motion("constant", Omega, 1.0, hub_radius=dyn.hub_radius).program()
-        code, rows, info = NativeRadau(k.library, k.prefix).integrate(y0, t_out, rtol, atol, program, dyn.par)
+        loop = NativeRadau(k.library, k.prefix, k.sizes)
+        code, rows, info = loop.integrate(y0, t_out, rtol, atol, program, dyn.par)
         if code != 0:
             raise RuntimeError(f"constant-spin run failed at t = {info['t_reached']:g} s: {info['message']}")
     else:

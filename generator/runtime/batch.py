@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS
-from .abi import ADDRESS, c_function
+from .abi import ADDRESS, address, c_function
 from .integrators import RETURN_CODES, STATS_KEYS
 from .kernel import RuntimeKernel
 from .simulate import diverged_message, slope_message
@@ -30,8 +30,8 @@ LOOP_INDEX = {"native": 0, "rodas": 1}
 @dataclass(frozen=True)
 class Job:
     """One run: its motion program, parameter array and output grid (float64, C-contiguous, kept alive by the
-    caller's caches), the deflection bound that counts as diverged, and the slope table of a kernel with a slope
-    limit (``simulate.slope_table``), else None."""
+    caller's caches; :func:`run_batch` refuses others, as it converts nothing), the deflection bound that counts
+    as diverged, and the slope table of a kernel with a slope limit (``simulate.slope_table``), else None."""
 
     program: np.ndarray
     par: np.ndarray
@@ -58,27 +58,38 @@ def _entry(kernel: RuntimeKernel):
 def run_batch(kernel: RuntimeKernel, jobs: Sequence[Job], integrator: str, rtol: float, atol: float,
               max_steps: int = 10_000_000) -> np.ndarray:
     """The summaries (len(jobs) x :data:`SUMMARY`) of ``jobs`` run one after another in one C call (which releases
-    the GIL). The options are checked by the caller (``simulate.check_run``); read a row with :func:`outcome`."""
+    the GIL). The options are checked by the caller (``simulate.check_run``); read a row with :func:`outcome`.
+    Each job's arrays are checked against the kernel first (InputError naming the job and the array): C reads
+    them by address, each run's parameters and slope table to the kernel's lengths, its program and grid to
+    the lengths they state."""
     if not batchable(kernel, integrator):
         raise InputError(f"integrator: {integrator} on a {kernel.backend} kernel has no compiled batch")
     k = len(jobs)
     summary = np.empty((max(k, 1), SUMMARY))
     if not k:
         return summary[:0]
-    pointers = np.empty((4, k), dtype=np.uintp)  # motion, par, t_out, slopes: each run's arrays by address
-    n_out = np.empty(k, dtype=np.intc)
-    bound = np.empty(k)
-    for i, job in enumerate(jobs):
-        pointers[0, i] = job.program.ctypes.data
-        pointers[1, i] = job.par.ctypes.data
-        pointers[2, i] = job.t_out.ctypes.data
-        pointers[3, i] = 0 if job.slopes is None else job.slopes.ctypes.data
-        n_out[i] = len(job.t_out)
-        bound[i] = job.bound
     quad = kernel.meta.get("quadrature") or {}
     limited = bool(quad.get("slope_limit")) and jobs[0].slopes is not None
     mu1, mu2 = int(kernel.meta["counts"][0]), int(kernel.meta["counts"][1])
     nodes = int(jobs[0].slopes.shape[0]) if limited else 0
+    pointers = np.empty((4, k), dtype=np.uintp)  # motion, par, t_out, slopes: each run's arrays by address
+    n_out = np.empty(k, dtype=np.intc)
+    bound = np.empty(k)
+    n_par = kernel.sizes.parameters
+    for i, job in enumerate(jobs):
+        owner = f"{kernel.prefix}_batch job {i}"
+        pointers[0, i] = address(job.program, "program", (None,), owner)
+        if job.program.size < 2 or job.program[1] != job.program.size:  # C reads as far as mp[1] says
+            raise InputError(f"program: {owner} takes a motion program whose length mp[1] is its size, "
+                             f"{job.program.size}")
+        pointers[1, i] = address(job.par, "par", (n_par,), owner)  # none: a 0-entry array's pointer is valid
+        pointers[2, i] = address(job.t_out, "t_out", (None,), owner)
+        if limited and job.slopes is not None:
+            pointers[3, i] = address(job.slopes, "slopes", (nodes, mu2), owner)
+        else:
+            pointers[3, i] = 0
+        n_out[i] = len(job.t_out)
+        bound[i] = job.bound
     code = _entry(kernel)(kernel.states, LOOP_INDEX[integrator], k, float(rtol), float(atol), int(max_steps),
                           pointers[0].ctypes.data, pointers[1].ctypes.data, pointers[2].ctypes.data,
                           n_out.ctypes.data, bound.ctypes.data, pointers[3].ctypes.data if limited else None,

@@ -8,6 +8,7 @@ arguments and return codes of beamgen_loop.h, and ``<prefix>_motion``, the input
 from __future__ import annotations
 
 import ctypes
+import math
 import signal
 import threading
 from contextlib import contextmanager
@@ -15,7 +16,10 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from .abi import ADDRESS, address, as_doubles, c_function
+from ..errors import InputError
+from ..contract import ArraySizes
+from ..model.motion import FORMAT as MOTION_FORMAT, MAX_POLY, MAX_TRIG
+from .abi import ADDRESS, address, c_function
 
 RETURN_CODES: dict[int, str] = {
     0: "success",
@@ -73,14 +77,68 @@ def _callback(progress: Callable[[float], object], stop: list):
     return PROGRESS(report)
 
 
+#: BEAMGEN_MOTION_HEADER of beamgen_motion.h: the doubles before a program's channels
+MOTION_HEADER = 8
+#: a parameter array for a kernel that has none: the loops read par through a valid pointer
+_NO_PARAMETERS = np.zeros(1)
+_NO_PARAMETERS.flags.writeable = False
+
+
+def motion_program(program, owner: str) -> np.ndarray:
+    """``program`` as a C-contiguous float64 array; InputError unless it is a 1-D array. The loops check the
+    program's structure themselves (beamgen_motion.h, ``beamgen_motion_valid``), within the length it states
+    (mp[1]), which the caller must check against its size."""
+    mp = np.ascontiguousarray(program, dtype=np.float64)
+    address(mp, "motion program", (None,), owner)
+    return mp
+
+
+def program_valid(mp: np.ndarray) -> bool:
+    """Whether ``mp`` is a well-formed motion program of exactly its size: the checks of
+    ``beamgen_motion_valid`` (beamgen_motion.h), one for one, for the entry points that make none."""
+    v, n = mp.tolist(), int(mp.size)
+    if n < MOTION_HEADER or v[0] != MOTION_FORMAT or v[1] != n or not all(math.isfinite(v[i]) for i in (2, 3, 7)):
+        return False
+    return all(_channel_valid(v, n, v[c]) for c in (4, 5, 6) if c == 4 or v[c] != 0.0)
+
+
+def _channel_valid(v: list, n: int, o: float) -> bool:
+    if not (MOTION_HEADER <= o < n) or o != int(o):
+        return False
+    o = int(o)
+    S = v[o]
+    if not (1.0 <= S <= 1e6) or S != int(S) or o + 1 + 2 * int(S) > n:
+        return False
+    S = int(S)
+    for k in range(S):
+        start, ro = v[o + 1 + k], v[o + 1 + S + k]
+        if math.isnan(start) or (k > 0 and start < v[o + k]):
+            return False
+        if not (MOTION_HEADER <= ro < n) or ro != int(ro):
+            return False
+        r = int(ro)
+        if r + 3 > n or not math.isfinite(v[r]):
+            return False
+        P, K = v[r + 1], v[r + 2]
+        if not (1 <= P <= MAX_POLY) or P != int(P) or not (0 <= K <= MAX_TRIG) or K != int(K):
+            return False
+        p = int(P)
+        end = r + 3 + p + max(p - 1, 0) + max(p - 2, 0) + max(p - 3, 0) + 3 * int(K)
+        if end > n or not all(math.isfinite(x) for x in v[r + 3:end]):
+            return False
+    return True
+
+
 class NativeRadau:
-    """The Radau IIA loop ``<prefix>_integrate`` (and ``<prefix>_motion``) of a loaded shared library."""
+    """The Radau IIA loop ``<prefix>_integrate`` (and ``<prefix>_motion``) of a loaded shared library, for a
+    kernel whose arrays have the lengths ``sizes`` (``contract.array_sizes``; a test system states its own)."""
 
     SYMBOL = "integrate"
 
-    def __init__(self, lib: ctypes.CDLL, prefix: str):
+    def __init__(self, lib: ctypes.CDLL, prefix: str, sizes: ArraySizes):
         self.lib = lib
         self.prefix = prefix
+        self.sizes = sizes
         self._integrate = c_function(lib, f"{prefix}_{self.SYMBOL}", [
             ctypes.c_int, ADDRESS, ADDRESS, ctypes.c_int,  # n, y0, t_out, n_out
             ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_long,  # rtol .. max_steps
@@ -91,10 +149,15 @@ class NativeRadau:
         self._motion = c_function(lib, f"{prefix}_motion", [ctypes.c_double, ADDRESS, ADDRESS])
 
     def motion(self, t: float, program) -> np.ndarray:
-        """Native inputs u(t) = [omega3, omega3_dot, v1, v2, v1_dot, v2_dot] of a motion program."""
-        mp = as_doubles(program, "motion program")
+        """Native inputs u(t) = [omega3, omega3_dot, v1, v2, v1_dot, v2_dot] of a motion program (InputError
+        for a malformed one: ``<prefix>_motion`` checks nothing, so :func:`program_valid` does it here)."""
+        owner = f"{self.prefix}_motion"
+        mp = motion_program(program, owner)
+        if not program_valid(mp):
+            raise InputError(f"motion program: {owner} takes a well-formed motion program (beamgen_motion.h) "
+                             f"of mp[1] = {mp.size} doubles; this one is not")
         u = np.zeros(6)
-        self._motion(float(t), address(mp), address(u))
+        self._motion(float(t), address(mp, "motion program", (None,), owner), address(u, "u", (6,), owner, True))
         return u
 
     def integrate(self, y0, t_out, rtol, atol, program, par, first_step=0.0, max_step=0.0, max_steps=10**7,
@@ -109,20 +172,27 @@ class NativeRadau:
         rows so far kept), as does Ctrl-C during it (in the main thread); an exception the callback raises stops
         it too, and is raised here. The results are the same bits with or without a callback.
         """
-        y0, t_out = as_doubles(y0, "y0"), as_doubles(t_out, "t_out")
-        mp, par = as_doubles(program, "motion program"), as_doubles(par, "par")
+        owner, sizes = f"{self.prefix}_{self.SYMBOL}", self.sizes
+        # Called once per run: inputs given as lists or other float types are converted (a copy the caller never
+        # reads back), and then must have the kernel's lengths (InputError). No step of the loop checks again.
+        y0, t_out = np.ascontiguousarray(y0, dtype=np.float64), np.ascontiguousarray(t_out, dtype=np.float64)
+        par, mp = np.ascontiguousarray(par, dtype=np.float64), motion_program(program, owner)
+        address(y0, "y0", (sizes.states,), owner)
+        address(t_out, "t_out", (None,), owner)
+        address(par, "par", (sizes.parameters,), owner)
         if par.size == 0:
-            par = np.zeros(1)
+            par = _NO_PARAMETERS
         n, n_out = int(y0.size), int(t_out.size)
         y_out = np.empty((max(n_out, 1), max(n, 1)))  # the loop fills the n_done rows it reports
         stats = np.zeros(6)
         n_done = ctypes.c_int(0)
-        if mp.size < 7 or mp[1] != mp.size:  # the C side trusts the length the program states: check it here
+        if mp.size < 2 or mp[1] != mp.size:  # the C side trusts the length the program states: check it here
             info = {k: 0 for k in STATS_KEYS[:5]}
             info.update(t_reached=float(t_out[0]) if n_out else 0.0, n_done=0, message=RETURN_CODES[5])
             return 5, np.empty((0, n)), info
-        args = (n, address(y0), address(t_out), n_out, float(rtol), float(atol), float(first_step), float(max_step),
-                int(max_steps), address(mp), address(par), address(y_out), ctypes.byref(n_done), address(stats))
+        args = (n, y0.ctypes.data, t_out.ctypes.data, n_out, float(rtol), float(atol), float(first_step),
+                float(max_step), int(max_steps), mp.ctypes.data, par.ctypes.data, y_out.ctypes.data,
+                ctypes.byref(n_done), stats.ctypes.data)  # all checked above, or made here
         if progress is None:
             code = self._integrate(*args, None)
         else:

@@ -13,20 +13,21 @@ from typing import Callable
 
 import numpy as np
 
-from ..contract import build_seconds
+from ..contract import FUNCTIONS, ArraySizes, array_sizes, build_seconds
 from . import build
-from .abi import ADDRESS, c_function
+from .abi import ADDRESS, address, c_function, check
 
-#: sizes of the output arrays of the four kernel functions, by the kernel's state count
-_OUTPUT_SIZES = {"rhs": lambda s: s, "jac": lambda s: s * s, "out": lambda s: 2, "energy": lambda s: 3}
+FUNCTION_NAMES = ("rhs", "jac", "out", "energy")
 
 
 @dataclass
 class RuntimeKernel:
     """The four kernel functions, with outputs written into caller arrays (see docs/architecture.md).
 
-    Each is called as ``f(y, u, par, out=None)`` and returns ``out`` (a new array when None). A C kernel also
-    carries its library and name prefix, through which ``integrators`` reaches the compiled time loops."""
+    Each is called as ``f(y, u, par, out=None)`` and returns ``out`` (a new array when None); every argument is
+    checked against the kernel's array lengths (``sizes``) on each call, on either backend (``abi.address``).
+    A C kernel also carries its library and name prefix, through which ``integrators`` reaches the compiled time
+    loops."""
 
     meta: dict
     backend: str
@@ -38,6 +39,11 @@ class RuntimeKernel:
     prefix: str = ""
     #: the library's other entry points (time loops, sampler), bound once (runtime.simulate)
     bound: dict = field(default_factory=dict, repr=False, compare=False)
+    #: the lengths of the arrays its functions and loops take (contract.array_sizes)
+    sizes: ArraySizes = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        self.sizes = array_sizes(self.meta)
 
     @property
     def states(self) -> int:
@@ -48,12 +54,42 @@ class RuntimeKernel:
         return str(self.meta["kernel"])
 
 
+def _checked(sizes: ArraySizes, fname: str, f: Callable, c: bool) -> Callable:
+    """``f(y, u, par, out)`` with its arrays checked first (``abi.address``); ``c``: ``f`` is the C function,
+    called with the addresses. One check for both backends, so a wrong array fails the same way on either."""
+    owner = f"{sizes.kernel}.{fname}"
+    size = sizes.output(fname)
+    ys, us, ps, outs = (sizes.states,), (sizes.inputs,), (sizes.parameters,), (size,)
+    if c:
+        def call(y, u, par, out=None):
+            if out is None:
+                out = np.empty(size)
+            f(address(y, "y", ys, owner), address(u, "u", us, owner), address(par, "par", ps, owner),
+              address(out, "out", outs, owner, writable=True))
+            return out
+
+        call.raw = f
+    else:
+        def call(y, u, par, out=None):
+            check(y, "y", ys, owner)
+            check(u, "u", us, owner)
+            check(par, "par", ps, owner)
+            if out is not None:
+                check(out, "out", outs, owner, writable=True)
+            return f(y, u, par, out)
+
+    call.__name__ = call.__qualname__ = fname
+    call.__doc__ = FUNCTIONS[fname]
+    return call
+
+
 def _load_numpy(meta: dict, source: str) -> RuntimeKernel:
     name = meta["kernel"]
     spec = importlib.util.spec_from_loader(f"beamgen_kernel_{name}", loader=None)
     module = importlib.util.module_from_spec(spec)
     exec(compile(source, f"<beamgen kernel {name}>", "exec"), module.__dict__)  # generated code, hash-checked
-    return RuntimeKernel(meta, "numpy", module.rhs, module.jac, module.out, module.energy)
+    sizes = array_sizes(meta)
+    return RuntimeKernel(meta, "numpy", *(_checked(sizes, f, getattr(module, f), False) for f in FUNCTION_NAMES))
 
 
 def _load_c(meta: dict, source: str) -> RuntimeKernel:
@@ -69,26 +105,10 @@ def load_prebuilt(meta: dict, library_path) -> RuntimeKernel:
 
 def bind_library(meta: dict, lib) -> RuntimeKernel:
     """The four functions of a loaded kernel library, bound with the calling convention of ``abi``."""
-    name = meta["kernel"]
-    prefix = "bg_" + name
-
-    def wrap(fname: str):
-        f = c_function(lib, f"{prefix}_{fname}", [ADDRESS] * 4)
-        size = _OUTPUT_SIZES[fname](meta["states"])
-
-        def call(y, u, par, out=None):
-            # The C side reads raw pointers: insist on contiguous float64 (no copy when already so).
-            y = np.ascontiguousarray(y, dtype=np.float64)
-            u = np.ascontiguousarray(u, dtype=np.float64)
-            if out is None:
-                out = np.empty(size)
-            f(y.ctypes.data, u.ctypes.data, par.ctypes.data, out.ctypes.data)
-            return out
-
-        call.raw = f
-        return call
-
-    return RuntimeKernel(meta, "c", *(wrap(f) for f in ("rhs", "jac", "out", "energy")), library=lib, prefix=prefix)
+    prefix = "bg_" + meta["kernel"]
+    sizes = array_sizes(meta)
+    functions = (_checked(sizes, f, c_function(lib, f"{prefix}_{f}", [ADDRESS] * 4), True) for f in FUNCTION_NAMES)
+    return RuntimeKernel(meta, "c", *functions, library=lib, prefix=prefix)
 
 
 def load(meta: dict, sources: dict[str, str], backend: str = "c") -> RuntimeKernel:

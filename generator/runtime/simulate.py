@@ -148,12 +148,13 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
     as interrupted with the rows so far), by scipy at every right-hand side."""
     n = kernel.states
     y0 = np.zeros(n) if y0 is None else np.array(y0, dtype=float)
+    address(y0, "y0", (n,), f"{kernel.name} integrate")  # for scipy's path too, whose first call would name y
     motion = scene.motion
     if integrator in COMPILED_INTEGRATORS:
         if kernel.backend != "c" or kernel.library is None:
             raise InputError(f"integrator: {integrator} is compiled into C kernels; this kernel is "
                              f"{kernel.backend} (no working C compiler, or the numpy backend was chosen)")
-        solver = _bound(kernel, integrator, lambda: LOOPS[integrator](kernel.library, kernel.prefix))
+        solver = _bound(kernel, integrator, lambda: LOOPS[integrator](kernel.library, kernel.prefix, kernel.sizes))
         code, rows, info = solver.integrate(y0, t_out, rtol, atol, motion.program(), par, max_steps=max_steps,
                                             progress=progress)
         if code == 0 and np.all(np.isfinite(rows)):
@@ -200,29 +201,33 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
 
 def sample(kernel: RuntimeKernel, scene, par: np.ndarray, t: np.ndarray, rows: np.ndarray,
            energy: bool = False) -> tuple[list[str], np.ndarray]:
-    """The output columns (t, u1, u2 [, T, V, h]) of the state rows at the times ``t``."""
+    """The output columns (t, u1, u2 [, T, V, h]) of the state rows (rows x states) at the times ``t``.
+    InputError where the rows, times or parameters do not fit the kernel (checked once, for the whole run)."""
     columns = ["t", "u1", "u2"] + (["T", "V", "h"] if energy else [])
+    owner = f"{kernel.name} sample"
+    y = np.ascontiguousarray(rows, dtype=np.float64)  # the integrators' rows are already; once per run
+    t = np.ascontiguousarray(t, dtype=np.float64)
+    address(y, "rows", (None, kernel.states), owner)
+    address(t, "t", (len(y),), owner)
+    address(par, "par", (kernel.sizes.parameters,), owner)
     table = np.empty((len(rows), len(columns)))
     if kernel.backend == "c" and kernel.library is not None and len(rows):
         # one call for the whole run (beamgen_integrators.h): the inputs from the motion program, then out/energy
         sample_rows = _bound(kernel, "sample", lambda: c_function(kernel.library, f"{kernel.prefix}_sample",
                                                                   [ctypes.c_int, ctypes.c_int] + [ADDRESS] * 6))
-        y = np.ascontiguousarray(rows, dtype=np.float64)
-        t = np.ascontiguousarray(t, dtype=np.float64)
-        mp = scene.motion.program()
+        mp = scene.motion.program()  # compiled by model.motion (compile_program), well-formed
         out = np.empty((len(rows), 2))
         en = np.empty((len(rows), 3)) if energy else None
-        sample_rows(y.shape[1], len(rows), address(t), address(y), address(mp), address(par), address(out),
-                    address(en) if energy else None)
+        sample_rows(y.shape[1], len(rows), t.ctypes.data, y.ctypes.data, mp.ctypes.data, par.ctypes.data,
+                    out.ctypes.data, en.ctypes.data if energy else None)
         table[:, 0], table[:, 1:3] = t, out
         if energy:
             table[:, 3:6] = en
         return columns, table
     out2, e3 = np.empty(2), np.empty(3)
     inputs = scene.motion.inputs
-    for k, (tk, yk) in enumerate(zip(t, rows)):
+    for k, (tk, yk) in enumerate(zip(t, y)):  # rows of a C-contiguous array: each one contiguous
         u = inputs(tk)
-        yk = np.ascontiguousarray(yk)
         table[k, 0] = tk
         table[k, 1:3] = kernel.out(yk, u, par, out2)
         if energy:

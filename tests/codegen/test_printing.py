@@ -173,7 +173,8 @@ def test_printed_c_compiled_with_build_matches_sympy_evalf_to_1e_14(tmp_path, mo
     ys, ps = sample_points()
     for yv, pv in zip(ys, ps):
         yv, pv = np.ascontiguousarray(yv), np.ascontiguousarray(pv)
-        kernel(address(yv), address(pv), address(out))
+        kernel(address(yv, "y", yv.shape, "sample"), address(pv, "par", pv.shape, "sample"),
+               address(out, "out", out.shape, "sample", writable=True))
         np.testing.assert_allclose(out, reference(exprs, yv, pv), rtol=1e-14, atol=0)
 
 

@@ -13,6 +13,7 @@ import pytest
 from generator.model.hand_numpy import HandModel
 from generator import api
 from generator.contract import kernel_name, resolve_form
+from generator.errors import InputError
 from generator.runtime.params import parameter_values
 from generator.model.scene import Counts, builtin, with_counts
 from generator.names import PAPER_METHODS as METHODS
@@ -109,7 +110,8 @@ def test_tables_generation_is_identical_across_hash_seeds(tmp_path):
 def test_numpy_tables_kernel_refuses_a_short_parameter_array():
     k = api.kernel("mixed", (1, 1, 1, 1), backend="numpy", form="tables")
     y, u = np.zeros(k.states), np.zeros(6)
-    with pytest.raises(ValueError, match="parameter array too short"):
+    with pytest.raises(InputError, match=rf"^par: mixed_1_1_1_1_tables\.rhs takes .* {k.sizes.parameters} entries, "
+                                         "got 0 entries"):
         k.rhs(y, u, np.zeros(0))
 
 

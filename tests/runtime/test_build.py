@@ -14,6 +14,7 @@ import time
 import numpy as np
 import pytest
 
+from generator.errors import InputError
 from generator.runtime import build
 from generator.paths import runtime_headers
 from generator.runtime.abi import ADDRESS, address, c_function
@@ -68,7 +69,8 @@ def run_demo(lib_path):
     u = np.array([0.25, 0.0, 0.0, 0.0, 0.0, 0.0])
     par = np.array([1.5, -0.125])
     ydot = np.full(4, np.nan)
-    rhs(*(address(a) for a in (y, u, par, ydot)))
+    rhs(*(address(a, name, a.shape, "demo_rhs", writable=name == "ydot")
+          for name, a in (("y", y), ("u", u), ("par", par), ("ydot", ydot))))
     return ydot, demo_expected(y, u, par)
 
 
@@ -369,12 +371,13 @@ def test_addresses_are_checked_and_missing_functions_named(cache):
     u = np.array([2.0, 0, 0, 0, 0, 0])
     par = np.array([0.5, 1.0])
     ydot = np.zeros(4)
-    rhs(*(address(a) for a in (y, u, par, ydot)))
+    rhs(*(address(a, name, a.shape, "demo_rhs", writable=name == "ydot")
+          for name, a in (("y", y), ("u", u), ("par", par), ("ydot", ydot))))
     np.testing.assert_allclose(ydot, demo_expected(y, u, par), rtol=1e-15, atol=0)
-    with pytest.raises(TypeError):
-        address(np.arange(4))  # int64
-    with pytest.raises(TypeError):
-        address(np.zeros(8)[::2])  # not contiguous
+    with pytest.raises(InputError, match="^y: demo_rhs takes a C-contiguous float64 array of 4 entries, got dtype"):
+        address(np.arange(4), "y", (4,), "demo_rhs")  # int64
+    with pytest.raises(InputError, match="^y: .* got a non-contiguous view"):
+        address(np.zeros(8)[::2], "y", (4,), "demo_rhs")
     with pytest.raises(AttributeError, match="no_such_function"):
         c_function(lib, "no_such_function", [])
 

@@ -66,13 +66,14 @@ def test_native_radau_agrees_with_scipy_radau_to_the_tolerance(cantilever):
 def _native_run(sources: dict, meta: dict, scene, extra_flags=(), rtol: float = 1e-6, integrator: str = "native"):
     """(rows, stats, library, prefix) of a 30 s run of a compiled loop (names.COMPILED_INTEGRATORS) of a kernel
     built with extra C flags."""
+    from generator.contract import array_sizes
     from generator.runtime import build
     from generator.runtime.integrators import LOOPS
 
     path = build.build_library(sources["c"], meta["kernel"], list(build.DEFAULT_CFLAGS) + list(extra_flags))
     lib, prefix = build.load_library(path), "bg_" + meta["kernel"]
     t = simulate.output_times(30.0, 0.01)
-    code, rows, st = LOOPS[integrator](lib, prefix).integrate(
+    code, rows, st = LOOPS[integrator](lib, prefix, array_sizes(meta)).integrate(
         np.zeros(meta["states"]), t, rtol, rtol * 1e-3, scene.motion.program(), parameter_values(meta, scene))
     assert code == 0 and rows.shape == (len(t), meta["states"])
     return rows, st, lib, prefix

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from generator.contract import ArraySizes
 from generator.model.motion import compile_program, constant_theta, spin_up_theta
 from generator.paths import runtime_headers
 from generator.runtime.integrators import NativeRadau
@@ -93,6 +94,8 @@ void PREFIX_energy(const double *y, const double *u, const double *par, double *
 }
 """
 
+#: the array lengths of each test system: states and parameters
+SIZES = {"lin": ArraySizes("lin", 5, 5), "vdp": ArraySizes("vdp", 2, 1), "nan": ArraySizes("nan", 3, 1)}
 LIN_PAR = np.array([1.0, 0.05, 1000.0, 0.5, 1.0e6])
 LIN_Y0 = np.array([0.3, -0.2, 1.0e-3, 0.5, 2.0])
 VDP_EPS = 1.0e-6  # mu = 1000
@@ -139,17 +142,17 @@ def lib(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def lin(lib):
-    return NativeRadau(lib, "lin")
+    return NativeRadau(lib, "lin", SIZES["lin"])
 
 
 @pytest.fixture(scope="module")
 def vdp(lib):
-    return NativeRadau(lib, "vdp")
+    return NativeRadau(lib, "vdp", SIZES["vdp"])
 
 
 @pytest.fixture(scope="module")
 def nan(lib):
-    return NativeRadau(lib, "nan")
+    return NativeRadau(lib, "nan", SIZES["nan"])
 
 
 # --- reference solutions ----------------------------------------------------------------------------------

@@ -16,7 +16,8 @@ import pytest
 
 from generator.runtime import rosenbrock as rb
 from generator.runtime.integrators import NativeRadau, NativeRodas
-from test_native_radau import LIN_PAR, LIN_Y0, compile_test_systems, constant, lin_exact_constant, rel_err, spin_up
+from test_native_radau import (LIN_PAR, LIN_Y0, SIZES, compile_test_systems, constant, lin_exact_constant, rel_err,
+                               spin_up)
 
 
 # --- the method, in numpy (the form of the rosenbrock module's docstring) -------------------------------------
@@ -107,6 +108,14 @@ def test_dense_output_has_order_4_inside_the_step():
 
 
 # --- the compiled loop on small systems -----------------------------------------------------------------------
+def _radau(lib, name: str) -> NativeRadau:
+    return NativeRadau(lib, name, SIZES[name])
+
+
+def _rodas(lib, name: str) -> NativeRodas:
+    return NativeRodas(lib, name, SIZES[name])
+
+
 @pytest.fixture(scope="module")
 def lib(tmp_path_factory):
     if shutil.which("cc") is None:
@@ -118,7 +127,7 @@ def test_constant_forcing_matches_the_analytic_solution(lib):
     """Linear stiff system (w = 1 and 1000, relaxation k = 1e6): rtol 1e-8 gives < 1e-6 relative error."""
     F = 0.7
     t_out = np.linspace(0.0, 10.0, 201)
-    code, y, st = NativeRodas(lib, "lin").integrate(LIN_Y0, t_out, 1e-8, 1e-10, constant(F), LIN_PAR)
+    code, y, st = _rodas(lib, "lin").integrate(LIN_Y0, t_out, 1e-8, 1e-10, constant(F), LIN_PAR)
     assert code == 0 and st["n_done"] == t_out.size and st["t_reached"] == 10.0
     assert np.array_equal(y[0], LIN_Y0)
     assert rel_err(y, lin_exact_constant(t_out, F)) < 1e-6
@@ -130,10 +139,10 @@ def test_spin_up_forcing_agrees_with_the_compiled_radau_and_converges(lib):
     tolerance, roughly in proportion, over four decades."""
     t_out = np.linspace(0.0, 6.0, 121)
     mp = spin_up(2.0, 3.0)
-    _, ref, _ = NativeRadau(lib, "lin").integrate(LIN_Y0, t_out, 1e-12, 1e-14, mp, LIN_PAR)
+    _, ref, _ = _radau(lib, "lin").integrate(LIN_Y0, t_out, 1e-12, 1e-14, mp, LIN_PAR)
     errors = []
     for rtol in (1e-4, 1e-6, 1e-8):
-        code, y, _ = NativeRodas(lib, "lin").integrate(LIN_Y0, t_out, rtol, rtol * 1e-2, mp, LIN_PAR)
+        code, y, _ = _rodas(lib, "lin").integrate(LIN_Y0, t_out, rtol, rtol * 1e-2, mp, LIN_PAR)
         assert code == 0
         errors.append(rel_err(y, ref))
     assert errors[0] > errors[1] > errors[2]
@@ -144,15 +153,15 @@ def test_spin_up_forcing_agrees_with_the_compiled_radau_and_converges(lib):
 def test_van_der_pol_mu_1000_agrees_with_the_compiled_radau(lib):
     t_out = np.linspace(0.0, 2.0, 41)
     y0, par = np.array([2.0, -0.66]), np.array([1e-6])
-    _, ref, _ = NativeRadau(lib, "vdp").integrate(y0, t_out, 1e-11, 1e-11, constant(0.0), par)
-    code, y, st = NativeRodas(lib, "vdp").integrate(y0, t_out, 1e-7, 1e-7, constant(0.0), par)
+    _, ref, _ = _radau(lib, "vdp").integrate(y0, t_out, 1e-11, 1e-11, constant(0.0), par)
+    code, y, st = _rodas(lib, "vdp").integrate(y0, t_out, 1e-7, 1e-7, constant(0.0), par)
     assert code == 0, st
     assert np.max(np.abs(y[:, 0] - ref[:, 0])) < 1e-4
 
 
 def test_a_nan_rhs_fails_with_code_2_at_the_time_reached_keeping_the_rows_before(lib):
     t_out = np.linspace(0.0, 1.0, 101)
-    code, y, st = NativeRodas(lib, "nan").integrate([1.0, 0.0, 0.0], t_out, 1e-6, 1e-9, constant(0.0), [0.5])
+    code, y, st = _rodas(lib, "nan").integrate([1.0, 0.0, 0.0], t_out, 1e-6, 1e-9, constant(0.0), [0.5])
     assert code == 2 and st["message"] == "non-finite state"
     assert 0.45 < st["t_reached"] <= 0.5 + 1e-9
     assert len(y) == st["n_done"] and np.all(t_out[: len(y)] <= st["t_reached"]) and np.all(np.isfinite(y))
@@ -160,7 +169,7 @@ def test_a_nan_rhs_fails_with_code_2_at_the_time_reached_keeping_the_rows_before
 
 
 def test_step_limit_and_bad_input_codes(lib):
-    rodas = NativeRodas(lib, "lin")
+    rodas = _rodas(lib, "lin")
     t_out = np.linspace(0.0, 10.0, 11)
     code, y, st = rodas.integrate(LIN_Y0, t_out, 1e-8, 1e-10, constant(0.7), LIN_PAR, max_steps=5)
     assert code == 3 and st["n_accepted"] == 5 and len(y) == st["n_done"] < len(t_out)
@@ -175,7 +184,7 @@ def test_step_limit_and_bad_input_codes(lib):
 
 
 def test_the_output_grid_does_not_change_the_step_sequence(lib):
-    rodas = NativeRodas(lib, "lin")
+    rodas = _rodas(lib, "lin")
     coarse = rodas.integrate(LIN_Y0, np.array([0.0, 5.0]), 1e-6, 1e-9, spin_up(2.0, 3.0), LIN_PAR)
     fine = rodas.integrate(LIN_Y0, np.linspace(0.0, 5.0, 501), 1e-6, 1e-9, spin_up(2.0, 3.0), LIN_PAR)
     assert coarse[2]["n_accepted"] == fine[2]["n_accepted"]

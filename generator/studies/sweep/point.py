@@ -17,7 +17,6 @@ METRICS = ("peak_abs_u2", "t_peak", "u2_end", "max_abs_u1", "status", "message",
 EXTRA = ("point", "method", "counts", "loop_s", "n_rejected", "nfev", "njev", "nlu")
 
 
-_ONE = np.zeros(1)  # the parameters of a kernel that has none: the C side reads through a valid pointer
 
 
 @dataclass
@@ -141,7 +140,7 @@ def run_points(todo: list[Point], kernels: Kernels, run: dict) -> list[dict]:
             if batchable(kernel, integrator):
                 par, D = kernels.arrays(point, kernel)
                 t_end = check_run(point.scene, run.get("t_end"), dt_out, rtol, atol, integrator)
-                job = Job(point.scene.motion.program(), par if par.size else _ONE, kernels.grid(t_end, dt_out),
+                job = Job(point.scene.motion.program(), par, kernels.grid(t_end, dt_out),
                           point.scene.beam.L, D)
                 groups.setdefault(kernel.name, (kernel, integrator, []))[2].append((i, job))
                 continue

@@ -36,13 +36,19 @@ def load_scene(name_or_path: str | Path):
     return _load(str(name_or_path) if isinstance(name_or_path, Path) else name_or_path)
 
 
-def derive(method: str = "mixed", counts=(5, 5, 5, 5)):
+def derive(method: str = "mixed", counts=(5, 5, 5, 5), *, features=()):
     """The symbolic equations of motion M qdd = f of ``method`` at mode counts (mu1, mu2, nu1, nu2)
-    (``generator.symbolic.derive.DerivedSystem``); nu1, nu2 matter for the mixed method only."""
+    (``generator.symbolic.derive.DerivedSystem``); nu1, nu2 matter for the mixed method only.
+
+    ``features`` are the derivation features beyond the paper's equations, by name (``generator.contract.
+    FEATURES``: ``"tip_inertia"``, a tip body's rotary inertia); ``generator.contract.scene_features(scene)``
+    gives those a scene needs. :func:`generate` emits them in every form, and :func:`simulate` refuses a kernel
+    without a feature its scene needs."""
+    from .contract import as_features
     from .symbolic.derive import derive as _derive
 
     check_choice("method", method)
-    return _derive(method, _counts(method, counts))
+    return _derive(method, _counts(method, counts), features=as_features(features))
 
 
 def generate(system, scene=None, *, form: str = "auto"):

@@ -2,7 +2,8 @@
 
 docs/architecture.md states the whole contract (functions, arguments, parameter array). This module holds what
 both sides must agree on to find and call a kernel: its name, which form the counts get, what a kernel
-specialised to a scene folds in (its tag), and the lengths of the arrays it takes. Standard library only.
+specialised to a scene folds in (its tag), the lengths of the arrays it takes, and the derivation features it
+carries (which scenes it can run). Standard library only.
 """
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import json
 import math
 from dataclasses import dataclass
 
+from .errors import InputError
 from .names import FORMS
 
 #: Prescribed inputs u, in kernel order: omega3 and its rate, the root velocity v1, v2 (Eq. 2) in frame A and
@@ -49,6 +51,59 @@ def array_sizes(meta: dict) -> ArraySizes:
     ``runtime.params.parameter_values`` fills."""
     blocks = sum(math.prod(int(d) for d in b["shape"]) for b in meta.get("blocks", ()))
     return ArraySizes(str(meta["kernel"]), int(meta["states"]), len(meta["parameters"]) + blocks)
+
+
+@dataclass(frozen=True)
+class Feature:
+    """A derivation feature beyond the paper's equations: terms of T or V that only some scenes need."""
+
+    suffix: str  #: what it adds to a kernel's name
+    needed_by: str  #: what in a scene needs it, as an error names it
+
+
+#: The derivation features by name. A kernel lists those it was derived with in ``meta["features"]``; their terms
+#: vanish for a scene that lacks what they model, so such a kernel runs any scene, and a scene that needs a
+#: feature runs only on a kernel that has it (:func:`scene_features`).
+FEATURES: dict[str, Feature] = {
+    "tip_inertia": Feature("_J", "a tip body with rotary inertia ([tip] inertia > 0)"),
+}
+
+#: A set of derivation features: a frozenset of names of :data:`FEATURES` (:func:`as_features` makes one)
+Features = frozenset
+NO_FEATURES: Features = frozenset()
+
+
+def as_features(names=()) -> Features:
+    """``names`` (an iterable of feature names, or one name) as :data:`Features`; an unknown name is an
+    InputError."""
+    names = (names,) if isinstance(names, str) else tuple(names)
+    unknown = [n for n in names if n not in FEATURES]
+    if unknown:
+        raise InputError(f"features: unknown feature {unknown[0]!r} (known: {', '.join(FEATURES)})")
+    return frozenset(names)
+
+
+def scene_features(scene) -> Features:
+    """The derivation features a scene needs: the one place that says which scene data need which terms."""
+    return frozenset({"tip_inertia"}) if scene.rotary_inertia else NO_FEATURES
+
+
+def kernel_features(meta: dict) -> Features:
+    """The derivation features a kernel was derived with (its ``meta["features"]``)."""
+    return frozenset(meta.get("features", ()))
+
+
+def check_fits(meta: dict, scene) -> None:
+    """InputError unless the kernel of ``meta`` can run ``scene``: a specialised kernel runs only the scene it
+    folds in, and every kernel only scenes whose features (:func:`scene_features`) it was derived with."""
+    if meta.get("scene") not in (None, scene_tag(scene)):
+        raise InputError(f"kernel: {meta['kernel']} is specialised to the scene {meta['scene']}, not to "
+                         f"{scene_tag(scene)}; generate it for this scene, or use a general kernel")
+    missing = [name for name in FEATURES if name in scene_features(scene) - kernel_features(meta)]
+    if missing:
+        raise InputError(f"kernel: {meta['kernel']} was derived without {' and '.join(missing)}, which the scene "
+                         f"{scene.name} needs ({'; '.join(FEATURES[m].needed_by for m in missing)}); derive it "
+                         f"with features={{{', '.join(repr(m) for m in missing)}}}")
 
 
 #: ``auto`` picks the quadrature form above this many coordinates mu1 + mu2, the unrolled form at or below it:
@@ -110,16 +165,18 @@ def build_seconds(form: str, counts) -> tuple[float, float]:
     return interpolate(g0, g1), interpolate(c0, c1)
 
 
-def kernel_name(method: str, counts, scene: str | None = None, form: str = "auto", rotary: bool = False) -> str:
-    """e.g. mixed_5_5_5_5; the strain counts nu1, nu2 exist only for the mixed methods (nnc_5_5). A derivation
-    with a tip body's rotary inertia adds ``_J`` (mixed_5_5_5_5_J).
+def kernel_name(method: str, counts, scene: str | None = None, form: str = "auto",
+                features: Features = NO_FEATURES) -> str:
+    """e.g. mixed_5_5_5_5; the strain counts nu1, nu2 exist only for the mixed methods (nnc_5_5). Each derivation
+    feature adds its suffix (:data:`FEATURES`): a tip body's rotary inertia ``_J`` (mixed_5_5_5_5_J).
 
     The form adds a suffix: ``_tables`` (mixed_20_20_20_20_tables) or ``_quad`` (exact_5_5_5_5_quad); a kernel
     specialised to a scene carries its tag (:func:`scene_tag`) after a double underscore.
     """
     counts = [int(c) for c in counts]
     base = f"{method}_" + "_".join(str(c) for c in (counts if method in STRAIN_COUNT_METHODS else counts[:2]))
-    base += ("_J" if rotary else "") + FORM_SUFFIX[resolve_form(method, counts, form)]
+    base += "".join(f.suffix for name, f in FEATURES.items() if name in features)
+    base += FORM_SUFFIX[resolve_form(method, counts, form)]
     return base if scene is None else f"{base}__{scene.replace('-', '_').replace('.', '_')}"
 
 

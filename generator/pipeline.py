@@ -11,7 +11,8 @@ import json
 import warnings
 from typing import Callable
 
-from .contract import build_seconds, kernel_name, resolve_form, scene_tag, with_hashes
+from .contract import (as_features, build_seconds, check_fits, kernel_name, resolve_form, scene_features, scene_tag,
+                       with_hashes)
 from .errors import BeamgenWarning, InputError
 from .names import DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, check_choice
 from .progress import build_notice
@@ -40,13 +41,14 @@ def _scene(scene):
 
 
 def kernel_sources(method: str = "mixed", counts=None, *, scene=None, specialize: bool = False,
-                   form: str = "auto", on_generate: Callable[[str], None] | None = None,
+                   form: str = "auto", features=(), on_generate: Callable[[str], None] | None = None,
                    on_c_source: Callable[[str, str], None] | None = None
                    ) -> tuple[dict, dict[str, str], str]:
     """(meta, {"c": text, "py": text}, where) of a kernel: ``where`` is "generated" or "cache" for a valid copy
     found by the runtime, or "fresh" when it was generated now (``on_generate(name)`` is called first) and
     stored in the source cache. On that path ``on_c_source(name, c)`` is called as soon as the C source
-    exists (``codegen.emit.generate_system``)."""
+    exists (``codegen.emit.generate_system``). The kernel is derived with ``features`` (names of
+    contract.FEATURES) and those the ``scene`` needs (``contract.scene_features``)."""
     from .runtime import cache
 
     check_choice("method", method)
@@ -59,8 +61,8 @@ def kernel_sources(method: str = "mixed", counts=None, *, scene=None, specialize
     if specialize and scene is None:
         raise InputError("scene: a specialised kernel needs the scene it is specialised to")
     form = resolve_form(method, counts, form)
-    rotary = scene is not None and scene.rotary_inertia
-    name = kernel_name(method, counts, scene_tag(scene) if specialize else None, form, rotary)
+    features = as_features(features) | (scene_features(scene) if scene is not None else frozenset())
+    name = kernel_name(method, counts, scene_tag(scene) if specialize else None, form, features)
     found = cache.find_sources(name)
     if found is not None:
         return found
@@ -77,7 +79,7 @@ def kernel_sources(method: str = "mixed", counts=None, *, scene=None, specialize
             warnings.warn(f"generating the unrolled form of {name}; above this many coordinates it takes minutes "
                           "(the quadrature form builds in seconds and runs faster)", BeamgenWarning, stacklevel=2)
         _FRESH[name] = with_hashes(_generate(method, counts, scene=scene if specialize else None, form=form,
-                                             on_c_source=on_c_source, rotary=rotary).files)
+                                             on_c_source=on_c_source, features=features).files)
     files = _FRESH[name]
     try:
         cache.store(name, files)
@@ -88,17 +90,18 @@ def kernel_sources(method: str = "mixed", counts=None, *, scene=None, specialize
 
 
 def kernel(method: str = "mixed", counts=None, *, scene=None, specialize: bool = False, backend: str = "c",
-           form: str = "auto", on_generate: Callable[[str], None] | None = None):
-    """The kernel of ``method`` at ``counts`` (default: the scene's), specialised to ``scene`` if asked: from
-    generated/ or the source cache when a valid copy exists, else generated now and cached
-    (:func:`kernel_sources`). ``backend="c"`` raises ``generator.runtime.build.BuildError`` without a compiler."""
+           form: str = "auto", features=(), on_generate: Callable[[str], None] | None = None):
+    """The kernel of ``method`` at ``counts`` (default: the scene's), specialised to ``scene`` if asked, with
+    ``features`` and those the scene needs: from generated/ or the source cache when a valid copy exists, else
+    generated now and cached (:func:`kernel_sources`). ``backend="c"`` raises
+    ``generator.runtime.build.BuildError`` without a compiler."""
     from .runtime.kernel import load as _load
 
     check_choice("backend", backend)
     compiling = _EarlyBuild() if backend == "c" else None
     try:
         meta, sources, _ = kernel_sources(method, counts, scene=scene, specialize=specialize, form=form,
-                                          on_generate=on_generate, on_c_source=compiling)
+                                          features=features, on_generate=on_generate, on_c_source=compiling)
     finally:
         if compiling is not None:
             compiling.join()
@@ -190,9 +193,7 @@ def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c
     if kernel is None:
         kernel = kernel_for_run(scene, method, backend=backend, specialize=specialize, form=form,
                                 on_generate=on_generate)
-    elif kernel.meta.get("scene") not in (None, scene_tag(scene)):
-        raise InputError(f"kernel: {kernel.name} is specialised to the scene {kernel.meta['scene']}, not to "
-                         f"{scene_tag(scene)}; generate it for this scene, or use a general kernel")
+    check_fits(kernel.meta, scene)  # specialised to this scene (if at all), and derived with what it needs
     return run(kernel, scene, integrator=integrator, rtol=rtol, atol=atol, dt_out=dt_out, t_end=t_end,
                energy=energy, progress=progress, max_deflection=max_deflection)
 

@@ -113,3 +113,67 @@ def test_a_kernel_of_another_scene_or_count_is_refused():
         bg.simulate(cantilever, kernel=kernel, counts=(3, 3, 3, 3))
     with pytest.raises(InputError, match="method: 'nnc', but the kernel"):
         bg.simulate(cantilever, kernel=kernel, method="nnc")
+
+
+# --- derivation features travel with the kernel -------------------------------------------------------------
+def _needs(feature: str):
+    """A scene that needs the derivation feature (each in contract.FEATURES has one here)."""
+    from generator.model.scene import scene_from_dict
+
+    return {"tip_inertia": lambda: scene_from_dict({"name": "tip", "tip": {"mass": 2.4, "inertia": 12.0},
+                                                    "run": {"t_end": 0.5}})}[feature]()
+
+
+def test_every_feature_has_a_scene_that_needs_it_here():
+    from generator.contract import FEATURES, scene_features
+
+    for name in FEATURES:
+        assert scene_features(_needs(name)) == {name}
+    assert scene_features(bg.load_scene("cantilever")) == frozenset()
+
+
+@pytest.mark.parametrize("feature", ["tip_inertia"])
+def test_a_feature_reaches_the_auto_kernel_above_the_quadrature_threshold(feature):
+    """api.derive -> generate -> load -> simulate with form auto at 17 coordinates, where auto picks the quadrature
+    form (whose emission derives the kinetic part again): the kernel's rhs is the hand form's (model.hand_numpy,
+    an independent route) for the scene that needs the feature, to rounding, and for a scene without it too (its
+    terms vanish there); the kernel derived without it misses the hand form by the physics, and simulate refuses
+    it in one line."""
+    from generator.contract import QUADRATURE_ABOVE
+    from generator.model.hand_numpy import HandModel
+    from generator.model.scene import Counts, with_counts
+    from generator.runtime.params import parameter_values
+
+    counts = (9, 8, 4, 4)
+    assert counts[0] + counts[1] > QUADRATURE_ABOVE
+    needs, plain_scene = (with_counts(s, Counts(*counts)) for s in (_needs(feature), bg.load_scene("cantilever")))
+    code = bg.generate(bg.derive("mixed", counts, features={feature}))
+    assert code.meta["form"] == "quadrature" and code.meta["features"] == [feature]
+    kernel = bg.load(code)
+    without = bg.load(bg.generate(bg.derive("mixed", counts)), backend="numpy")
+    assert "features" not in without.meta
+    y = 0.01 * np.random.default_rng(5).standard_normal(kernel.states)
+    u = np.array([3.0, 0.4, 0.0, 0.0, 0.0, 0.0])
+
+    def miss(k, scene) -> float:
+        hand = HandModel(scene, "mixed", counts).rhs(y, u)
+        return float(np.max(np.abs(k.rhs(y, u, parameter_values(k.meta, scene)) - hand)) / np.max(np.abs(hand)))
+
+    assert miss(kernel, needs) < 1e-12  # measured 1.6e-15
+    assert miss(kernel, plain_scene) < 1e-12  # the feature's terms are zero without what they model
+    assert miss(without, needs) > 1e-4  # measured 8e-3: the rotary inertia's terms are missing
+    result = bg.simulate(needs, kernel=kernel)
+    assert result.ok and len(result.t) == 51 and np.max(np.abs(result.u2)) > 0
+    with pytest.raises(InputError, match=rf"^kernel: mixed_9_8_4_4_quad was derived without {feature}, which the "
+                                         rf"scene tip needs \(.*\); derive it with features={{'{feature}'}}$"):
+        bg.simulate(needs, kernel=without)
+
+
+def test_features_are_checked_where_they_enter():
+    with pytest.raises(InputError, match=r"^features: unknown feature 'twist' \(known: tip_inertia\)$"):
+        bg.derive("mixed", (2, 2, 2, 2), features={"twist"})
+    tip = _needs("tip_inertia")
+    with pytest.raises(InputError, match="^kernel: mixed_2_2_2_2 was derived without tip_inertia"):
+        bg.generate(bg.derive("mixed", (2, 2, 2, 2)), tip)  # specialised to a scene it cannot run: refused first
+    kernel = bg.kernel("mixed", (2, 2, 2, 2), features="tip_inertia", backend="numpy")
+    assert kernel.name == "mixed_2_2_2_2_J" and kernel.meta["features"] == ["tip_inertia"]

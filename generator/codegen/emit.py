@@ -16,7 +16,8 @@ import sympy as sp
 from sympy.core.parameters import distribute
 
 from ..version import __version__
-from ..contract import FUNCTIONS, kernel_name, resolve_form, scene_tag
+from ..contract import (FUNCTIONS, NO_FEATURES, Features, as_features, check_fits, kernel_name, resolve_form,
+                        scene_features, scene_tag)
 from ..symbolic import integrals as ig
 from ..symbolic.derive import DerivedSystem, derive
 from ..symbolic.symbols import INPUTS, omega
@@ -79,9 +80,9 @@ def _used_symbols(program: Program) -> set[sp.Symbol]:
 
 
 @lru_cache(maxsize=16)
-def _derived(method: str, counts: tuple, kinetic_only: bool = False, rotary: bool = False) -> DerivedSystem:
+def _derived(method: str, counts: tuple, kinetic_only: bool = False, features: Features = NO_FEATURES) -> DerivedSystem:
     """The derivation is shared by the general kernel and each specialisation (never mutated)."""
-    return derive(method, counts, kinetic_only=kinetic_only, rotary=rotary)
+    return derive(method, counts, kinetic_only=kinetic_only, features=features)
 
 
 def build_kernel(system: DerivedSystem, scene=None, form: str = "unrolled") -> Kernel:
@@ -128,7 +129,7 @@ def build_kernel(system: DerivedSystem, scene=None, form: str = "unrolled") -> K
     ]
     meta = {
         "generator": __version__,
-        "kernel": kernel_name(system.method, system.counts, scene_name, form, system.rotary),
+        "kernel": kernel_name(system.method, system.counts, scene_name, form, system.features),
         "form": form,
         "method": system.method,
         "counts": list(system.counts),
@@ -138,7 +139,7 @@ def build_kernel(system: DerivedSystem, scene=None, form: str = "unrolled") -> K
         "inputs": [s.name for s in INPUTS if s in used],
         "parameters": [[s.name, _spec(s, system)] for s in params],
         **({"blocks": blocks} if blocks else {}),
-        **({"features": ["tip_inertia"]} if system.rotary else {}),
+        **({"features": sorted(system.features)} if system.features else {}),
         "mass": mass,
         "jac_structure": [list(rc) for rc in structure],
         "dropped": dropped,
@@ -332,16 +333,17 @@ def meta_json(kernel: Kernel) -> str:
 
 
 def generate(method: str, counts, scene=None, form: str = "auto",
-             on_c_source: Callable[[str, str], None] | None = None, rotary: bool | None = None) -> GeneratedKernel:
+             on_c_source: Callable[[str, str], None] | None = None,
+             features: Features | None = None) -> GeneratedKernel:
     """Derive and emit one kernel. With a ``scene`` the kernel is specialised to it (see ``specialize``);
     without, it is general. ``form`` is ``unrolled``, ``tables``, ``quadrature`` or ``auto``
-    (``contract.resolve_form``); ``on_c_source`` as in :func:`generate_system`. ``rotary`` derives a tip body's
-    rotary inertia (default: where the scene has one)."""
+    (``contract.resolve_form``); ``on_c_source`` as in :func:`generate_system`. ``features`` are the derivation
+    features (contract.FEATURES; default: those the scene needs, ``contract.scene_features``)."""
     counts = tuple(int(c) for c in counts)
     form = resolve_form(method, counts, form)
-    if rotary is None:
-        rotary = scene is not None and scene.rotary_inertia
-    system = _derived(method, counts, kinetic_only=form == "quadrature", rotary=bool(rotary))
+    if features is None:
+        features = NO_FEATURES if scene is None else scene_features(scene)
+    system = _derived(method, counts, kinetic_only=form == "quadrature", features=as_features(features))
     return generate_system(system, scene, form, on_c_source)
 
 
@@ -355,8 +357,12 @@ def generate_system(system: DerivedSystem, scene=None, form: str = "auto",
     a third of the generation time)."""
     on_c_source = on_c_source or (lambda name, c: None)
     form = resolve_form(system.method, system.counts, form)
-    if (form == "quadrature") != system.kinetic_only:
-        system = _derived(system.method, tuple(system.counts), kinetic_only=form == "quadrature")
+    if (form == "quadrature") != system.kinetic_only:  # the same derivation, features and all, in the other part
+        system = _derived(system.method, tuple(system.counts), kinetic_only=form == "quadrature",
+                          features=system.features)
+    if scene is not None:  # refused before the work: specialised to a scene whose terms the system lacks
+        check_fits({"kernel": kernel_name(system.method, system.counts, None, form, system.features),
+                    "features": sorted(system.features)}, scene)
     kernel = build_kernel(system, scene, form)
     if form == "tables":
         from . import emit_tables

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..contract import kernel_name, scene_tag, with_hashes
+from ..contract import kernel_name, scene_features, scene_tag, with_hashes
 from ..files import write_files_atomic
 from ..names import METHODS
 
@@ -23,11 +23,12 @@ def kernels_for(scene, methods=None, specialize: bool = True) -> list[tuple[str,
 
 
 def _jobs(scene, methods=None, specialize: bool = True, form: str = "auto") -> dict[str, tuple]:
-    """{kernel name: (method, counts, scene or None, form, rotary)} of the kernels a scene's runs use."""
+    """{kernel name: (method, counts, scene or None, form, features)} of the kernels a scene's runs use."""
     jobs: dict[str, tuple] = {}
+    features = scene_features(scene)
     for method, counts, sc in kernels_for(scene, methods, specialize):
-        name = kernel_name(method, counts, None if sc is None else scene_tag(sc), form, scene.rotary_inertia)
-        jobs.setdefault(name, (method, counts, sc, form, scene.rotary_inertia))
+        name = kernel_name(method, counts, None if sc is None else scene_tag(sc), form, features)
+        jobs.setdefault(name, (method, counts, sc, form, features))
     return jobs
 
 
@@ -35,10 +36,10 @@ def _generate_jobs(jobs: dict[str, tuple], progress=None) -> dict[str, str]:
     from .emit import generate
 
     files: dict[str, str] = {}
-    for k, (name, (method, counts, sc, form, rotary)) in enumerate(jobs.items()):
+    for k, (name, (method, counts, sc, form, features)) in enumerate(jobs.items()):
         if progress is not None:
             progress(k, len(jobs), name)
-        files.update(with_hashes(generate(method, counts, scene=sc, form=form, rotary=rotary).files))
+        files.update(with_hashes(generate(method, counts, scene=sc, form=form, features=features).files))
     if progress is not None:
         progress(len(jobs), len(jobs), "")
     return files

@@ -385,11 +385,11 @@ def equations_text(system, fmt: str = "text") -> str:
 
 def inspect(scene, method: str, counts, fmt: str = "text", ops_only: bool = False, specialize: bool = True,
             form: str = "auto") -> str:
-    from ..contract import resolve_form
+    from ..contract import resolve_form, scene_features
     from .emit import build_kernel
 
     form = resolve_form(method, counts, form)
-    system = derive(method, counts, kinetic_only=form == "quadrature", rotary=scene.rotary_inertia)
+    system = derive(method, counts, kinetic_only=form == "quadrature", features=scene_features(scene))
     kernel = build_kernel(system, scene if specialize else None, form)
     ops = kernel.meta["ops"]
     op_lines = [f"ops {name} {n}" for name, n in sorted(ops.items())]

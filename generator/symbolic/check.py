@@ -13,6 +13,7 @@ import sympy as sp
 
 from .check_result import CheckResult
 from .derive import DerivedSystem, derive
+from ..contract import NO_FEATURES
 from .hand import hand_equations
 from ..names import PAPER_METHODS as METHODS
 from .symbols import INPUTS, omega, omega_dot, v1, v1_dot, v2, v2_dot
@@ -24,10 +25,11 @@ NUMERIC_RTOL = 1e-12
 
 
 ROTARY_NOTE = " (with a tip body's rotary inertia)"
+TIP_INERTIA = frozenset({"tip_inertia"})
 
 
 def compare_exact(method: str, counts, rotary: bool = False) -> CheckResult:
-    system = derive(method, counts, rotary=rotary)
+    system = derive(method, counts, features=TIP_INERTIA if rotary else NO_FEATURES)
     derived = system.substituted_f()
     hand = hand_equations(method, system.counts if method == "mixed" else (counts[0], counts[1], 0, 0),
                           rotary=rotary)
@@ -69,7 +71,7 @@ def compare_lagranges_method(method: str, counts, rotary: bool = False) -> Check
     """The third route: sympy.physics.mechanics.LagrangesMethod on the same T and V."""
     from sympy.physics.mechanics import LagrangesMethod, dynamicsymbols
 
-    system = derive(method, counts, rotary=rotary)
+    system = derive(method, counts, features=TIP_INERTIA if rotary else NO_FEATURES)
     t = dynamicsymbols._t
     c = system.coords
     qs = [dynamicsymbols(s.name) for s in c.q]

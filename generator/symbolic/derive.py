@@ -26,6 +26,7 @@ import sympy as sp
 
 from . import integrals as ig
 from .spoly import SPoly, register, symbol
+from ..contract import NO_FEATURES, Features, as_features
 from ..names import METHODS
 from .symbols import INPUT_RATES, INPUTS, Coordinates, coordinates, omega, strain_coordinates, v1, v2
 
@@ -63,8 +64,9 @@ class DerivedSystem:
     minv_values: dict | None = None
     #: f holds the inertial terms alone; the strain energy is the method's pointwise model (quadrature form)
     kinetic_only: bool = False
-    #: T holds a tip body's rotary inertia (the "J" integrals): a derivation feature, used by scenes that need it
-    rotary: bool = False
+    #: The derivation features it holds (contract.FEATURES), e.g. a tip body's rotary inertia in T (the "J"
+    #: integrals): every form emitted from it carries them
+    features: Features = NO_FEATURES
 
     @property
     def n(self) -> int:
@@ -289,11 +291,12 @@ def _outputs(method: str, c: Coordinates) -> dict[str, sp.Expr]:
     return {"u1": u1, "u2": u2}
 
 
-def derive(method: str, counts, kinetic_only: bool = False, rotary: bool = False) -> DerivedSystem:
+def derive(method: str, counts, kinetic_only: bool = False, features: Features = NO_FEATURES) -> DerivedSystem:
     """Derive M and f for ``method`` at mode counts (mu1, mu2, nu1, nu2); nu1, nu2 matter only for the mixed
     methods. With ``kinetic_only``, f holds the inertial terms alone (V = 0): the quadrature form adds the strain
     energy from the pointwise functions of ``pointwise`` (and ``exact``, whose strain energy is not a polynomial,
-    exists only so). ``rotary`` adds a tip body's rotary inertia to T (:func:`kinetic_energy`)."""
+    exists only so). ``features`` (contract.FEATURES) adds terms beyond the paper's: ``tip_inertia``, a tip
+    body's rotary inertia in T (:func:`kinetic_energy`)."""
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
     if method == "exact" and not kinetic_only:
@@ -302,7 +305,8 @@ def derive(method: str, counts, kinetic_only: bool = False, rotary: bool = False
     mu1, mu2, nu1, nu2 = as_counts(counts)
     start = time.perf_counter()
     c = coordinates(mu1, mu2)
-    T = kinetic_energy(method, c, rotary)
+    features = as_features(features)
+    T = kinetic_energy(method, c, "tip_inertia" in features)
     se = StrainEnergy(SPoly(), [SPoly() for _ in c.q], [], {}) if kinetic_only else strain_energy(method, c, nu1, nu2)
     M, f_poly = _lagrange(T, se.Q, c)
     inputs = _names(INPUTS)
@@ -329,5 +333,5 @@ def derive(method: str, counts, kinetic_only: bool = False, rotary: bool = False
         aux_poly=se.aux,
         seconds=time.perf_counter() - start,
         kinetic_only=kinetic_only,
-        rotary=rotary,
+        features=features,
     )

@@ -104,7 +104,7 @@ def test_the_tip_mass_is_a_point_weight_in_the_mass_integrals():
 
 @pytest.mark.parametrize("method", ["mixed", "nnc", "hdv", "cl"])
 def test_the_rotary_inertia_terms_pass_the_symbolic_checks(method):
-    """derive(..., rotary=True) against the hand form with its -omega3_dot Jt2 term (exactly) and against
+    """derive(..., features={"tip_inertia"}) against the hand form with its -omega3_dot Jt2 term (exactly) and against
     LagrangesMethod on the same T and V; the hand form without the term differs."""
     import sympy as sp
 
@@ -114,6 +114,6 @@ def test_the_rotary_inertia_terms_pass_the_symbolic_checks(method):
 
     assert compare_exact(method, (2, 2, 2, 2), rotary=True).ok
     assert compare_lagranges_method(method, (1, 1, 1, 1), rotary=True).ok
-    system = derive(method, (2, 2, 2, 2), rotary=True)
+    system = derive(method, (2, 2, 2, 2), features={"tip_inertia"})
     plain = hand_equations(method, system.counts if method == "mixed" else (2, 2, 0, 0))
     assert any(sp.expand(a - b) != 0 for a, b in zip(system.substituted_f(), plain))

@@ -13,11 +13,25 @@ from typing import Callable
 
 import numpy as np
 
-from ..contract import FUNCTIONS, ArraySizes, array_sizes, build_seconds
+from ..contract import FUNCTIONS, ArraySizes, array_sizes, build_seconds, check_fits
 from . import build
 from .abi import ADDRESS, address, c_function, check
 
 FUNCTION_NAMES = ("rhs", "jac", "out", "energy")
+
+
+@dataclass(frozen=True)
+class BoundKernel:
+    """A kernel's functions with one scene's parameter array and motion inputs u(t) bound
+    (:meth:`RuntimeKernel.bind`): each is called as ``f(t, y)`` and returns a new array, as scipy's ``solve_ivp``
+    calls them; ``jac`` returns the states x states matrix d ydot / d y."""
+
+    rhs: Callable[[float, np.ndarray], np.ndarray]
+    jac: Callable[[float, np.ndarray], np.ndarray]
+    out: Callable[[float, np.ndarray], np.ndarray]
+    energy: Callable[[float, np.ndarray], np.ndarray]
+    #: the parameter array bound (read-only)
+    par: np.ndarray = field(repr=False)
 
 
 @dataclass
@@ -52,6 +66,33 @@ class RuntimeKernel:
     @property
     def name(self) -> str:
         return str(self.meta["kernel"])
+
+    def bind(self, scene) -> BoundKernel:
+        """The kernel's functions as ``f(t, y)`` for ``scene``: its parameter array
+        (``params.parameter_values``) and its motion's inputs u(t) bound, so nobody builds ``par`` by hand.
+        InputError where the kernel cannot run the scene (``contract.check_fits``: specialised to another
+        scene, or derived without a feature the scene needs)."""
+        from .params import parameter_values
+
+        check_fits(self.meta, scene)
+        par = parameter_values(self.meta, scene)
+        par.flags.writeable = False
+        inputs, n = scene.motion.inputs, self.states
+        rhs, jac, out, energy = self.rhs, self.jac, self.out, self.energy
+
+        def bound_rhs(t: float, y: np.ndarray) -> np.ndarray:
+            return rhs(y, inputs(t), par)
+
+        def bound_jac(t: float, y: np.ndarray) -> np.ndarray:
+            return jac(y, inputs(t), par).reshape(n, n)
+
+        def bound_out(t: float, y: np.ndarray) -> np.ndarray:
+            return out(y, inputs(t), par)
+
+        def bound_energy(t: float, y: np.ndarray) -> np.ndarray:
+            return energy(y, inputs(t), par)
+
+        return BoundKernel(bound_rhs, bound_jac, bound_out, bound_energy, par)
 
 
 def _checked(sizes: ArraySizes, fname: str, f: Callable, c: bool) -> Callable:

@@ -6,7 +6,7 @@ names the argument and the length the kernel takes, on both backends (one check 
 functions convert nothing (a copy per call would cost as much as the call, and a copied ``out`` would hide the
 results); the compiled loops, called once per run, convert a list or another float type but check the lengths.
 
-The new names (``array_sizes``, ``LOOPS`` with sizes) are imported inside the tests that need them, so
+The new names (``array_sizes``, ``bind``, ``LOOPS`` with sizes) are imported inside the tests that need them, so
 the others run, and fail, on the code before the checks.
 """
 from __future__ import annotations
@@ -218,3 +218,53 @@ def test_the_batch_refuses_a_slope_table_of_another_shape(cantilever):
                                          rf"{D.shape[0]} x 4 entries"):
         run_batch(k, [Job(**job, slopes=D), Job(**job, slopes=np.ascontiguousarray(D[:, :4]))], "native",
                   1e-6, 1e-9)
+
+
+# --- kernel.bind ---------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_bind_gives_the_raw_calls_with_the_scenes_parameters_and_motion(cantilever, backend):
+    k = api.kernel("mixed", COUNTS, backend=backend)
+    bound = k.bind(cantilever)
+    par = parameter_values(k.meta, cantilever)
+    y = _state(STATES)
+    for t in (0.0, 3.7, 20.0):
+        u = cantilever.motion.inputs(t)
+        assert np.array_equal(bound.rhs(t, y), k.rhs(y, u, par))
+        assert np.array_equal(bound.jac(t, y), k.jac(y, u, par).reshape(STATES, STATES))
+        assert np.array_equal(bound.out(t, y), k.out(y, u, par))
+        assert np.array_equal(bound.energy(t, y), k.energy(y, u, par))
+    assert np.array_equal(bound.par, par) and not bound.par.flags.writeable
+    with pytest.raises(InputError, match="^y: "):
+        bound.rhs(0.0, np.zeros(3))
+
+
+def test_solve_ivp_with_a_bound_kernel_reproduces_simulate(cantilever):
+    """scipy's Radau on kernel.bind(scene) against pipeline.simulate's compiled Radau loop, 6 s of the spin-up:
+    the same trajectory to the tolerances' accuracy."""
+    from scipy.integrate import solve_ivp
+
+    k = api.kernel("mixed", COUNTS, backend="c")
+    bound = k.bind(cantilever)
+    res = api.simulate(cantilever, kernel=k, t_end=6.0, dt_out=0.1, rtol=1e-10, atol=1e-12)
+    sol = solve_ivp(bound.rhs, (0.0, 6.0), np.zeros(STATES), method="Radau", jac=bound.jac, t_eval=res.t,
+                    rtol=1e-10, atol=1e-12)
+    assert res.ok and sol.success
+    assert np.max(np.abs(res.u2)) > 0.05  # the beam has deflected: the comparison is not vacuous
+    rows = np.ascontiguousarray(sol.y.T)  # the kernel takes contiguous rows (sol.y.T's are strided views)
+    for part in (slice(0, STATES // 2), slice(STATES // 2, STATES)):  # q, then qdot (measured: 4e-13, 3e-10)
+        assert np.max(np.abs(rows[:, part] - res.states[:, part])) < 1e-8 * np.max(np.abs(res.states[:, part]))
+    u2 = np.array([bound.out(t, y)[1] for t, y in zip(sol.t, rows)])
+    assert np.max(np.abs(u2 - res.u2)) < 1e-8 * np.max(np.abs(res.u2))
+
+
+def test_bind_refuses_a_scene_the_kernel_does_not_fit(cantilever):
+    from generator.model.scene import scene_from_dict
+
+    special = api.kernel("mixed", COUNTS, scene=cantilever, specialize=True, backend="numpy")
+    with pytest.raises(InputError, match="^kernel: .* is specialised to the scene"):
+        special.bind(builtin("simply-supported"))
+    assert special.bind(cantilever).par.size == 0  # its own scene: everything folded in
+    tip = scene_from_dict({"name": "tip", "tip": {"mass": 2.4, "inertia": 12.0}})
+    with pytest.raises(InputError, match=r"^kernel: mixed_5_5_5_5 was derived without tip_inertia, which the "
+                                         r"scene tip needs"):
+        api.kernel("mixed", COUNTS, backend="numpy").bind(tip)

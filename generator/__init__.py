@@ -24,7 +24,7 @@ __all__ = ["load_scene", "derive", "generate", "load", "simulate", "write_csv", 
 
 
 def __getattr__(name: str):
-    if name in ("InputError", "BeamgenWarning", "KernelNotFound"):
+    if name in ("InputError", "BeamgenWarning"):
         from . import errors
 
         return getattr(errors, name)

@@ -9,10 +9,6 @@ class InputError(Exception):
     """Bad user input (scene file, option, mode count). str(e) is ONE line naming the field and the problem."""
 
 
-class KernelNotFound(LookupError):
-    """No valid copy of a kernel in generated/ or the source cache (the API then generates it)."""
-
-
 class BeamgenWarning(UserWarning):
     """Something the user should know that does not stop the work (a damaged file regenerated, a nearly
     dependent strain basis, a fallback from C to numpy)."""

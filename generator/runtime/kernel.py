@@ -6,7 +6,6 @@ convention of ``abi``, or the numpy source executed as a module. The kernel cont
 """
 from __future__ import annotations
 
-import ctypes
 import importlib.util
 from dataclasses import dataclass, field
 from typing import Callable
@@ -160,10 +159,3 @@ def load(meta: dict, sources: dict[str, str], backend: str = "c") -> RuntimeKern
     if backend == "c":
         return _load_c(meta, sources["c"])
     raise ValueError(f"unknown backend {backend!r}")
-
-
-def library_of(kernel: RuntimeKernel) -> ctypes.CDLL:
-    """The shared library of a C kernel (ValueError for a numpy kernel)."""
-    if kernel.backend != "c" or kernel.library is None:
-        raise ValueError(f"kernel {kernel.name} is a {kernel.backend} kernel: it has no compiled time loops")
-    return kernel.library

@@ -6,9 +6,9 @@ with (naive nonlinear Cartesian, hybrid deformation variables, conventional line
 The public API (``generator.api``; the README has a worked example)::
 
     load_scene(name_or_path)          a built-in or TOML scene
-    derive(method, counts)            the symbolic equations of motion
+    derive(method, counts)            the symbolic equations of motion (features=: terms beyond the paper's)
     generate(system, scene=None)      C and numpy source plus metadata
-    load(code, backend="c")           a callable kernel
+    load(code, backend="c")           a callable kernel; kernel.bind(scene) gives its rhs(t, y), jac(t, y)
     simulate(scene, method=..., ...)  a run: t, u1, u2, states, stats, ok, message
     write_csv(result, path_or_stream) the run as the CSV that ``simulate`` writes
     frequencies(scene, omega=...)     natural frequencies about the steady state

@@ -1,5 +1,5 @@
-"""The names a user picks from: methods, kernel forms, backends and integrators, and the one check of them;
-the run options' defaults; and the name the program was invoked by.
+"""The names a user picks from: methods, kernel forms, backends and integrators, and the check of them (by
+generator/checks.py's one check of a name); the run options' defaults; and the name the program was invoked by.
 
 No SymPy or numpy here: the command line, the API and the run path all read these lists.
 """
@@ -8,7 +8,7 @@ from __future__ import annotations
 import os
 import sys
 
-from .errors import InputError
+from .checks import choice
 
 #: The modelling methods. mixed: the paper's proposed mixed-variable method (Eqs. 11-28); nnc: naive
 #: nonlinear Cartesian; hdv: hybrid deformation variables; cl: conventional linear (docs/physics.md §2);
@@ -64,8 +64,4 @@ def program() -> str:
 def check_choice(kind: str, value: object, field: str | None = None) -> str:
     """``value`` if it is one of the known names of ``kind`` (method, form, backend, integrator), else an
     InputError naming ``field`` (default: the kind) and the known names."""
-    known = _CHOICES[kind]
-    if not isinstance(value, str) or value not in known:
-        shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
-        raise InputError(f"{field or kind}: unknown {kind} {shown} (known: {', '.join(known)})")
-    return value
+    return choice(field or kind, value, _CHOICES[kind], kind)

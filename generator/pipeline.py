@@ -202,16 +202,15 @@ def frequencies(scene, *, omega, method: str = "mixed", counts=None, count: int 
     """Natural frequencies about the steady state at each constant spin rate in ``omega`` (rad/s): the dict
     of ``python -m generator frequencies --json`` (omega, gamma, frequencies, lambda, ...)."""
     from .analysis.frequencies import kernel_dynamics, results_dict, spectra
+    from .checks import positive_integer, spin_rates
     from .model.scene import counts_from, with_counts
 
     scene = _scene(scene)
     check_choice("method", method)
     if counts is not None:
         scene = with_counts(scene, counts_from(counts))
-    if count is not None and (isinstance(count, bool) or not isinstance(count, int) or count < 1):
-        raise InputError(f"count: must be a positive integer, got {count!r}")
-    omegas = [float(w) for w in ([omega] if isinstance(omega, (int, float)) else omega)]
-    if not omegas or any(not 0 <= w <= 1e4 for w in omegas):
-        raise InputError(f"omega: each spin rate must lie in [0, 1e4] rad/s, got {omega!r}")
+    if count is not None:
+        positive_integer("count", count)
+    omegas = spin_rates("omega", omega)
     dyn = kernel_dynamics(kernel_for_run(scene, method, backend=backend, specialize=False), scene)
     return results_dict(scene, method, scene.counts.as_tuple(), spectra(dyn, omegas, scene.beam.L), count, dyn)

@@ -1,6 +1,6 @@
 """The import rules of the pipeline's layers, read statically from every module's source (``ast``).
 
-    base (errors, names, contract, files, timing, formatting, paths, progress, version)
+    base (errors, checks, names, contract, files, timing, formatting, paths, progress, version)
       <- model <- symbolic <- codegen
       <- model <- runtime <- analysis
     pipeline (kernels on demand: runtime first, codegen on a miss) <- studies <- api <- cli
@@ -16,7 +16,7 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "generator"
 
-BASE = {"errors", "names", "contract", "files", "timing", "formatting", "paths", "progress", "version"}
+BASE = {"errors", "checks", "names", "contract", "files", "timing", "formatting", "paths", "progress", "version"}
 ALLOWED: dict[str, set[str]] = {
     "base": {"base"},
     "model": {"base", "model"},

@@ -2,25 +2,23 @@
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
+from ..checks import MAX_SPIN_RATE, compact, positive_integer, spin_rates
 from ..errors import InputError
 from .options import (EXIT_OK, add_backend, add_figure_format, add_method, add_modes, add_scene, command,
                       figure_formats, log)
 
 
 def _omegas(text: str) -> list[float]:
+    parts = text.split(",")
     values = []
-    for part in text.split(","):
+    for part in parts:
         try:
-            w = float(part)
+            values.append(float(part))
         except ValueError:
             raise InputError(f"--omega: expected comma-separated numbers, got {part.strip()!r}") from None
-        if not math.isfinite(w) or w < 0 or w > 1e4:
-            raise InputError(f"--omega: each spin rate must lie in [0, 1e4] rad/s, got {part.strip()!r}")
-        values.append(w)
-    return values
+    return spin_rates("--omega", values, parts)
 
 
 def add(sub) -> None:
@@ -30,8 +28,8 @@ def add(sub) -> None:
                                  "or the Campbell diagrams (--campbell).")
     add_scene(parser, "not needed with --campbell alone")
     parser.add_argument("--omega", metavar="W1,W2,...",
-                        help="constant spin rates in rad/s, each in [0, 1e4] (needed unless --critical or "
-                             "--campbell alone)")
+                        help=f"constant spin rates in rad/s, each in [0, {compact(MAX_SPIN_RATE)}] (needed unless --critical "
+                             "or --campbell alone)")
     add_method(parser)
     add_modes(parser)
     parser.add_argument("--count", type=int, default=None, metavar="K",
@@ -67,8 +65,8 @@ def main(args) -> int:
         raise InputError("frequencies: give SCENE (or --campbell DIR)")
     if args.omega is None and not args.critical:
         raise InputError("frequencies: give --omega W1,W2,... (rad/s)")
-    if args.count is not None and args.count < 1:
-        raise InputError(f"--count: must be a positive integer, got {args.count}")
+    if args.count is not None:
+        positive_integer("--count", args.count)
     if args.json and not Path(args.json).resolve().parent.is_dir():
         raise InputError(f"--json: directory {str(Path(args.json).parent)!r} does not exist")
     scene = load_scene(args.scene)

@@ -3,10 +3,10 @@ log line."""
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import textwrap
 
+from ..checks import option_number
 from ..errors import InputError
 from ..names import check_choice, choices
 
@@ -99,29 +99,14 @@ def command(sub, name: str, summary: str, **kwargs) -> Parser:
     return sub.add_parser(name, help=summary, **kwargs)
 
 
-def number(name: str):
-    """An option type: a finite number (checked further by the run's validation)."""
+def positive_float(name: str):
+    """An option type: a finite positive number (checks.option_number, quoting the text as typed)."""
     def parse(text: str) -> float:
         try:
             value = float(text)
         except ValueError:
             raise InputError(f"{name}: expected a number, got {text!r}") from None
-        if not math.isfinite(value):
-            raise InputError(f"{name}: must be a finite number, got {text!r}")
-        return value
-
-    return parse
-
-
-def positive_float(name: str):
-    """An option type: a finite positive number."""
-    parse_number = number(name)
-
-    def parse(text: str) -> float:
-        value = parse_number(text)
-        if value <= 0:
-            raise InputError(f"{name}: must be a finite positive number, got {text!r}")
-        return value
+        return option_number(name, value, shown=repr(text))
 
     return parse
 

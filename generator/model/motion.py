@@ -24,6 +24,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..checks import choice, finite, non_negative, number, pair, show
 from ..errors import InputError
 
 PROFILES: tuple[str, ...] = ("spin-up", "constant", "spin-down", "harmonic", "table")
@@ -33,7 +34,6 @@ N_INPUTS = 6
 #: The program format (beamgen_motion.h: BEAMGEN_MOTION_FORMAT) and its limits per segment.
 FORMAT = 2
 MAX_POLY, MAX_TRIG = 8, 4
-_HEADER = 8  # format, length, gx, gy, offsets of theta, X, Y, hub radius
 
 
 @dataclass(frozen=True)
@@ -277,31 +277,13 @@ def table_channel(t: tuple[float, ...], x: tuple[float, ...]) -> tuple[Segment, 
             + (Segment(t[-1], t[-1], (x[-1],)),))
 
 
-#: Largest magnitude of any number in a scene (generator/model/scene.py takes it from here)
-MAX_MAGNITUDE = 1e15
-
-
-def _finite(field: str, value, need: str = "a finite number", ok=lambda v: True) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or not ok(value):
-        raise InputError(f"{field} must be {need}, got {value!r:.60}")
-    if abs(value) > MAX_MAGNITUDE:
-        raise InputError(f"{field} must be {need} of magnitude at most {MAX_MAGNITUDE:g}, got {value!r:.60}")
-    return float(value)
-
-
-def pair(field: str, value) -> tuple[float, float]:
-    """A validated pair [x, y] of finite numbers, as a tuple of floats (InputError naming ``field``)."""
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise InputError(f"{field} must be a pair [x, y] of numbers, got {value!r:.60}")
-    return (_finite(f"{field}[0]", value[0]), _finite(f"{field}[1]", value[1]))
-
-
 def _check_table(field: str, rows, width: int) -> None:
+    """The rows of a table built by the API (a scene file's are checked as read: scene.read_table)."""
     if not isinstance(rows, tuple) or len(rows) < 2:
-        raise InputError(f"{field} must hold at least 2 rows, got {len(rows) if isinstance(rows, tuple) else rows!r:.60}")
+        raise InputError(f"{field} must hold at least 2 rows, got {len(rows) if isinstance(rows, tuple) else show(rows)}")
     for k, row in enumerate(rows):
         if len(row) != width or not all(isinstance(v, float) and math.isfinite(v) for v in row):
-            raise InputError(f"{field} row {k + 1} must be {width} finite numbers, got {row!r:.60}")
+            raise InputError(f"{field} row {k + 1} must be {width} finite numbers, got {show(row)}")
         if k and not row[0] > rows[k - 1][0]:
             raise InputError(f"{field} row {k + 1}: t must increase, got {row[0]!r} after {rows[k - 1][0]!r}")
 
@@ -330,10 +312,9 @@ class Base:
         object.__setattr__(self, "amplitude", pair("base.amplitude", self.amplitude))
         if self.profile is None:
             return
-        if self.profile not in BASE_PROFILES:
-            raise InputError(f"base.profile must be one of {', '.join(BASE_PROFILES)}, got {self.profile!r:.60}")
+        choice("base.profile", self.profile, BASE_PROFILES)
         if self.profile == "harmonic":
-            _finite("base.frequency", self.frequency, "a finite number > 0", lambda v: v > 0)
+            number("base.frequency", self.frequency, "a finite number > 0", lambda v: v > 0)
         else:
             _check_table(f"base.file {self.file}".rstrip(), self.table, 3)
 
@@ -375,25 +356,18 @@ class Motion:
     hub_radius: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.profile not in PROFILES:
-            raise InputError(
-                f"motion.profile must be one of {', '.join(PROFILES)}, got {str(self.profile)!r:.60}"
-            )
-        for field, value, low_ok in (("Omega_s", self.Omega_s, True), ("T_s", self.T_s, False)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise InputError(f"motion.{field} must be a finite number, got {value!r:.60}")
-            if value < 0 or (value == 0 and not low_ok):
-                need = ">= 0" if low_ok else "> 0"
-                raise InputError(f"motion.{field} must be {need}, got {value!r}")
+        choice("motion.profile", self.profile, PROFILES)
+        number("motion.Omega_s", self.Omega_s, "a finite number >= 0", lambda v: v >= 0)
+        number("motion.T_s", self.T_s, "a finite number > 0", lambda v: v > 0)
         if self.profile == "harmonic":
-            _finite("motion.Omega_0", self.Omega_0)
-            _finite("motion.amplitude", self.amplitude)
-            _finite("motion.frequency", self.frequency, "a finite number > 0", lambda v: v > 0)
+            finite("motion.Omega_0", self.Omega_0)
+            finite("motion.amplitude", self.amplitude)
+            number("motion.frequency", self.frequency, "a finite number > 0", lambda v: v > 0)
         if self.profile == "table":
             _check_table(f"motion.file {self.file}".rstrip(), self.table, 2)
         if self.base is not None and not isinstance(self.base, Base):
             raise InputError(f"motion.base must be a Base, got {type(self.base).__name__}")
-        _finite("beam.hub_radius", self.hub_radius, "a finite number >= 0", lambda v: 0 <= v <= 1e15)
+        non_negative("beam.hub_radius", self.hub_radius)
 
     @property
     def uses_omega_dot(self) -> bool:

@@ -9,10 +9,11 @@ reads it, nothing is evaluated. Keys left out take the values of the built-in sc
 Every problem raises :class:`generator.errors.InputError` whose message is one line naming the file and
 the field in dotted form, e.g. ``scene.toml: beam.E must be a finite positive number, got -1.0``.
 
-Limits: each mode count lies in ``COUNT_RANGE = (1, 40)`` (inclusive; nu2 <= mu2 is not required);
-numbers must be finite with magnitude at most ``MAX_MAGNITUDE = 1e15``; ``run.t_end`` at most
-``MAX_T_END = 1e6`` s; names match ``NAME_PATTERN`` (1-64 characters of ``[A-Za-z0-9_.-]``, not starting
-with ``.`` or ``-``), since they may appear in file names and C comments.
+Limits (generator/checks.py, docs/cli.md): each mode count lies in ``COUNT_RANGE = (1, 40)``; numbers must be
+finite with magnitude at most ``MAX_MAGNITUDE = 1e15``; ``run.t_end`` at most ``MAX_T_END = 1e6`` s; a scene file
+and a table file at most ``MAX_FILE_BYTES``, a table at most ``MAX_TABLE_ROWS`` rows; names match
+``NAME_PATTERN`` (1-64 characters of ``[A-Za-z0-9_.-]``, not starting with ``.`` or ``-``), since they may appear
+in file names and C comments.
 """
 
 from __future__ import annotations
@@ -20,12 +21,12 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
-from generator.errors import InputError
+from ..checks import (MAX_MAGNITUDE, MAX_T_END, MAX_TABLE_ROWS, choice, counts as check_counts,
+                      finite, non_negative, path_label, positive, read_text, read_toml, show, type_name)
+from ..errors import InputError
 from .modes import (
     BENDING_FAMILIES,
     ROD_FAMILIES,
@@ -35,16 +36,10 @@ from .modes import (
     check_strain_basis,
     default_strain_bases,
 )
-from .motion import BASE_PROFILES, MAX_MAGNITUDE, PROFILES, Base, Motion
+from .motion import BASE_PROFILES, PROFILES, Base, Motion
 from .section import Section, section_from
 
-COUNT_RANGE: tuple[int, int] = (1, 40)
-MAX_T_END = 1e6
-MAX_FILE_BYTES = 1_000_000
-#: Rows of a table file (a spin history or a base path) at most
-MAX_TABLE_ROWS = 100_000
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}")
-COUNT_NAMES: tuple[str, ...] = ("mu1", "mu2", "nu1", "nu2")
 
 SCHEMA: dict[str, tuple[str, ...] | None] = {
     "name": None,
@@ -62,68 +57,13 @@ SCHEMA: dict[str, tuple[str, ...] | None] = {
 
 
 # ---------------------------------------------------------------------------------------------- checks
-def _show(value: object) -> str:
-    """A short, single-line rendering of a user value for an error message."""
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _type_name(value: object) -> str:
-    names = {bool: "boolean", int: "integer", float: "float", str: "string", list: "array", dict: "table"}
-    return names.get(type(value), type(value).__name__)
-
-
-def _number(field: str, value: object, need: str, ok: Callable[[float], bool], maximum: float = MAX_MAGNITUDE) -> float:
-    """``value`` as float if it is a finite int/float (not bool) with |value| <= maximum and ok(value)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(f"{field} must be {need}, got {_show(value)} ({_type_name(value)})")
-    if isinstance(value, float) and not math.isfinite(value):
-        raise InputError(f"{field} must be {need}, got {_show(value)}")
-    if abs(value) > maximum:
-        raise InputError(f"{field} must be {need} of at most {maximum:g}, got {_show(value)}")
-    if not ok(value):
-        raise InputError(f"{field} must be {need}, got {_show(value)}")
-    return float(value)
-
-
-def positive(field: str, value: object, maximum: float = MAX_MAGNITUDE) -> float:
-    """A finite number > 0 and <= maximum, as float."""
-    return _number(field, value, "a finite positive number", lambda v: v > 0, maximum)
-
-
-def non_negative(field: str, value: object, maximum: float = MAX_MAGNITUDE) -> float:
-    """A finite number >= 0 and <= maximum, as float."""
-    return _number(field, value, "a finite number >= 0", lambda v: v >= 0, maximum)
-
-
-def _choice(field: str, value: object, allowed: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in allowed:
-        raise InputError(f"{field} must be one of {', '.join(allowed)}, got {_show(value)}")
-    return value
-
-
 def _check_name(value: object) -> str:
     if not isinstance(value, str) or NAME_PATTERN.fullmatch(value) is None:
         raise InputError(
             "name must be 1-64 characters of A-Z a-z 0-9 _ . - (not starting with . or -), "
-            f"got {_show(value)}"
+            f"got {show(value)}"
         )
     return value
-
-
-def _check_counts(field: str, values: object) -> tuple[int, int, int, int]:
-    """Four counts in 1..40, whether they come from a scene file, the API or the command line (one wording)."""
-    if not isinstance(values, (list, tuple)) or len(values) != 4:
-        if isinstance(values, (list, tuple)):
-            shown, size = _show(list(values)), f"{len(values)} item{'' if len(values) == 1 else 's'}"
-        else:
-            shown, size = _show(values), _type_name(values)
-        raise InputError(f"{field} must be 4 integers mu1, mu2, nu1, nu2, got {shown} ({size})")
-    low, high = COUNT_RANGE
-    for k, (label, c) in enumerate(zip(COUNT_NAMES, values)):
-        if isinstance(c, bool) or not isinstance(c, int) or not low <= c <= high:
-            raise InputError(f"{field}[{k}] ({label}) must be an integer from {low} to {high}, got {_show(c)}")
-    return tuple(int(c) for c in values)  # type: ignore[return-value]
 
 
 # ----------------------------------------------------------------------------------------- dataclasses
@@ -159,7 +99,7 @@ class Tip:
         non_negative("tip.mass", self.mass)
         non_negative("tip.inertia", self.inertia)
         if self.x is not None:
-            _number("tip.x", self.x, "a finite number", lambda v: True)
+            finite("tip.x", self.x)
 
 
 @dataclass(frozen=True)
@@ -172,7 +112,7 @@ class Counts:
     nu2: int
 
     def __post_init__(self) -> None:
-        _check_counts("modes.counts", list(self.as_tuple()))
+        check_counts("modes.counts", list(self.as_tuple()))
 
     def as_tuple(self) -> tuple[int, int, int, int]:
         return (self.mu1, self.mu2, self.nu1, self.nu2)
@@ -216,23 +156,23 @@ class Scene:
         _check_name(self.name)
         for field, cls in (("beam", Beam), ("motion", Motion), ("counts", Counts)):
             if not isinstance(getattr(self, field), cls):
-                raise InputError(f"{field} must be a {cls.__name__}, got {_type_name(getattr(self, field))}")
-        _choice("supports.kind", self.supports, SUPPORT_KINDS)
+                raise InputError(f"{field} must be a {cls.__name__}, got {type_name(getattr(self, field))}")
+        choice("supports.kind", self.supports, SUPPORT_KINDS)
         check_strain_basis(self.strain_basis1, 1, "modes.strain_basis1")
         check_strain_basis(self.strain_basis2, 2, "modes.strain_basis2")
-        x = _number("output.x", self.output_x, "a finite number", lambda v: True)
+        x = finite("output.x", self.output_x)
         if not 0.0 <= x <= self.beam.L:
-            raise InputError(f"output.x must lie in [0, L] = [0, {self.beam.L:g}], got {_show(self.output_x)}")
+            raise InputError(f"output.x must lie in [0, L] = [0, {self.beam.L:g}], got {show(self.output_x)}")
         positive("run.t_end", self.t_end, MAX_T_END)
         for field, value, allowed in (("modes.axial", self.axial_modes, ROD_FAMILIES),
                                       ("modes.bending", self.bending_modes, BENDING_FAMILIES)):
             if value is not None:
-                _choice(field, value, allowed)
+                choice(field, value, allowed)
         if self.tip is not None:
             if not isinstance(self.tip, Tip):
-                raise InputError(f"tip must be a Tip, got {_type_name(self.tip)}")
+                raise InputError(f"tip must be a Tip, got {type_name(self.tip)}")
             if not 0.0 <= self.tip_x <= self.beam.L:
-                raise InputError(f"tip.x must lie in [0, L] = [0, {self.beam.L:g}], got {_show(self.tip.x)}")
+                raise InputError(f"tip.x must lie in [0, L] = [0, {self.beam.L:g}], got {show(self.tip.x)}")
 
     @property
     def tip_x(self) -> float:
@@ -313,7 +253,7 @@ def builtin(name: str) -> Scene:
     try:
         return _BUILTINS[name]
     except (KeyError, TypeError):
-        raise InputError(f"unknown built-in scene {_show(name)} (known: {', '.join(_BUILTINS)})") from None
+        raise InputError(f"unknown built-in scene {show(name)} (known: {', '.join(_BUILTINS)})") from None
 
 
 # ------------------------------------------------------------------------------------------ TOML files
@@ -330,7 +270,7 @@ def _count_item(text: str) -> int | float | str:
 def parse_counts(text: str, field: str = "--modes") -> Counts:
     """``"MU1,MU2,NU1,NU2"`` (a command-line option) as validated Counts."""
     items = [_count_item(p) for p in text.split(",")] if isinstance(text, str) else text
-    return Counts(*_check_counts(field, items))
+    return Counts(*check_counts(field, items))
 
 
 def counts_from(value, field: str = "counts") -> Counts:
@@ -340,26 +280,26 @@ def counts_from(value, field: str = "counts") -> Counts:
         return value
     if isinstance(value, str):
         return parse_counts(value, field)
-    return Counts(*_check_counts(field, list(value) if isinstance(value, (list, tuple)) else value))
+    return Counts(*check_counts(field, list(value) if isinstance(value, (list, tuple)) else value))
 
 
 def _table(data: dict, section: str) -> dict:
     value = data.get(section, {})
     if not isinstance(value, dict):
-        raise InputError(f"{section} must be a table ([{section}]), got {_show(value)} ({_type_name(value)})")
+        raise InputError(f"{section} must be a table ([{section}]), got {show(value)} ({type_name(value)})")
     return value
 
 
 def _check_keys(data: dict) -> None:
     for key, value in data.items():
         if key not in SCHEMA:
-            raise InputError(f"unknown key {_show(key)} (known: {', '.join(SCHEMA)})")
+            raise InputError(f"unknown key {show(key)} (known: {', '.join(SCHEMA)})")
         known = SCHEMA[key]
         if known is None:
             continue
         for sub in _table(data, key):
             if sub not in known:
-                raise InputError(f"unknown key {_show(f'{key}.{sub}')} (known: {', '.join(known)})")
+                raise InputError(f"unknown key {show(f'{key}.{sub}')} (known: {', '.join(known)})")
 
 
 def read_table(path: Path, columns: tuple[str, ...], field: str) -> tuple[tuple[float, ...], ...]:
@@ -368,16 +308,8 @@ def read_table(path: Path, columns: tuple[str, ...], field: str) -> tuple[tuple[
     The file is data: comma-separated numbers, one row per line; blank lines and lines starting with ``#`` are
     skipped, and so is a first line that names the columns. Every problem is an InputError naming ``field``, the
     file and the line."""
-    label = f"{field} {_label(path)}"
-    if not path.is_file():
-        raise InputError(f"{label}: no such table file")
-    raw = path.read_bytes()[:MAX_FILE_BYTES + 1]
-    if len(raw) > MAX_FILE_BYTES:
-        raise InputError(f"{label}: too large for a table file (over {MAX_FILE_BYTES} bytes)")
-    try:
-        text = raw.decode("utf-8").removeprefix("\ufeff")
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{label}: not UTF-8 text (bad byte at offset {exc.start})") from None
+    label = f"{field} {path_label(path)}"
+    text = read_text(path, label, "table file")
     rows: list[tuple[float, ...]] = []
     for number, line in enumerate(text.splitlines(), start=1):
         line = line.strip()
@@ -390,7 +322,7 @@ def read_table(path: Path, columns: tuple[str, ...], field: str) -> tuple[tuple[
             if not rows and all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_ ]*", c) for c in cells):
                 continue  # a header line naming the columns
             raise InputError(f"{label} line {number}: expected {len(columns)} numbers ({', '.join(columns)}), "
-                             f"got {_show(line)}") from None
+                             f"got {show(line)}") from None
         if len(values) != len(columns):
             raise InputError(f"{label} line {number}: expected {len(columns)} numbers ({', '.join(columns)}), "
                              f"got {len(values)}")
@@ -409,14 +341,14 @@ def read_table(path: Path, columns: tuple[str, ...], field: str) -> tuple[tuple[
 def _file(section: str, table: dict, base_dir: Path | None) -> Path:
     value = _required(section, table, "file", "table")
     if not isinstance(value, str) or not value or "\x00" in value:
-        raise InputError(f"{section}.file must name a CSV file (relative to the scene file), got {_show(value)}")
+        raise InputError(f"{section}.file must name a CSV file (relative to the scene file), got {show(value)}")
     path = Path(value)
     return path if path.is_absolute() or base_dir is None else base_dir / path
 
 
 def _required(section: str, table: dict, key: str, profile: str):
     if key not in table:
-        raise InputError(f"{section}.{key} is required with {section}.profile = {_show(profile)}")
+        raise InputError(f"{section}.{key} is required with {section}.profile = {show(profile)}")
     return table[key]
 
 
@@ -424,7 +356,7 @@ def _unused(section: str, table: dict, profile: str, keys: tuple[str, ...]) -> N
     """A key that the chosen profile does not read is an error, not a silent no-op."""
     for key in keys:
         if key in table:
-            raise InputError(f"{section}.{key} is not used by {section}.profile = {_show(profile)}")
+            raise InputError(f"{section}.{key} is not used by {section}.profile = {show(profile)}")
 
 
 def _base(table: dict, base_dir: Path | None) -> Base | None:
@@ -435,7 +367,7 @@ def _base(table: dict, base_dir: Path | None) -> Base | None:
     if profile is None:
         _unused("base", table, "none", ("amplitude", "frequency", "file"))
         return Base(acceleration=acceleration)
-    profile = _choice("base.profile", profile, BASE_PROFILES)
+    profile = choice("base.profile", profile, BASE_PROFILES)
     if profile == "harmonic":
         _unused("base", table, profile, ("file",))
         return Base(acceleration=acceleration, profile=profile,
@@ -448,13 +380,12 @@ def _base(table: dict, base_dir: Path | None) -> Base | None:
 
 
 def _motion(table: dict, base: Scene, hub_radius: float, base_motion: Base | None, base_dir: Path | None) -> Motion:
-    profile = _choice("motion.profile", table.get("profile", base.motion.profile), PROFILES)
+    profile = choice("motion.profile", table.get("profile", base.motion.profile), PROFILES)
     extra: dict = {}
     if profile == "harmonic":
         _unused("motion", table, profile, ("file",))
-        extra = dict(Omega_0=_number("motion.Omega_0", table.get("Omega_0", 0.0), "a finite number", lambda v: True),
-                     amplitude=_number("motion.amplitude", table.get("amplitude", 0.0), "a finite number",
-                                       lambda v: True),
+        extra = dict(Omega_0=finite("motion.Omega_0", table.get("Omega_0", 0.0)),
+                     amplitude=finite("motion.amplitude", table.get("amplitude", 0.0)),
                      frequency=positive("motion.frequency", _required("motion", table, "frequency", profile)))
     elif profile == "table":
         _unused("motion", table, profile, ("Omega_0", "amplitude", "frequency"))
@@ -476,13 +407,13 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     """Validate the parsed TOML ``data`` and fill the keys left out from the built-in of the same supports.
     Table files (``motion.file``, ``base.file``) are read relative to ``base_dir`` (the scene file's folder)."""
     _check_keys(data)
-    supports = _choice("supports.kind", _table(data, "supports").get("kind", "cantilever"), SUPPORT_KINDS)
+    supports = choice("supports.kind", _table(data, "supports").get("kind", "cantilever"), SUPPORT_KINDS)
     base = _BUILTINS[supports]
     beam_t, motion_t, modes_t = _table(data, "beam"), _table(data, "motion"), _table(data, "modes")
     beam = Beam(**{k: positive(f"beam.{k}", beam_t.get(k, getattr(base.beam, k))) for k in Beam.FIELDS})
     hub_radius = non_negative("beam.hub_radius", beam_t.get("hub_radius", 0.0))
     motion = _motion(motion_t, base, hub_radius, _base(_table(data, "base"), base_dir), base_dir)
-    counts = Counts(*_check_counts("modes.counts", modes_t.get("counts", list(base.counts.as_tuple()))))
+    counts = Counts(*check_counts("modes.counts", modes_t.get("counts", list(base.counts.as_tuple()))))
     output_x = _table(data, "output").get("x", default_output_x(supports, beam.L))
     tip = _tip(_table(data, "tip"))
     section_t = _table(data, "section")
@@ -492,9 +423,9 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     axial = modes_t.get("axial")
     bending = modes_t.get("bending")
     if axial is not None:
-        _choice("modes.axial", axial, ROD_FAMILIES)
+        choice("modes.axial", axial, ROD_FAMILIES)
     if bending is not None:
-        _choice("modes.bending", bending, BENDING_FAMILIES)
+        choice("modes.bending", bending, BENDING_FAMILIES)
     bases = default_strain_bases(supports, tip_ratios(supports, beam, tip), axial, bending)
     return Scene(
         name=_check_name(data.get("name", base.name)),
@@ -504,7 +435,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         counts=counts,
         strain_basis1=check_strain_basis(modes_t.get("strain_basis1", bases[0]), 1, "modes.strain_basis1"),
         strain_basis2=check_strain_basis(modes_t.get("strain_basis2", bases[1]), 2, "modes.strain_basis2"),
-        output_x=_number("output.x", output_x, "a finite number", lambda v: True),
+        output_x=finite("output.x", output_x),
         t_end=positive("run.t_end", _table(data, "run").get("t_end", base.t_end), MAX_T_END),
         tip=tip,
         axial_modes=axial,
@@ -519,53 +450,16 @@ def _tip(table: dict) -> Tip | None:
     x = table.get("x")
     return Tip(mass=non_negative("tip.mass", table.get("mass", 0.0)),
                inertia=non_negative("tip.inertia", table.get("inertia", 0.0)),
-               x=None if x is None else _number("tip.x", x, "a finite number", lambda v: True))
-
-
-def _label(path: str | Path) -> str:
-    text = str(path)
-    return text if text.isprintable() else repr(text)
-
-
-def _read_toml(path: Path, label: str) -> dict:
-    if not path.exists():
-        raise InputError(
-            f"{label}: no such scene file, and not a built-in scene (built-ins: {', '.join(_BUILTINS)})"
-        )
-    if path.is_dir():
-        raise InputError(f"{label}: is a directory, not a scene file")
-    try:
-        with path.open("rb") as fh:
-            raw = fh.read(MAX_FILE_BYTES + 1)
-    except OSError as exc:
-        raise InputError(f"{label}: cannot read scene file: {exc.strerror or exc}") from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise InputError(f"{label}: too large for a scene file (over {MAX_FILE_BYTES} bytes)")
-    nul = raw.find(b"\x00")
-    if nul >= 0:
-        raise InputError(f"{label}: binary data (NUL byte at offset {nul}), not a TOML scene file")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{label}: not UTF-8 text (bad byte at offset {exc.start})") from None
-    text = text.removeprefix("\ufeff")
-    if not text.strip():
-        raise InputError(f"{label}: scene file is empty")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{label}: malformed TOML: {' '.join(str(exc).split())}") from None
-    except RecursionError:
-        raise InputError(f"{label}: malformed TOML: nesting too deep") from None
-    if not data:
-        raise InputError(f"{label}: scene file sets no keys (use a built-in name for the defaults)")
-    return data
+               x=None if x is None else finite("tip.x", x))
 
 
 def load_file(path: str | Path) -> Scene:
     """Read and validate the TOML scene file ``path``."""
-    label = _label(path)
-    data = _read_toml(Path(path), label)
+    label = path_label(path)
+    data = read_toml(Path(path), label, "scene file",
+                     f"no such scene file, and not a built-in scene (built-ins: {', '.join(_BUILTINS)})")
+    if not data:
+        raise InputError(f"{label}: scene file sets no keys (use a built-in name for the defaults)")
     try:
         return scene_from_dict(data, Path(path).parent)
     except InputError as exc:

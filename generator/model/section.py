@@ -18,6 +18,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..checks import MAX_MAGNITUDE, is_real, show
 from ..errors import InputError
 
 #: Polynomial sections hold at most this many coefficients (degree 7): the modal rule's 20 points per panel
@@ -126,9 +127,9 @@ def section_from(table: dict, L: float, read_table) -> Section:
         if c is None:
             continue
         if not isinstance(c, list) or not 1 <= len(c) <= MAX_COEFFICIENTS or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in c):
+                is_real(v) and math.isfinite(v) and abs(v) <= MAX_MAGNITUDE for v in c):
             raise InputError(f"section.{key} must be a list of 1 to {MAX_COEFFICIENTS} finite numbers (coefficients "
-                             f"of a polynomial in x/L), got {c!r:.60}")
+                             f"of a polynomial in x/L, each of magnitude at most {MAX_MAGNITUDE:g}), got {show(c)}")
         poly = Piecewise((0.0, 1.0), (tuple(float(v) for v in c),))
         smallest = float(np.min(poly(np.linspace(0.0, 1.0, 2001))))
         if not smallest > 0:

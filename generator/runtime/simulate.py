@@ -19,8 +19,8 @@ from typing import Callable, TextIO
 
 import numpy as np
 
+from ..checks import MAX_ROWS, MAX_T_END, option_at_most, option_number
 from ..errors import InputError
-from ..model.scene import MAX_T_END
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS, check_choice
 from .abi import ADDRESS, address, c_function
 from .integrators import LOOPS
@@ -28,24 +28,10 @@ from .kernel import RuntimeKernel
 from .params import parameter_values
 
 SCIPY_METHODS = {"radau": "Radau", "bdf": "BDF", "lsoda": "LSODA", "rk45": "RK45", "dop853": "DOP853"}
-#: Most output rows a run may write (each row is a few dozen bytes of CSV).
-MAX_ROWS = 10_000_000
 
 #: Field names of the run options, as the API spells them; the command line passes its flag names instead.
 API_FIELDS = {"t_end": "t_end", "dt_out": "dt_out", "rtol": "rtol", "atol": "atol", "integrator": "integrator",
               "max_deflection": "max_deflection"}
-
-
-def _shown(value) -> str:
-    """A value as an error shows it: a number as %g (the command line's 0.0 and the API's 0 alike), else repr."""
-    number = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
-    return f"{value:g}" if number else repr(value)
-
-
-def _positive(field: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
-        raise InputError(f"{field}: must be a finite positive number, got {_shown(value)}")
-    return float(value)
 
 
 def check_run(scene, t_end: float | None = None, dt_out: float = DEFAULT_DT_OUT, rtol: float = DEFAULT_RTOL,
@@ -53,22 +39,21 @@ def check_run(scene, t_end: float | None = None, dt_out: float = DEFAULT_DT_OUT,
               fields: dict[str, str] = API_FIELDS) -> float:
     """Validate the options of a run of ``scene``; returns the end time. Every problem is an InputError naming
     the field as ``fields`` spells it (the API's names by default, the command line's flags from there)."""
-    t_end = scene.t_end if t_end is None else _positive(fields["t_end"], t_end)
-    if t_end > MAX_T_END:
-        raise InputError(f"{fields['t_end']}: must be at most {MAX_T_END:g} s, got {t_end:g}")
-    dt_out = _positive(fields["dt_out"], dt_out)
+    t_end = scene.t_end if t_end is None else option_at_most(fields["t_end"], option_number(fields["t_end"], t_end),
+                                                             MAX_T_END, " s")
+    dt_out = option_number(fields["dt_out"], dt_out)
     if dt_out > t_end:
         raise InputError(f"{fields['dt_out']}: {dt_out:g} s exceeds the end time {t_end:g} s")
     if t_end / dt_out > MAX_ROWS:
         raise InputError(f"{fields['t_end']}: {t_end:g} s at an output step of {dt_out:g} s gives more than "
                          f"{MAX_ROWS:.0e} output rows")
-    if _positive(fields["rtol"], rtol) >= 1:
+    if option_number(fields["rtol"], rtol) >= 1:
         raise InputError(f"{fields['rtol']}: must be below 1, got {rtol:g}")
-    _positive(fields["atol"], atol)
+    option_number(fields["atol"], atol)
     if integrator is not None:
         check_choice("integrator", integrator, fields["integrator"])
     if max_deflection is not None:
-        _positive(fields["max_deflection"], max_deflection)
+        option_number(fields["max_deflection"], max_deflection)
     return t_end
 
 

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from generator.checks import COUNT_RANGE
 from generator.errors import InputError
 from generator.model.motion import Motion
 from generator.model.scene import (
-    COUNT_RANGE,
     Beam,
     Counts,
     builtin,

@@ -13,9 +13,9 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ...checks import MAX_AXIS_VALUES, MAX_POINTS, choice, finite, integer, path_label, read_toml, show
 from ...errors import InputError
-from ...model.scene import (Scene, _number, _read_toml, _show, builtin, builtin_names, scene_from_dict,
-                             scene_to_toml)
+from ...model.scene import Scene, builtin, builtin_names, scene_from_dict, scene_to_toml
 from ...names import METHODS
 
 KINDS = ("grid", "list", "lhs")
@@ -23,7 +23,6 @@ RUN_KEYS = ("rtol", "atol", "integrator", "dt_out", "t_end")
 TOP_KEYS = ("scene", "method", "axes", "sample", "run")
 #: Axes that are not scene fields
 METHOD_AXIS, COUNTS_AXIS = "method", "modes.counts"
-MAX_POINTS = 10_000_000
 
 
 @dataclass
@@ -47,10 +46,6 @@ class SweepSpec:
         return list(self.ranges if self.kind == "lhs" else self.axes)
 
 
-def _finite(field_: str, value) -> float:
-    return _number(field_, value, "a finite number", lambda v: True)
-
-
 def _axis_values(name: str, spec) -> list:
     """The values of one axis: a list, or {start, stop, num} evenly spaced with both ends included."""
     label = f'axes."{name}"'
@@ -61,38 +56,32 @@ def _axis_values(name: str, spec) -> list:
     if isinstance(spec, dict):
         unknown = set(spec) - {"start", "stop", "num"}
         if unknown:
-            raise InputError(f"{label}: unknown key {_show(sorted(unknown)[0])} (known: start, stop, num)")
-        start, stop = _finite(f"{label}.start", spec.get("start")), _finite(f"{label}.stop", spec.get("stop"))
-        num = spec.get("num")
-        if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= 100_000:
-            raise InputError(f"{label}.num must be an integer from 1 to 100000, got {_show(num)}")
+            raise InputError(f"{label}: unknown key {show(sorted(unknown)[0])} (known: start, stop, num)")
+        start, stop = finite(f"{label}.start", spec.get("start")), finite(f"{label}.stop", spec.get("stop"))
+        num = integer(f"{label}.num", spec.get("num"), 1, MAX_AXIS_VALUES)
         return [start] if num == 1 else [start + (stop - start) * k / (num - 1) for k in range(num)]
-    raise InputError(f"{label} must be a list of values or a table {{start, stop, num}}, got {_show(spec)}")
+    raise InputError(f"{label} must be a list of values or a table {{start, stop, num}}, got {show(spec)}")
 
 
 def _base_scene(value, sweep_dir: Path | None) -> tuple[dict, Path | None, str]:
     if not isinstance(value, str) or not value:
         raise InputError(f"scene must name a built-in scene ({', '.join(builtin_names())}) or a TOML scene file, "
-                         f"got {_show(value)}")
+                         f"got {show(value)}")
     if value in builtin_names():
         return tomllib.loads(scene_to_toml(builtin(value))), None, value
     path = Path(value)
     if not path.is_absolute() and sweep_dir is not None:
         path = sweep_dir / path
-    data = _read_toml(path, f"scene {value}")
+    data = read_toml(path, f"scene {value}", "scene file",
+                     f"no such scene file, and not a built-in scene (built-ins: {', '.join(builtin_names())})")
     return data, path.parent, str(data.get("name", path.stem))
 
 
 def read_sweep(path: str | Path) -> SweepSpec:
     """Read and validate the sweep file at ``path`` (InputError on any problem, naming the field)."""
     path = Path(path)
-    label = str(path)
-    if not path.is_file():
-        raise InputError(f"{label}: no such sweep file")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"{label}: malformed TOML: {' '.join(str(exc).split())}") from None
+    label = path_label(path)
+    data = read_toml(path, label, "sweep file")
     try:
         return sweep_from_dict(data, path.parent)
     except InputError as exc:
@@ -102,37 +91,31 @@ def read_sweep(path: str | Path) -> SweepSpec:
 def sweep_from_dict(data: dict, sweep_dir: Path | None = None) -> SweepSpec:
     for key in data:
         if key not in TOP_KEYS:
-            raise InputError(f"unknown key {_show(key)} (known: {', '.join(TOP_KEYS)})")
+            raise InputError(f"unknown key {show(key)} (known: {', '.join(TOP_KEYS)})")
     base, base_dir, base_name = _base_scene(data.get("scene"), sweep_dir)
-    method = data.get("method", "mixed")
-    if method not in METHODS:
-        raise InputError(f"method must be one of {', '.join(METHODS)}, got {_show(method)}")
+    method = choice("method", data.get("method", "mixed"), METHODS)
     axes_t = data.get("axes")
     if not isinstance(axes_t, dict) or not axes_t:
         raise InputError("axes must be a table with at least one axis ([axes] \"motion.Omega_s\" = [...])")
     sample = data.get("sample", {})
     if not isinstance(sample, dict):
-        raise InputError(f"sample must be a table, got {_show(sample)}")
+        raise InputError(f"sample must be a table, got {show(sample)}")
     for key in sample:
         if key not in ("kind", "n", "seed"):
-            raise InputError(f"unknown key {_show('sample.' + key)} (known: sample.kind, sample.n, sample.seed)")
-    kind = sample.get("kind", "grid")
-    if kind not in KINDS:
-        raise InputError(f"sample.kind must be one of {', '.join(KINDS)}, got {_show(kind)}")
+            raise InputError(f"unknown key {show('sample.' + key)} (known: sample.kind, sample.n, sample.seed)")
+    kind = choice("sample.kind", sample.get("kind", "grid"), KINDS)
     spec = SweepSpec(base=base, base_dir=base_dir, base_name=base_name, method=method, axes={}, kind=kind)
     if kind == "lhs":
-        n, seed = sample.get("n"), sample.get("seed", 0)
-        if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_POINTS:
-            raise InputError(f"sample.n must be an integer from 1 to {MAX_POINTS} (points of the Latin hypercube), "
-                             f"got {_show(n)}")
+        n = integer("sample.n", sample.get("n"), 1, MAX_POINTS, " (points of the Latin hypercube)")
+        seed = sample.get("seed", 0)
         if isinstance(seed, bool) or not isinstance(seed, int):
-            raise InputError(f"sample.seed must be an integer, got {_show(seed)}")
+            raise InputError(f"sample.seed must be an integer, got {show(seed)}")
         spec.n, spec.seed = n, seed
         for name, axis in axes_t.items():
             if not isinstance(axis, dict) or "num" in axis:
                 raise InputError(f'axes."{name}" must be a range {{start, stop}} with sample.kind = "lhs"')
-            spec.ranges[name] = (_finite(f'axes."{name}".start', axis.get("start")),
-                                 _finite(f'axes."{name}".stop', axis.get("stop")))
+            spec.ranges[name] = (finite(f'axes."{name}".start', axis.get("start")),
+                                 finite(f'axes."{name}".stop', axis.get("stop")))
     else:
         if "n" in sample or "seed" in sample:
             raise InputError(f"sample.n and sample.seed are for sample.kind = \"lhs\", not {kind!r}")
@@ -143,10 +126,10 @@ def sweep_from_dict(data: dict, sweep_dir: Path | None = None) -> SweepSpec:
                 raise InputError(f"sample.kind = \"list\" zips the axes, which need the same length; got {sizes}")
     run = data.get("run", {})
     if not isinstance(run, dict):
-        raise InputError(f"run must be a table, got {_show(run)}")
+        raise InputError(f"run must be a table, got {show(run)}")
     for key in run:
         if key not in RUN_KEYS:
-            raise InputError(f"unknown key {_show('run.' + key)} (known: {', '.join('run.' + k for k in RUN_KEYS)})")
+            raise InputError(f"unknown key {show('run.' + key)} (known: {', '.join('run.' + k for k in RUN_KEYS)})")
     spec.run = dict(run)
     if len(points(spec)) > MAX_POINTS:
         raise InputError(f"axes: the sweep has more than {MAX_POINTS} points")
@@ -191,9 +174,10 @@ def point_scene(spec: SweepSpec, point: dict, index: int) -> tuple[Scene, str]:
     method = spec.method
     for name, value in point.items():
         if name == METHOD_AXIS:
-            if value not in METHODS:
-                raise InputError(f"point {index} ({name} = {_show(value)}): method must be one of {', '.join(METHODS)}")
-            method = value
+            try:
+                method = choice("method", value, METHODS)
+            except InputError as exc:
+                raise InputError(f"point {index} ({name} = {show(value)}): {exc}") from None
             continue
         if name == COUNTS_AXIS and isinstance(value, int) and not isinstance(value, bool):
             value = [value] * 4  # modes.counts = [5, 10]: n,n,n,n
@@ -201,6 +185,6 @@ def point_scene(spec: SweepSpec, point: dict, index: int) -> tuple[Scene, str]:
     try:
         scene = scene_from_dict(data, spec.base_dir)
     except InputError as exc:
-        shown = ", ".join(f"{k} = {_show(v)}" for k, v in point.items())
+        shown = ", ".join(f"{k} = {show(v)}" for k, v in point.items())
         raise InputError(f"point {index} ({shown}): {exc}") from None
     return scene, method

@@ -38,10 +38,15 @@ MAX_FILE_BYTES = 1_000_000
 MAX_TABLE_ROWS = 100_000
 #: Values of one sweep axis given as {start, stop, num}
 MAX_AXIS_VALUES = 100_000
-#: Points of a sweep
-MAX_POINTS = 10_000_000
-#: Spin rates of ``frequencies``: each in [0, MAX_SPIN_RATE] rad/s
+#: Points of a sweep, counted before one is built. Every point's scene is built and checked before any runs, at
+#: about 1 kB and 0.25 ms a point (measured, a 50 000-point grid): 10^6 points hold 1 GB for 4 minutes first
+MAX_POINTS = 1_000_000
+#: Threads of a sweep (``--workers``; the default is one per core)
+MAX_WORKERS = 256
+#: Spin rates of ``frequencies``: each in [0, MAX_SPIN_RATE] rad/s, at most MAX_SPIN_RATES of them (a steady state
+#: and a spectrum each: 2.7 ms a rate at the cantilever's counts, measured, so the most take half a minute)
 MAX_SPIN_RATE = 1e4
+MAX_SPIN_RATES = 10_000
 
 
 # ---------------------------------------------------------------------------------------------- showing
@@ -183,7 +188,8 @@ def positive_integer(field: str, value: object) -> int:
 
 
 def spin_rates(field: str, values: object, texts: Sequence[str] | None = None) -> list[float]:
-    """Constant spin rates (a number or a sequence of them; numpy's count), each in [0, MAX_SPIN_RATE] rad/s. The error quotes the bad rate as typed (``texts``, the command line's items) or
+    """1 to MAX_SPIN_RATES constant spin rates (a number or a sequence of them; numpy's count), each in
+    [0, MAX_SPIN_RATE] rad/s. The error quotes the bad rate as typed (``texts``, the command line's items) or
     the whole value (the API's)."""
     if is_real(values):
         items: list | None = [values]
@@ -192,6 +198,8 @@ def spin_rates(field: str, values: object, texts: Sequence[str] | None = None) -
     bad = f"{field}: each spin rate must lie in [0, {compact(MAX_SPIN_RATE)}] rad/s, got "
     if not items:
         raise InputError(bad + show(values))
+    if len(items) > MAX_SPIN_RATES:
+        raise InputError(f"{field}: at most {MAX_SPIN_RATES} spin rates, got {len(items)}")
     out = []
     for k, w in enumerate(items):
         rate = float(w) if isinstance(w, numbers.Real) and not isinstance(w, bool) else math.nan

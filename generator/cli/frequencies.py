@@ -4,7 +4,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..checks import MAX_SPIN_RATE, compact, positive_integer, spin_rates
+from ..checks import MAX_SPIN_RATE, MAX_SPIN_RATES, compact, positive_integer, spin_rates
 from ..errors import InputError
 from .options import (EXIT_OK, add_backend, add_figure_format, add_method, add_modes, add_scene, command,
                       figure_formats, log)
@@ -28,12 +28,13 @@ def add(sub) -> None:
                                  "or the Campbell diagrams (--campbell).")
     add_scene(parser, "not needed with --campbell alone")
     parser.add_argument("--omega", metavar="W1,W2,...",
-                        help=f"constant spin rates in rad/s, each in [0, {compact(MAX_SPIN_RATE)}] (needed unless --critical "
-                             "or --campbell alone)")
+                        help=f"constant spin rates in rad/s, each in [0, {compact(MAX_SPIN_RATE)}], at most "
+                             f"{MAX_SPIN_RATES} of them (needed unless --critical or --campbell alone)")
     add_method(parser)
     add_modes(parser)
     parser.add_argument("--count", type=int, default=None, metavar="K",
-                        help="report the lowest K frequencies (default: all)")
+                        help="report the lowest K frequencies, K >= 1 (default: all; a K above their number gives "
+                             "all)")
     parser.add_argument("--json", metavar="FILE",
                         help="also write the results as JSON: omega, gamma, frequencies, lambda (docs/cli.md)")
     add_backend(parser)

@@ -6,7 +6,7 @@ import argparse
 import re
 import textwrap
 
-from ..checks import option_number
+from ..checks import COUNT_RANGE, option_number
 from ..errors import InputError
 from ..names import check_choice, choices
 
@@ -148,7 +148,8 @@ def add_method(p, default: str | None = "mixed", repeatable_default: str = "all 
 def add_modes(p, what: str = "mode counts") -> None:
     """--modes MU1,MU2,NU1,NU2."""
     p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2",
-                   help=f"{what}: axial and bending modes mu1, mu2, strain modes nu1, nu2 (integers 1-40; the "
+                   help=f"{what}: axial and bending modes mu1, mu2, strain modes nu1, nu2 (integers "
+                        f"{COUNT_RANGE[0]}-{COUNT_RANGE[1]}; the "
                         "methods other than mixed and exact use mu1, mu2 only; default: the scene's)")
 
 

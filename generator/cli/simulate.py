@@ -4,6 +4,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from ..checks import MAX_ROWS, MAX_T_END, compact
 from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS
 from ..progress import task
@@ -41,9 +42,11 @@ def add(sub) -> None:
     add_modes(p)
     add_backend(p)
     p.add_argument("--t-end", type=run_number, metavar="S",
-                   help="end time in s, at most 1e6 (default: the scene's run.t_end; 30 s for the built-in scenes)")
+                   help=f"end time in s, at most {compact(MAX_T_END)} (default: the scene's run.t_end; 30 s for the "
+                        "built-in scenes)")
     p.add_argument("--dt-out", type=run_number, default=DEFAULT_DT_OUT, metavar="S",
-                   help="output step in s: one CSV row every S seconds, at most 1e7 rows in all")
+                   help=f"output step in s, at most --t-end: one CSV row every S seconds, at most "
+                        f"{compact(MAX_ROWS)} rows in all")
     p.add_argument("--rtol", type=run_number, default=DEFAULT_RTOL, metavar="R",
                    help="relative tolerance of the integrator's local error, 0 < R < 1")
     p.add_argument("--atol", type=run_number, default=DEFAULT_ATOL, metavar="A",
@@ -57,8 +60,8 @@ def add(sub) -> None:
                    help="use the general kernel, not one specialised to the scene's numbers")
     p.add_argument("--out", default="-", metavar="FILE", help="the CSV file to write, or - for stdout")
     p.add_argument("--max-deflection", type=run_number, default=None, metavar="M",
-                   help="deflection in m at the output point beyond which the run counts as diverged and ends "
-                        "with exit 3 (default: the beam length L)")
+                   help="deflection in m at the output point, M > 0, beyond which the run counts as diverged and "
+                        "ends with exit 3 (default: the beam length L)")
     add_form(p)
     p.set_defaults(run=main)
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from ..checks import MAX_WORKERS
 from ..errors import InputError
 from ..progress import Counter
 from .options import EXIT_OK, add_figure_format, command, figure_formats
@@ -17,7 +18,7 @@ def add(sub) -> None:
     p.add_argument("sweep", metavar="SWEEP.toml", help="the sweep file (TOML; docs/sweeps.md)")
     p.add_argument("--out", default="sweep-output", metavar="DIR", help="output folder (default ./sweep-output)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="threads in this process (default: one per core)")
+                   help=f"threads in this process, 1 to {MAX_WORKERS} (default: one per core)")
     p.add_argument("--resume", action="store_true", help="skip the points already in OUT/sweep.csv")
     p.add_argument("--dask", default=None, metavar="local|ADDRESS",
                    help="run on a dask.distributed LocalCluster (local) or on the scheduler at ADDRESS "
@@ -32,8 +33,8 @@ def main(args) -> int:
     from ..studies.sweep.spec import read_sweep
 
     formats = figure_formats(args.formats)
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"--workers: must be at least 1, got {args.workers}")
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+        raise InputError(f"--workers: must be from 1 to {MAX_WORKERS}, got {args.workers}")
     if args.dask is not None:
         from ..studies.sweep.distributed import dask_available
 

@@ -150,3 +150,176 @@ def test_real_process_exit_status(text, extra, field, tmp_path):
                           capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
     _assert_one_line_error(proc.returncode, proc.stdout, proc.stderr, field)
     assert not cache.exists() or not any(cache.iterdir())
+
+
+# ------------------------------------------------------------------------------------ sizes before work
+def _one_line(rc: int, err: str) -> str:
+    assert rc == 2 and "Traceback" not in err, (rc, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, lines
+    return lines[0]
+
+
+def test_a_sweep_of_ten_billion_points_is_refused_at_once(tmp_path, capsys):
+    """Two axes of 100 000 values: 10^10 points, counted as the product of the axes without building one. The
+    bound is generous for a loaded machine; building the points instead ran for more than 30 s, memory climbing."""
+    import time
+
+    path = tmp_path / "big.toml"
+    path.write_text('scene = "cantilever"\n[axes]\n"motion.Omega_s" = { start = 1.0, stop = 6.0, num = 100000 }\n'
+                    '"motion.T_s" = { start = 5.0, stop = 20.0, num = 100000 }\n')
+    start = time.perf_counter()
+    rc = cli.main(["sweep", str(path), "--out", str(tmp_path / "out"), "--quiet"])
+    seconds = time.perf_counter() - start
+    line = _one_line(rc, capsys.readouterr().err)
+    assert "10000000000 points, more than" in line
+    assert seconds < 5.0, seconds
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_sweeps_run_options_are_checked_before_any_point_runs(tmp_path, capsys):
+    """A bad [run] option is bad input of the sweep file (exit 2, no table), not a failed row per point."""
+    path = tmp_path / "s.toml"
+    path.write_text('scene = "cantilever"\n[axes]\n"motion.T_s" = [5.0, 10.0]\n[run]\nrtol = 2.0\n')
+    line = _one_line(cli.main(["sweep", str(path), "--out", str(tmp_path / "out"), "--quiet"]), capsys.readouterr().err)
+    assert line.endswith("run.rtol: must be below 1, got 2")
+    assert not (tmp_path / "out" / "sweep.csv").exists()
+
+
+class _CountingReads:
+    """Counts the bytes read through pathlib (Path.open, which read_bytes and read_text use too)."""
+
+    def __init__(self, monkeypatch):
+        import pathlib
+
+        self.read: dict[str, int] = {}
+        opened = pathlib.Path.open
+        counter = self
+
+        def counting_open(path, mode="r", *args, **kwargs):
+            fh = opened(path, mode, *args, **kwargs)
+            if "r" not in mode:
+                return fh
+            read = fh.read
+
+            def counted(size=-1):
+                data = read(size)
+                counter.read[path.name] = counter.read.get(path.name, 0) + len(data)
+                return data
+
+            fh.read = counted
+            return fh
+
+        monkeypatch.setattr(pathlib.Path, "open", counting_open)
+
+
+@pytest.mark.parametrize("case", ["scene", "motion-table", "base-table", "section-table", "sweep", "sweep-scene"])
+def test_an_oversized_file_is_refused_without_reading_it_whole(case, tmp_path, monkeypatch, capsys):
+    """Every file a scene or a sweep names is capped before it is read: no more than the cap + 1 bytes."""
+    from generator.checks import MAX_FILE_BYTES
+
+    big = tmp_path / "big.dat"
+    big.write_bytes(b"0,0\n" * (3 * MAX_FILE_BYTES // 4))  # 3 MB of valid-looking rows
+    scene_text = {"scene": None,
+                  "motion-table": '[motion]\nprofile = "table"\nfile = "big.dat"\n',
+                  "base-table": '[base]\nprofile = "table"\nfile = "big.dat"\n',
+                  "section-table": '[section]\nfile = "big.dat"\n',
+                  "sweep": None, "sweep-scene": None}[case]
+    if case in ("sweep", "sweep-scene"):
+        sweep = big if case == "sweep" else tmp_path / "s.toml"
+        if case == "sweep-scene":
+            sweep.write_text('scene = "big.dat"\n[axes]\n"motion.T_s" = [5.0]\n')
+        argv = ["sweep", str(sweep), "--out", str(tmp_path / "out")]
+    else:
+        scene = big if scene_text is None else tmp_path / "s.toml"
+        if scene_text is not None:
+            scene.write_text(scene_text)
+        argv = ["simulate", str(scene)]
+    reads = _CountingReads(monkeypatch)
+    line = _one_line(cli.main([*argv, "--quiet"]), capsys.readouterr().err)
+    assert f"(over {MAX_FILE_BYTES} bytes)" in line
+    assert reads.read.get("big.dat", 0) <= MAX_FILE_BYTES + 1, reads.read
+
+
+def _bound_cases():
+    from generator import checks
+
+    return [
+        ("table-rows", lambda d: ["simulate", _table_scene(d, checks.MAX_TABLE_ROWS + 1)],
+         f"more than {checks.MAX_TABLE_ROWS} rows"),
+        ("axis-values", lambda d: ["sweep", _sweep(d, '"motion.T_s" = { start = 1.0, stop = 2.0, num = '
+                                                     f'{checks.MAX_AXIS_VALUES + 1} }}\n')],
+         f"num must be an integer from 1 to {checks.MAX_AXIS_VALUES}"),
+        ("lhs-points", lambda d: ["sweep", _sweep(d, '"motion.T_s" = { start = 1.0, stop = 2.0 }\n',
+                                                  f'[sample]\nkind = "lhs"\nn = {checks.MAX_POINTS + 1}\n')],
+         f"sample.n must be an integer from 1 to {checks.MAX_POINTS}"),
+        ("grid-points", lambda d: ["sweep", _sweep(d, f'"motion.T_s" = {{ start = 1.0, stop = 2.0, num = '
+                                                      f'{checks.MAX_AXIS_VALUES} }}\n"motion.Omega_s" = {{ start = '
+                                                      f'1.0, stop = 2.0, num = {checks.MAX_POINTS // checks.MAX_AXIS_VALUES + 1} }}\n')],
+         f"more than {checks.MAX_POINTS}"),
+        ("workers", lambda d: ["sweep", _sweep(d, '"motion.T_s" = [5.0]\n'), "--workers", str(checks.MAX_WORKERS + 1)],
+         f"--workers: must be from 1 to {checks.MAX_WORKERS}"),
+        ("spin-rates", lambda d: ["frequencies", "cantilever", "--omega", ",".join(["1"] * (checks.MAX_SPIN_RATES + 1))],
+         f"--omega: at most {checks.MAX_SPIN_RATES} spin rates"),
+        ("spin-rate", lambda d: ["frequencies", "cantilever", "--omega", str(checks.MAX_SPIN_RATE * 2)],
+         f"must lie in [0, {checks.compact(checks.MAX_SPIN_RATE)}] rad/s"),
+        ("count", lambda d: ["frequencies", "cantilever", "--omega", "1", "--count", "0"],
+         "--count: must be a positive integer, got 0"),
+        ("magnitude", lambda d: ["simulate", _scene(d, f"[tip]\nmass = 1.0\nx = {-10 * checks.MAX_MAGNITUDE!r}\n")],
+         f"tip.x must be a finite number of magnitude at most {checks.MAX_MAGNITUDE:g}"),
+    ]
+
+
+def _scene(d: Path, text: str) -> str:
+    (d / "s.toml").write_text(text)
+    return str(d / "s.toml")
+
+
+def _table_scene(d: Path, rows: int) -> str:
+    (d / "spin.csv").write_text("".join(f"{k},1\n" for k in range(rows)))
+    return _scene(d, '[motion]\nprofile = "table"\nfile = "spin.csv"\n')
+
+
+def _sweep(d: Path, axes: str, extra: str = "") -> str:
+    (d / "w.toml").write_text(f'scene = "cantilever"\n{extra}[axes]\n{axes}')
+    return str(d / "w.toml")
+
+
+@pytest.mark.parametrize("case, argv, bound", _bound_cases(), ids=[c[0] for c in _bound_cases()])
+def test_each_bound_is_stated_in_its_error(case, argv, bound, tmp_path, cache, capsys):
+    """Beyond each documented bound: one line, exit 2, the bound in the message, nothing built."""
+    line = _one_line(cli.main([*argv(tmp_path), "--quiet"]), capsys.readouterr().err)
+    assert bound in line, line
+    _assert_clean_cache(cache)
+
+
+def test_docs_cli_md_states_every_bound_as_the_code_has_it():
+    """The Limits table of docs/cli.md against the constants: each row naming a constant states its value."""
+    import re
+
+    from generator import checks
+    from generator.model.section import MAX_COEFFICIENTS
+
+    def grouped(n: int) -> str:  # 100 000, as the docs write numbers of five digits and more
+        return f"{n:,}".replace(",", " ") if n >= 10_000 else str(n)
+
+    expected = {
+        "MAX_MAGNITUDE": checks.compact(checks.MAX_MAGNITUDE),
+        "COUNT_RANGE": f"{checks.COUNT_RANGE[0]} to {checks.COUNT_RANGE[1]}",
+        "MAX_T_END": checks.compact(checks.MAX_T_END),
+        "MAX_ROWS": checks.compact(checks.MAX_ROWS),
+        "MAX_FILE_BYTES": grouped(checks.MAX_FILE_BYTES),
+        "MAX_TABLE_ROWS": f"2 to {grouped(checks.MAX_TABLE_ROWS)}",
+        "MAX_COEFFICIENTS": f"1 to {MAX_COEFFICIENTS}",
+        "MAX_AXIS_VALUES": f"1 to {grouped(checks.MAX_AXIS_VALUES)}",
+        "MAX_POINTS": f"1 to {grouped(checks.MAX_POINTS)}",
+        "MAX_WORKERS": f"1 to {checks.MAX_WORKERS}",
+        "MAX_SPIN_RATE": f"[0, {checks.compact(checks.MAX_SPIN_RATE)}]",
+        "MAX_SPIN_RATES": f"at most {grouped(checks.MAX_SPIN_RATES)}",
+    }
+    text = (ROOT / "docs" / "cli.md").read_text()
+    table = text[text.index("## Limits"):text.index("## Scene files")]
+    rows = {name: line for line in table.splitlines() for name in re.findall(r"`([A-Z_]+)`", line)}
+    for name, value in expected.items():
+        assert name in rows, f"docs/cli.md, Limits: no row names {name}"
+        assert value in rows[name], f"docs/cli.md, Limits: the row of {name} does not state {value!r}: {rows[name]}"

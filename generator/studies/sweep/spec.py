@@ -8,6 +8,7 @@ A sweep file is data: only ``tomllib`` reads it. Every problem is an InputError 
 from __future__ import annotations
 
 import copy
+import math
 import random
 import tomllib
 from dataclasses import dataclass, field
@@ -124,6 +125,9 @@ def sweep_from_dict(data: dict, sweep_dir: Path | None = None) -> SweepSpec:
             sizes = {name: len(v) for name, v in spec.axes.items()}
             if len(set(sizes.values())) > 1:
                 raise InputError(f"sample.kind = \"list\" zips the axes, which need the same length; got {sizes}")
+    count = point_count(spec)
+    if count > MAX_POINTS:
+        raise InputError(f"axes: the sweep has {count} points, more than {MAX_POINTS}")
     run = data.get("run", {})
     if not isinstance(run, dict):
         raise InputError(f"run must be a table, got {show(run)}")
@@ -131,9 +135,29 @@ def sweep_from_dict(data: dict, sweep_dir: Path | None = None) -> SweepSpec:
         if key not in RUN_KEYS:
             raise InputError(f"unknown key {show('run.' + key)} (known: {', '.join('run.' + k for k in RUN_KEYS)})")
     spec.run = dict(run)
-    if len(points(spec)) > MAX_POINTS:
-        raise InputError(f"axes: the sweep has more than {MAX_POINTS} points")
+    _check_run(spec)
     return spec
+
+
+def point_count(spec: SweepSpec) -> int:
+    """The number of points of a sweep, without building one: ``n`` of a Latin hypercube, the common length of
+    zipped axes, or the product of a grid's axis lengths."""
+    if spec.kind == "lhs":
+        return spec.n
+    sizes = [len(values) for values in spec.axes.values()]
+    return sizes[0] if spec.kind == "list" else math.prod(sizes)
+
+
+def _check_run(spec: SweepSpec) -> None:
+    """The run options against the base scene, once before any point (runtime.simulate.check_run; a point that
+    sets its own run.t_end is checked again when it runs)."""
+    from ...runtime.simulate import API_FIELDS, check_run
+
+    try:
+        base = scene_from_dict(copy.deepcopy(spec.base), spec.base_dir)
+    except InputError as exc:
+        raise InputError(f"scene {spec.base_name}: {exc}") from None
+    check_run(base, **spec.run, fields={key: f"run.{key}" for key in API_FIELDS})
 
 
 def points(spec: SweepSpec) -> list[dict]:

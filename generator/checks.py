@@ -32,6 +32,10 @@ COUNT_NAMES: tuple[str, ...] = ("mu1", "mu2", "nu1", "nu2")
 MAX_T_END = 1e6
 #: Most output rows a run may write (each row is a few dozen bytes of CSV)
 MAX_ROWS = 10_000_000
+#: Largest absolute tolerance of a run (the integrator's local error on each state: the modal coordinates, in m,
+#: and their rates, in m/s). The paper's deflections are below 1 m on beams of 10 and 20 m, so an atol of 1
+#: controls no digit of them; above it a run only looks converged (as rtol >= 1 is refused)
+MAX_ATOL = 1.0
 #: Largest file read as a scene, a sweep or a table (bytes); no more than this + 1 bytes is ever read
 MAX_FILE_BYTES = 1_000_000
 #: Rows of a table file (a spin history, a base path, a section) at most

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..checks import MAX_ROWS, MAX_T_END, compact
+from ..checks import MAX_ATOL, MAX_ROWS, MAX_T_END, compact
 from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS
 from ..progress import task
@@ -51,7 +51,7 @@ def add(sub) -> None:
                    help="relative tolerance of the integrator's local error, 0 < R < 1")
     p.add_argument("--atol", type=run_number, default=DEFAULT_ATOL, metavar="A",
                    help="absolute tolerance of the integrator's local error on each state, the modal coordinates "
-                        "and their rates: A > 0")
+                        f"(m) and their rates (m/s): 0 < A <= {compact(MAX_ATOL)}")
     p.add_argument("--integrator", type=choice("integrator", "--integrator"), metavar="NAME",
                    help="time integrator: native (compiled Radau IIA), rodas (compiled Rodas5P), or scipy's radau, "
                         "bdf, lsoda, rk45, dop853 (default: native with the C backend, radau with numpy; see below)")

@@ -19,7 +19,7 @@ from typing import Callable, TextIO
 
 import numpy as np
 
-from ..checks import MAX_ROWS, MAX_T_END, option_at_most, option_number
+from ..checks import MAX_ATOL, MAX_ROWS, MAX_T_END, option_at_most, option_number
 from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS, check_choice
 from .abi import ADDRESS, address, c_function
@@ -49,7 +49,7 @@ def check_run(scene, t_end: float | None = None, dt_out: float = DEFAULT_DT_OUT,
                          f"{MAX_ROWS:.0e} output rows")
     if option_number(fields["rtol"], rtol) >= 1:
         raise InputError(f"{fields['rtol']}: must be below 1, got {rtol:g}")
-    option_number(fields["atol"], atol)
+    option_at_most(fields["atol"], option_number(fields["atol"], atol), MAX_ATOL)
     if integrator is not None:
         check_choice("integrator", integrator, fields["integrator"])
     if max_deflection is not None:

@@ -308,6 +308,7 @@ def test_docs_cli_md_states_every_bound_as_the_code_has_it():
         "COUNT_RANGE": f"{checks.COUNT_RANGE[0]} to {checks.COUNT_RANGE[1]}",
         "MAX_T_END": checks.compact(checks.MAX_T_END),
         "MAX_ROWS": checks.compact(checks.MAX_ROWS),
+        "MAX_ATOL": f"0 < A ≤ {checks.compact(checks.MAX_ATOL)}",
         "MAX_FILE_BYTES": grouped(checks.MAX_FILE_BYTES),
         "MAX_TABLE_ROWS": f"2 to {grouped(checks.MAX_TABLE_ROWS)}",
         "MAX_COEFFICIENTS": f"1 to {MAX_COEFFICIENTS}",
@@ -323,3 +324,21 @@ def test_docs_cli_md_states_every_bound_as_the_code_has_it():
     for name, value in expected.items():
         assert name in rows, f"docs/cli.md, Limits: no row names {name}"
         assert value in rows[name], f"docs/cli.md, Limits: the row of {name} does not state {value!r}: {rows[name]}"
+
+
+@pytest.mark.parametrize("atol", [2.0, 1e300])
+def test_atol_has_an_upper_bound_with_one_message_by_both_routes(atol, cache, capsys):
+    """An absolute tolerance above MAX_ATOL (m, m/s) controls no digit of the deflections: refused by the API and
+    the command line alike, word for word but for the field's name, before any kernel is looked for."""
+    import generator
+    from generator.checks import MAX_ATOL
+    from generator.errors import InputError
+
+    rest = f": must be at most {MAX_ATOL:g}, got {atol:g}"
+    with pytest.raises(InputError) as raised:
+        generator.simulate("cantilever", atol=atol)
+    assert str(raised.value) == "atol" + rest
+    rc = cli.main(["simulate", "cantilever", "--quiet", "--atol", repr(atol)])
+    out, err = capsys.readouterr()
+    assert (rc, out, err) == (2, "", f"error: --atol{rest}\n")
+    assert not cache.exists()

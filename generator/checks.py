@@ -214,8 +214,9 @@ def spin_rates(field: str, values: object, texts: Sequence[str] | None = None) -
 
 
 # ------------------------------------------------------------------------------------------------ files
-def path_label(path: str | Path) -> str:
-    """A path as a message names it (its repr where it holds characters that would break the line)."""
+def printable(path: str | Path) -> str:
+    """A path or a name as a message shows it: as it is, or its repr where it holds characters that would break
+    the line (a newline in a TOML key, say)."""
     text = str(path)
     return text if text.isprintable() else repr(text)
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..checks import (MAX_MAGNITUDE, MAX_T_END, MAX_TABLE_ROWS, choice, counts as check_counts,
-                      finite, non_negative, path_label, positive, read_text, read_toml, show, type_name)
+                      finite, non_negative, printable, positive, read_text, read_toml, show, type_name)
 from ..errors import InputError
 from .modes import (
     BENDING_FAMILIES,
@@ -308,7 +308,7 @@ def read_table(path: Path, columns: tuple[str, ...], field: str) -> tuple[tuple[
     The file is data: comma-separated numbers, one row per line; blank lines and lines starting with ``#`` are
     skipped, and so is a first line that names the columns. Every problem is an InputError naming ``field``, the
     file and the line."""
-    label = f"{field} {path_label(path)}"
+    label = f"{field} {printable(path)}"
     text = read_text(path, label, "table file")
     rows: list[tuple[float, ...]] = []
     for number, line in enumerate(text.splitlines(), start=1):
@@ -455,7 +455,7 @@ def _tip(table: dict) -> Tip | None:
 
 def load_file(path: str | Path) -> Scene:
     """Read and validate the TOML scene file ``path``."""
-    label = path_label(path)
+    label = printable(path)
     data = read_toml(Path(path), label, "scene file",
                      f"no such scene file, and not a built-in scene (built-ins: {', '.join(_BUILTINS)})")
     if not data:

@@ -14,7 +14,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ...checks import MAX_AXIS_VALUES, MAX_POINTS, choice, finite, integer, path_label, read_toml, show
+from ...checks import MAX_AXIS_VALUES, MAX_POINTS, choice, finite, integer, printable, read_toml, show
 from ...errors import InputError
 from ...model.scene import Scene, builtin, builtin_names, scene_from_dict, scene_to_toml
 from ...names import METHODS
@@ -47,9 +47,14 @@ class SweepSpec:
         return list(self.ranges if self.kind == "lhs" else self.axes)
 
 
+def _axis(name: str) -> str:
+    """An axis as a message names it: ``axes."motion.T_s"`` (a name that would break the line as its repr)."""
+    return f'axes."{name}"' if name.isprintable() else f"axes.{name!r}"
+
+
 def _axis_values(name: str, spec) -> list:
     """The values of one axis: a list, or {start, stop, num} evenly spaced with both ends included."""
-    label = f'axes."{name}"'
+    label = _axis(name)
     if isinstance(spec, list):
         if not spec:
             raise InputError(f"{label} must list at least one value")
@@ -73,15 +78,15 @@ def _base_scene(value, sweep_dir: Path | None) -> tuple[dict, Path | None, str]:
     path = Path(value)
     if not path.is_absolute() and sweep_dir is not None:
         path = sweep_dir / path
-    data = read_toml(path, f"scene {value}", "scene file",
+    data = read_toml(path, f"scene {printable(value)}", "scene file",
                      f"no such scene file, and not a built-in scene (built-ins: {', '.join(builtin_names())})")
-    return data, path.parent, str(data.get("name", path.stem))
+    return data, path.parent, printable(str(data.get("name", path.stem)))
 
 
 def read_sweep(path: str | Path) -> SweepSpec:
     """Read and validate the sweep file at ``path`` (InputError on any problem, naming the field)."""
     path = Path(path)
-    label = path_label(path)
+    label = printable(path)
     data = read_toml(path, label, "sweep file")
     try:
         return sweep_from_dict(data, path.parent)
@@ -114,9 +119,9 @@ def sweep_from_dict(data: dict, sweep_dir: Path | None = None) -> SweepSpec:
         spec.n, spec.seed = n, seed
         for name, axis in axes_t.items():
             if not isinstance(axis, dict) or "num" in axis:
-                raise InputError(f'axes."{name}" must be a range {{start, stop}} with sample.kind = "lhs"')
-            spec.ranges[name] = (finite(f'axes."{name}".start', axis.get("start")),
-                                 finite(f'axes."{name}".stop', axis.get("stop")))
+                raise InputError(f'{_axis(name)} must be a range {{start, stop}} with sample.kind = "lhs"')
+            spec.ranges[name] = (finite(f"{_axis(name)}.start", axis.get("start")),
+                                 finite(f"{_axis(name)}.stop", axis.get("stop")))
     else:
         if "n" in sample or "seed" in sample:
             raise InputError(f"sample.n and sample.seed are for sample.kind = \"lhs\", not {kind!r}")
@@ -187,7 +192,7 @@ def _set(data: dict, dotted: str, value) -> None:
     for t in tables:
         node = node.setdefault(t, {})
         if not isinstance(node, dict):
-            raise InputError(f"{dotted}: {t} is not a table of the scene")
+            raise InputError(f"{printable(dotted)}: {printable(t)} is not a table of the scene")
     node[key] = value
 
 
@@ -209,6 +214,6 @@ def point_scene(spec: SweepSpec, point: dict, index: int) -> tuple[Scene, str]:
     try:
         scene = scene_from_dict(data, spec.base_dir)
     except InputError as exc:
-        shown = ", ".join(f"{k} = {show(v)}" for k, v in point.items())
+        shown = ", ".join(f"{printable(k)} = {show(v)}" for k, v in point.items())
         raise InputError(f"point {index} ({shown}): {exc}") from None
     return scene, method

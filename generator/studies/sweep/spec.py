@@ -201,17 +201,14 @@ def point_scene(spec: SweepSpec, point: dict, index: int) -> tuple[Scene, str]:
     file); an InputError names the point and the field."""
     data = copy.deepcopy(spec.base)
     method = spec.method
-    for name, value in point.items():
-        if name == METHOD_AXIS:
-            try:
-                method = choice("method", value, METHODS)
-            except InputError as exc:
-                raise InputError(f"point {index} ({name} = {show(value)}): {exc}") from None
-            continue
-        if name == COUNTS_AXIS and isinstance(value, int) and not isinstance(value, bool):
-            value = [value] * 4  # modes.counts = [5, 10]: n,n,n,n
-        _set(data, name, value)
     try:
+        for name, value in point.items():
+            if name == METHOD_AXIS:
+                method = choice("method", value, METHODS)
+                continue
+            if name == COUNTS_AXIS and isinstance(value, int) and not isinstance(value, bool):
+                value = [value] * 4  # modes.counts = [5, 10]: n,n,n,n
+            _set(data, name, value)
         scene = scene_from_dict(data, spec.base_dir)
     except InputError as exc:
         shown = ", ".join(f"{printable(k)} = {show(v)}" for k, v in point.items())

@@ -40,6 +40,10 @@ MAX_ATOL = 1.0
 MAX_FILE_BYTES = 1_000_000
 #: Rows of a table file (a spin history, a base path, a section) at most
 MAX_TABLE_ROWS = 100_000
+#: Smallest step of a table's first column (t in s, x in m) from row to row: the clamped spline through a spin
+#: history or a base path divides by the cube of the step, and a step of 2e-179 s gave NaN in the motion program
+#: (found by tests/fuzz); at 1e-9 and numbers of at most 1e15 its coefficients stay below 1e43
+MIN_TABLE_STEP = 1e-9
 #: Values of one sweep axis given as {start, stop, num}
 MAX_AXIS_VALUES = 100_000
 #: Points of a sweep, counted before one is built. Every point's scene is built and checked before any runs, at

@@ -24,7 +24,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..checks import (MAX_MAGNITUDE, MAX_T_END, MAX_TABLE_ROWS, choice, counts as check_counts,
+from ..checks import (MAX_MAGNITUDE, MAX_T_END, MAX_TABLE_ROWS, MIN_TABLE_STEP, choice, counts as check_counts,
                       finite, non_negative, printable, positive, read_text, read_toml, show, type_name)
 from ..errors import InputError
 from .modes import (
@@ -303,7 +303,8 @@ def _check_keys(data: dict) -> None:
 
 
 def read_table(path: Path, columns: tuple[str, ...], field: str) -> tuple[tuple[float, ...], ...]:
-    """The rows of a CSV table file of the named numeric ``columns`` (the first column is t and must increase).
+    """The rows of a CSV table file of the named numeric ``columns`` (the first, t or x, must increase by at least
+    MIN_TABLE_STEP from row to row).
 
     The file is data: comma-separated numbers, one row per line; blank lines and lines starting with ``#`` are
     skipped, and so is a first line that names the columns. Every problem is an InputError naming ``field``, the
@@ -328,8 +329,9 @@ def read_table(path: Path, columns: tuple[str, ...], field: str) -> tuple[tuple[
                              f"got {len(values)}")
         if not all(math.isfinite(v) and abs(v) <= MAX_MAGNITUDE for v in values):
             raise InputError(f"{label} line {number}: numbers must be finite, of magnitude at most {MAX_MAGNITUDE:g}")
-        if rows and not values[0] > rows[-1][0]:
-            raise InputError(f"{label} line {number}: t must increase, got {values[0]!r} after {rows[-1][0]!r}")
+        if rows and not values[0] >= rows[-1][0] + MIN_TABLE_STEP:
+            raise InputError(f"{label} line {number}: {columns[0]} must increase by at least {MIN_TABLE_STEP:g} "
+                             f"from row to row, got {values[0]!r} after {rows[-1][0]!r}")
         rows.append(values)
         if len(rows) > MAX_TABLE_ROWS:
             raise InputError(f"{label}: more than {MAX_TABLE_ROWS} rows")

@@ -311,6 +311,7 @@ def test_docs_cli_md_states_every_bound_as_the_code_has_it():
         "MAX_ATOL": f"0 < A ≤ {checks.compact(checks.MAX_ATOL)}",
         "MAX_FILE_BYTES": grouped(checks.MAX_FILE_BYTES),
         "MAX_TABLE_ROWS": f"2 to {grouped(checks.MAX_TABLE_ROWS)}",
+        "MIN_TABLE_STEP": f"at least {checks.compact(checks.MIN_TABLE_STEP)}",
         "MAX_COEFFICIENTS": f"1 to {MAX_COEFFICIENTS}",
         "MAX_AXIS_VALUES": f"1 to {grouped(checks.MAX_AXIS_VALUES)}",
         "MAX_POINTS": f"1 to {grouped(checks.MAX_POINTS)}",

@@ -89,7 +89,10 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def error(self, message: str):  # noqa: D401 - argparse API
-        raise InputError(f"{self.prog}: {message}")
+        # argparse quotes the user's tokens as they are: a carriage return or a newline in one would break the
+        # line (found by tests/fuzz), so they show escaped, as a repr shows them
+        shown = "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
+        raise InputError(f"{self.prog}: {shown}")
 
 
 def command(sub, name: str, summary: str, **kwargs) -> Parser:

@@ -94,12 +94,26 @@ def parameter_values(meta: dict, scene) -> np.ndarray:
         raise InputError(f"section.file {section.file}: a tabulated section needs a kernel specialised to the scene "
                          "(the general quadrature kernel's nodes do not follow the table's rows)")
     binder = Binder(scene, meta["counts"])
-    values = [np.array([binder.value(spec, meta["mass"]) for _, spec in meta["parameters"]], dtype=np.float64)]
-    rule = meta.get("quadrature", {}).get("rule")
-    for block in meta.get("blocks", []):
-        spec = block["spec"]
-        if spec[0] == "mass_inverse":
-            values.append(binder.mass_inverse(meta["mass"]).ravel())
-        else:
-            values.append(block_values(spec, scene, rule))
-    return np.concatenate(values) if len(values) > 1 else values[0]
+    # a beam whose numbers are valid one by one can still overflow the modes or the integrals (L = 1e-300 m, or a
+    # subnormal E; found by tests/fuzz): that is bad input, not a traceback or a kernel fed NaN
+    try:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            values = [np.array([binder.value(spec, meta["mass"]) for _, spec in meta["parameters"]], dtype=np.float64)]
+            rule = meta.get("quadrature", {}).get("rule")
+            for block in meta.get("blocks", []):
+                spec = block["spec"]
+                if spec[0] == "mass_inverse":
+                    values.append(binder.mass_inverse(meta["mass"]).ravel())
+                else:
+                    values.append(block_values(spec, scene, rule))
+        out = np.concatenate(values) if len(values) > 1 else values[0]
+    except (OverflowError, ZeroDivisionError, np.linalg.LinAlgError) as exc:
+        raise InputError(f"beam: {_numbers(scene)} are beyond double precision's reach: {exc}") from None
+    if not np.all(np.isfinite(out)):
+        raise InputError(f"beam: {_numbers(scene)} are beyond double precision's reach: the modal integrals overflow")
+    return out
+
+
+def _numbers(scene) -> str:
+    b = scene.beam
+    return f"rho, E, A, I, L = {b.rho:g}, {b.E:g}, {b.A:g}, {b.I:g}, {b.L:g}"

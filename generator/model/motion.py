@@ -288,6 +288,15 @@ def _check_table(field: str, rows, width: int) -> None:
             raise InputError(f"{field} row {k + 1}: t must increase, got {row[0]!r} after {rows[k - 1][0]!r}")
 
 
+def _check_finite(field: str, profile: str, segments: tuple[Segment, ...], numbers: str) -> None:
+    """Numbers valid one by one can overflow a profile's program (T_s = 1e-300 s makes 2 pi / T_s infinite; found
+    by tests/fuzz): a channel whose coefficients are not all finite is bad input, named by its numbers."""
+    for s in segments:
+        values = (s.origin, *s.poly, *(v for term in s.trig for v in term))
+        if not all(math.isfinite(v) for v in values) or math.isnan(s.start) or s.start == math.inf:
+            raise InputError(f"{field}: the {profile} profile's numbers overflow double precision ({numbers})")
+
+
 BASE_PROFILES: tuple[str, ...] = ("harmonic", "table")
 """Known profiles of the root's translation."""
 
@@ -315,8 +324,12 @@ class Base:
         choice("base.profile", self.profile, BASE_PROFILES)
         if self.profile == "harmonic":
             number("base.frequency", self.frequency, "a finite number > 0", lambda v: v > 0)
+            numbers = f"amplitude = {list(self.amplitude)}, frequency = {self.frequency:g}"
         else:
             _check_table(f"base.file {self.file}".rstrip(), self.table, 3)
+            numbers = f"file {self.file}"
+        for channel in self.channels():
+            _check_finite("base", self.profile, channel, numbers)
 
     @property
     def translates(self) -> bool:
@@ -368,6 +381,10 @@ class Motion:
         if self.base is not None and not isinstance(self.base, Base):
             raise InputError(f"motion.base must be a Base, got {type(self.base).__name__}")
         non_negative("beam.hub_radius", self.hub_radius)
+        numbers = {"harmonic": f"Omega_0 = {self.Omega_0:g}, amplitude = {self.amplitude:g}, "
+                               f"frequency = {self.frequency:g}",
+                   "table": f"file {self.file}"}.get(self.profile, f"Omega_s = {self.Omega_s:g}, T_s = {self.T_s:g}")
+        _check_finite("motion", self.profile, self.theta(), numbers)
 
     @property
     def uses_omega_dot(self) -> bool:

@@ -222,6 +222,9 @@ def _sign_change_roots(kind: str, mu: float, j: float, count: int) -> tuple[floa
     roots, step, a = [], math.pi / 64.0, 1e-9
     fa = fn(a)
     while len(roots) < count:
+        if a > (count + 2) * math.pi:  # a root every pi or so: none left means the ratios broke the function
+            raise InputError(f"tip: the mode family's frequency function has no {count} roots (mass ratio {mu:g}, "
+                             f"rotary inertia ratio {j:g})")
         b = a + step
         fb = fn(b)
         if fa == 0.0 or fa * fb < 0.0:

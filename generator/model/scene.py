@@ -173,6 +173,11 @@ class Scene:
                 raise InputError(f"tip must be a Tip, got {type_name(self.tip)}")
             if not 0.0 <= self.tip_x <= self.beam.L:
                 raise InputError(f"tip.x must lie in [0, L] = [0, {self.beam.L:g}], got {show(self.tip.x)}")
+            # the tip body's ratios set the mode families' frequency functions: an infinite one (a tip mass on a
+            # beam of rho = 5e-324) left their root scan without an end (found by tests/fuzz)
+            for ratio, value in zip(("mass / (rho L)", "inertia / (rho L^3)"), self.tip_ratios, strict=True):
+                if not value <= MAX_MAGNITUDE:
+                    raise InputError(f"tip: the ratio {ratio} must be at most {MAX_MAGNITUDE:g}, got {value:g}")
 
     @property
     def tip_x(self) -> float:

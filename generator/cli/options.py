@@ -3,10 +3,10 @@ log line."""
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import textwrap
 
+from ..checks import COUNT_RANGE, option_number
 from ..errors import InputError
 from ..names import check_choice, choices
 
@@ -89,7 +89,10 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def error(self, message: str):  # noqa: D401 - argparse API
-        raise InputError(f"{self.prog}: {message}")
+        # argparse quotes the user's tokens as they are: a carriage return or a newline in one would break the
+        # line (found by tests/fuzz), so they show escaped, as a repr shows them
+        shown = "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
+        raise InputError(f"{self.prog}: {shown}")
 
 
 def command(sub, name: str, summary: str, **kwargs) -> Parser:
@@ -99,29 +102,14 @@ def command(sub, name: str, summary: str, **kwargs) -> Parser:
     return sub.add_parser(name, help=summary, **kwargs)
 
 
-def number(name: str):
-    """An option type: a finite number (checked further by the run's validation)."""
+def positive_float(name: str):
+    """An option type: a finite positive number (checks.option_number, quoting the text as typed)."""
     def parse(text: str) -> float:
         try:
             value = float(text)
         except ValueError:
             raise InputError(f"{name}: expected a number, got {text!r}") from None
-        if not math.isfinite(value):
-            raise InputError(f"{name}: must be a finite number, got {text!r}")
-        return value
-
-    return parse
-
-
-def positive_float(name: str):
-    """An option type: a finite positive number."""
-    parse_number = number(name)
-
-    def parse(text: str) -> float:
-        value = parse_number(text)
-        if value <= 0:
-            raise InputError(f"{name}: must be a finite positive number, got {text!r}")
-        return value
+        return option_number(name, value, shown=repr(text))
 
     return parse
 
@@ -163,7 +151,8 @@ def add_method(p, default: str | None = "mixed", repeatable_default: str = "all 
 def add_modes(p, what: str = "mode counts") -> None:
     """--modes MU1,MU2,NU1,NU2."""
     p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2",
-                   help=f"{what}: axial and bending modes mu1, mu2, strain modes nu1, nu2 (integers 1-40; the "
+                   help=f"{what}: axial and bending modes mu1, mu2, strain modes nu1, nu2 (integers "
+                        f"{COUNT_RANGE[0]}-{COUNT_RANGE[1]}; the "
                         "methods other than mixed and exact use mu1, mu2 only; default: the scene's)")
 
 

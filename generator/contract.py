@@ -12,6 +12,7 @@ import json
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from itertools import pairwise
 
 from .errors import InputError
 from .names import FORMS
@@ -164,7 +165,7 @@ def build_seconds(form: str, counts) -> tuple[float, float]:
     n = max(sum(counts) / len(counts), 1.0)
     if n <= table[0][0]:
         return table[0][1]
-    pairs = list(zip(table, table[1:]))
+    pairs = list(pairwise(table))
     (n0, (g0, c0)), (n1, (g1, c1)) = next(((a, b) for a, b in pairs if n <= b[0]), pairs[-1])
 
     def interpolate(y0: float, y1: float) -> float:

@@ -332,7 +332,7 @@ def spectra(dyn: Dynamics, omegas, L: float = 1.0) -> list[Spectrum]:
 
 
 def bending(sp: Spectrum) -> list[float]:
-    return [w for w, k in zip(sp.frequencies, sp.kinds) if k == "bending"]
+    return [w for w, k in zip(sp.frequencies, sp.kinds, strict=True) if k == "bending"]
 
 
 # ------------------------------------------------------------------------------------------- no axial coupling

@@ -133,7 +133,7 @@ def numpy_spec(prog: QuadratureProgram) -> dict:
     """The data the numpy walker needs: counts, the blocks' layout and values, which outputs each pointwise
     function returns."""
     blocks = []
-    for entry, a in zip(layout(prog), prog.arrays):
+    for entry, a in zip(layout(prog), prog.arrays, strict=True):
         blocks.append({"name": a.name, "shape": list(a.shape), "offset": entry.get("offset"),
                        "values": None if prog.general else [float(v) for v in np.asarray(a.values).ravel()]})
     return {

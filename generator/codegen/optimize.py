@@ -93,7 +93,7 @@ def first_order_program(system: DerivedSystem, jacobian: bool = True) -> Program
     if system.minv_values is not None:
         minv = {ij: sp.Float(repr(v), 17) for ij, v in system.minv_values.items()}
     f_syms = [sp.Symbol(f"f_{i + 1}", real=True) for i in range(n)]
-    poly_defs = list(system.aux_poly) + list(zip(f_syms, system.f_poly))
+    poly_defs = list(system.aux_poly) + list(zip(f_syms, system.f_poly, strict=True))
     acc = [sp.Add(*[minv[(i, j)] * f_syms[j] for j in range(n) if (i, j) in minv]) for i in range(n)]
     rhs = list(system.coords.qd) + acc
     blocks: dict[str, list[sp.Expr]] = {"rhs": rhs}
@@ -150,10 +150,10 @@ def _cse(defs, blocks):
     sizes = [len(blocks[k]) for k in names]
     exprs = [e for _, e in defs] + [e for k in names for e in blocks[k]]
     replacements, reduced = lambdify_cse(exprs, real=True)
-    defined = [(s, r) for (s, _), r in zip(defs, reduced[: len(defs)])]
+    defined = [(s, r) for (s, _), r in zip(defs, reduced[: len(defs)], strict=True)]
     rest = reduced[len(defs):]
     out, pos = {}, 0
-    for k, size in zip(names, sizes):
+    for k, size in zip(names, sizes, strict=True):
         out[k] = rest[pos : pos + size]
         pos += size
     return _dependency_order(list(replacements) + defined), out

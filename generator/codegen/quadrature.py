@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from itertools import pairwise
 
 import numpy as np
 import sympy as sp
@@ -85,7 +86,7 @@ def strain_plans(model: PointwiseModel, counts) -> list[StrainPlan]:
     plans = []
     for j, p in enumerate(model.projected):
         f = p.strain
-        terms = [(v, g) for v, g in zip(FIELDS, f.gradient) if g.is_number and g != 0]
+        terms = [(v, g) for v, g in zip(FIELDS, f.gradient, strict=True) if g.is_number and g != 0]
         rest = f.expr.subs({v: 0 for v, _ in terms})
         if not terms:
             plans.append(StrainPlan(j, p, f))
@@ -164,7 +165,7 @@ def pointwise_code(model: PointwiseModel, plans: list[StrainPlan]) -> dict[str, 
             continue
         for key in ("rhs", "jac", "energy"):
             outs[key].append((f"s{j}", f.expr))
-        for v, gexpr in zip(VALUE_NAMES, f.gradient):
+        for v, gexpr in zip(VALUE_NAMES, f.gradient, strict=True):
             if gexpr != 0:
                 outs["rhs"].append((f"g{v}{j}", gexpr))
                 outs["jac"].append((f"g{v}{j}", gexpr))
@@ -185,7 +186,7 @@ def pointwise_code(model: PointwiseModel, plans: list[StrainPlan]) -> dict[str, 
     code = {}
     for key, items in outs.items():
         replacements, reduced = lambdify_cse([e for _, e in items], symbol_prefix="pt", real=True)
-        code[key] = (list(replacements), [(name, r) for (name, _), r in zip(items, reduced)])
+        code[key] = (list(replacements), [(name, r) for (name, _), r in zip(items, reduced, strict=True)])
     return code
 
 
@@ -206,7 +207,7 @@ def section_rule(nodes: int, scene) -> tuple[int, tuple[list[float], list[float]
         nodes += math.ceil(section.degree(L) / 2) + 1
         return nodes, _rule(nodes)
     ts, ws = [], []
-    for a, b in zip(breaks, breaks[1:]):
+    for a, b in pairwise(breaks):
         t, w = gauss_legendre(max(4, math.ceil(nodes * (b - a)) + 2))
         ts += [float(2.0 * (a + 0.5 * (b - a) * (v + 1.0)) - 1.0) for v in t]  # [a, b] of x/L, as t in [-1, 1]
         ws += [float((b - a) * v) for v in w]
@@ -314,14 +315,14 @@ def operation_counts(prog: QuadratureProgram) -> dict[str, int]:
         sp.count_ops(e) for _, e in prog.pointwise["rhs"][1])
     nus = [prog.counts[BASIS_COUNT[pl.strain.basis]] for pl in prog.strains]
     proj = sum(2 * g * nu * 2 * (pl.nodal is not None) + 2 * nu * nu + 4 * nu * (pl.hi - pl.lo)
-               for pl, nu in zip(prog.strains, nus))
+               for pl, nu in zip(prog.strains, nus, strict=True))
     rhs = kin["fkin"] + field_ops + pt_rhs + proj + field_ops + 2 * n * n
     pt_jac = g * sum(sp.count_ops(e) for _, e in prog.pointwise["jac"][0]) + g * sum(
         sp.count_ops(e) for _, e in prog.pointwise["jac"][1])
     nb = len(prog.uses & {"b", "c"})
     local = 2 * g * (("a" in prog.uses) * (mu1 * mu1 + nb * mu1 * mu2) + nb * nb * mu2 * mu2)
     bterm = 0
-    for pl, nu in zip(prog.strains, nus):
+    for pl, nu in zip(prog.strains, nus, strict=True):
         lo, hi = jac_columns(pl, prog.counts)
         nodal = 0 if pl.nodal is None else (mu1 * ("a" in pl.nodal.uses) + mu2 * bool(pl.nodal.uses & {"b", "c"}))
         bterm += 2 * g * nu * nodal + 2 * nu * (hi - lo) ** 2

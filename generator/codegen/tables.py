@@ -151,7 +151,7 @@ def build_tables(system: DerivedSystem) -> TablesProgram:
     def table(defs: list[tuple[str, SPoly]], slots: list[int]) -> Table:
         rows = []
         degree = 1
-        for (_, poly), slot in zip(defs, slots):
+        for _, poly in defs:  # row k writes slots[k]
             terms = []
             for monomial, c in sorted(poly.terms.items()):
                 var, par = split(monomial)

@@ -24,7 +24,7 @@ class HandModel:
         def tensor(weight, xpow, fields, shape):
             out = np.zeros(shape)
             for idx in np.ndindex(*shape):
-                factors = tuple((f, d, i + 1) for (f, d), i in zip(fields, idx))
+                factors = tuple((f, d, i + 1) for (f, d), i in zip(fields, idx, strict=True))
                 out[idx] = ev.integral((weight, xpow, tuple(sorted(factors, key=factor_sort_key))))
             return out
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import warnings
 from functools import lru_cache
+from itertools import pairwise
 
 import numpy as np
 
@@ -166,7 +167,7 @@ class ModalEvaluator:
             section = self.scene.section
             breaks = section.breaks(self.L) if section is not None else (0.0, 1.0)
             parts = [composite_rule(a * self.L, b * self.L, max(1, math.ceil(panels * (b - a))))
-                     for a, b in zip(breaks, breaks[1:])]
+                     for a, b in pairwise(breaks)]
             self._rules[panels] = (np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]))
         return self._rules[panels]
 

@@ -33,8 +33,6 @@ from ..errors import InputError
 
 BENDING_FAMILIES: tuple[str, ...] = ("clamped-free", "pinned-pinned", "clamped-mass")
 ROD_FAMILIES: tuple[str, ...] = ("fixed-free-rod", "fixed-fixed-rod", "fixed-mass-rod")
-#: The families whose members depend on the tip body's ratios (mu, j)
-TIP_FAMILIES: tuple[str, ...] = ("clamped-mass", "fixed-mass-rod")
 POLYNOMIAL_BASES: tuple[str, ...] = ("legendre", "monomial")
 STRAIN1_BASES: tuple[str, ...] = tuple(
     f"{prefix}:{rod}" for prefix in ("axial-derivative", "constant+axial-derivative") for rod in ROD_FAMILIES

@@ -470,11 +470,6 @@ class Motion:
         out[0], out[1] = ev.spin(float(t))
         return out
 
-    def inputs_and_rates(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """The inputs at ``t`` and their time derivatives (du/dt, as the Rodas5P loop uses them)."""
-        u, ud = self._evaluator.inputs(float(t), rates=True)
-        return np.array(u), np.array(ud)
-
     def inputs_many(self, t: np.ndarray) -> np.ndarray:
         """Inputs at the times ``t``, shape ``(len(t), 6)``; columns as in :meth:`inputs`."""
         t = np.atleast_1d(np.asarray(t, dtype=np.float64))

@@ -296,7 +296,7 @@ def _table(data: dict, section: str) -> dict:
 
 
 def _check_keys(data: dict) -> None:
-    for key, value in data.items():
+    for key in data:
         if key not in SCHEMA:
             raise InputError(f"unknown key {show(key)} (known: {', '.join(SCHEMA)})")
         known = SCHEMA[key]

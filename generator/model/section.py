@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from itertools import pairwise
 
 import numpy as np
 
@@ -60,7 +61,7 @@ class Piecewise:
         full = [F(k, self.breaks[k + 1]) - F(k, self.breaks[k]) for k in range(pieces)]
         tail = np.concatenate([np.cumsum(full[::-1])[::-1], [0.0]])  # int from breaks[k] to 1
         k = np.clip(np.searchsorted(self.breaks, xi, side="right") - 1, 0, pieces - 1)
-        return np.array([tail[kk + 1] + F(kk, self.breaks[kk + 1]) - F(kk, x) for kk, x in zip(k.ravel(), xi.ravel())]
+        return np.array([tail[kk + 1] + F(kk, self.breaks[kk + 1]) - F(kk, x) for kk, x in zip(k.ravel(), xi.ravel(), strict=True)]
                         ).reshape(xi.shape)
 
     @property
@@ -86,8 +87,7 @@ class Section:
             column = PROPERTIES.index(weight) + 1
             xi = [r[0] / L for r in self.table]
             pieces = []
-            for (x0, y0), (x1, y1) in zip(zip(xi, (r[column] for r in self.table)),
-                                          zip(xi[1:], (r[column] for r in self.table[1:]))):
+            for (x0, y0), (x1, y1) in pairwise(zip(xi, (r[column] for r in self.table), strict=True)):
                 slope = (y1 - y0) / (x1 - x0)
                 pieces.append((y0 - slope * x0, slope))
             return Piecewise(tuple(xi), tuple(pieces))
@@ -117,7 +117,7 @@ def section_from(table: dict, L: float, read_table) -> Section:
             raise InputError(f"section.file: the rows must run from x = 0 to x = L = {L:g}, got "
                              f"{rows[0][0]:g} to {rows[-1][0]:g}")
         for k, row in enumerate(rows):
-            for name, value in zip(PROPERTIES, row[1:]):
+            for name, value in zip(PROPERTIES, row[1:], strict=True):
                 if not value > 0:
                     raise InputError(f"section.file row {k + 1}: {name} must be > 0, got {value!r}")
         return Section(table=rows, file=str(table["file"]))

@@ -78,7 +78,7 @@ def _plain(a, name: str, shape: tuple, owner: str, writable: bool) -> np.ndarray
         plain = a.view(np.ndarray)  # the base class's own attributes: a subclass cannot redefine what C reads
         flags = plain.flags
         if plain.dtype == _F64 and plain.dtype.isnative and len(plain.shape) == len(shape) \
-                and all(s is None or s == g for s, g in zip(shape, plain.shape)) \
+                and all(s is None or s == g for s, g in zip(shape, plain.shape, strict=True)) \
                 and flags.c_contiguous and flags.aligned and (flags.writeable or not writable):
             return plain
     raise InputError(problem(a, name, shape, owner, writable))
@@ -93,7 +93,7 @@ def problem(a, name: str, shape: tuple, owner: str, writable: bool = False) -> s
     a = a.view(np.ndarray)
     if a.ndim != len(shape):
         return f"{wanted}, got shape {a.shape}"
-    if any(s is not None and s != g for s, g in zip(shape, a.shape)):
+    if any(s is not None and s != g for s, g in zip(shape, a.shape, strict=True)):
         return f"{wanted}, got {' x '.join(map(str, a.shape))} entries"
     if a.dtype != _F64 or not a.dtype.isnative:
         return f"{wanted}, got dtype {a.dtype}"

@@ -104,7 +104,7 @@ def outcome(kernel: RuntimeKernel, s: Sequence[float], bound: float) -> dict:
     it), the rows kept, peak_abs_u2, t_peak, u2_end, max_abs_u1 (where rows were kept), stats, loop_s."""
     verdict, code = int(s[VERDICT]), int(s[CODE])
     out: dict = {"ok": verdict == 0, "rows": int(s[ROWS]), "loop_s": s[LOOP_S], "point_s": s[POINT_S],
-                 "stats": {name: int(v) for name, v in zip(STATS_KEYS[:5], s[STATS:STATS + 5])}}
+                 "stats": {name: int(v) for name, v in zip(STATS_KEYS[:5], s[STATS:STATS + 5], strict=True)}}
     if verdict == 0:
         out["message"] = ""
     else:

@@ -205,7 +205,7 @@ class NativeRadau:
                 raise errors[0]
             if stop and code == 0:  # Ctrl-C after the last callback: the run is whole, and it was interrupted
                 code = INTERRUPTED
-        info: dict = {k: int(v) for k, v in zip(STATS_KEYS[:5], stats[:5])}
+        info: dict = {k: int(v) for k, v in zip(STATS_KEYS[:5], stats[:5], strict=True)}
         info["t_reached"] = float(stats[5])
         info["n_done"] = int(n_done.value)
         info["message"] = RETURN_CODES.get(int(code), f"unknown code {code}")

@@ -48,7 +48,7 @@ class QuadratureKernel:
         W = {w: d.get(f"W_{w}", np.zeros(self.ng)) for w in ("EA", "EI")}
         values = self.point[key](A, B, C, W["EA"], W["EI"])
         return {name: np.broadcast_to(np.asarray(v, dtype=float), (self.ng,))
-                for name, v in zip(self.outputs[key], values)}
+                for name, v in zip(self.outputs[key], values, strict=True)}
 
     def _project(self, p: dict, pt: dict, d, y):
         """e_j, p_j and the stress N_j at the nodes (None for an all-linear strain) of projected strain p: its
@@ -90,7 +90,7 @@ class QuadratureKernel:
         for p in self.projected:
             j = p["j"]
             _, pj, N = self._project(p, pt, d, y)
-            for v, S in zip("abc", (SA, SB, SC)):
+            for v, S in zip("abc", (SA, SB, SC), strict=True):
                 if f"g{v}{j}" in pt:
                     S += N * pt[f"g{v}{j}"]
             if "lo" in p:

@@ -211,7 +211,7 @@ def sample(kernel: RuntimeKernel, scene, par: np.ndarray, t: np.ndarray, rows: n
         return columns, table
     out2, e3 = np.empty(2), np.empty(3)
     inputs = scene.motion.inputs
-    for k, (tk, yk) in enumerate(zip(t, y)):  # rows of a C-contiguous array: each one contiguous
+    for k, (tk, yk) in enumerate(zip(t, y, strict=True)):  # rows of a C-contiguous array: each one contiguous
         u = inputs(tk)
         table[k, 0] = tk
         table[k, 1:3] = kernel.out(yk, u, par, out2)

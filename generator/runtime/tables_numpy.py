@@ -88,7 +88,7 @@ class TablesKernel:
         return m
 
     def _aux(self, x, par) -> None:
-        for lo, hi in zip(self.levels[:-1], self.levels[1:]):
+        for lo, hi in zip(self.levels[:-1], self.levels[1:], strict=True):
             if lo >= self.aux_rows:
                 break
             self.dyn.evaluate(x, par, lo, hi)
@@ -96,7 +96,7 @@ class TablesKernel:
     def rhs(self, y, u, par, out=None):
         par = np.asarray(par, dtype=float)
         x = self._workspace(y, u)
-        for lo, hi in zip(self.levels[:-1], self.levels[1:]):
+        for lo, hi in zip(self.levels[:-1], self.levels[1:], strict=True):
             self.dyn.evaluate(x, par, lo, hi)
         n = self.n
         out = np.empty(2 * n) if out is None else out

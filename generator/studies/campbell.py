@@ -13,7 +13,7 @@ def format_table(res: dict) -> str:
              f"(lambda = omega_n * {res['scale_sqrt_rhoL4_EI']:.6g} s)"]
     lines.append(f"{'Omega':>8} {'gamma':>9} {'state':>17}  frequencies rad/s (a axial, b bending) | lambda")
     for i, w in enumerate(res["omega"]):
-        f = " ".join(f"{x:11.6f}{k[0]}" for x, k in zip(res["frequencies"][i], res["kinds"][i]))
+        f = " ".join(f"{x:11.6f}{k[0]}" for x, k in zip(res["frequencies"][i], res["kinds"][i], strict=True))
         lam = " ".join(f"{x:11.5f}" for x in res["lambda"][i])
         extra = "" if not res["unstable"][i] else "  unstable: growth " + ", ".join(f"{g:.5g}" for g in res["unstable"][i]) + " 1/s"
         lines.append(f"{w:8.4f} {res['gamma'][i]:9.4f} {res['state'][i]:>17}  {f} | {lam}{extra}")

@@ -19,6 +19,7 @@ import sys
 import time
 import warnings
 from dataclasses import dataclass
+from itertools import pairwise
 from pathlib import Path
 
 from ..errors import InputError
@@ -457,7 +458,7 @@ def tolerance_sweep(quick: bool) -> list[Row]:
                             f"max|u2 - ref|={err:.2e} m (err/(rtol*max|u2|)={err / (rtol * scale):.2g})", run.wall_s))
         finite = [e for e in errs if math.isfinite(e)]
         floor = 1e-9 * scale
-        mono = all(b <= a * 1.5 or b < floor for a, b in zip(finite, finite[1:]))
+        mono = all(b <= a * 1.5 or b < floor for a, b in pairwise(finite))
         rows.append(Row("tolerance sweep", f"{name}: monotone over rtol {tols[0]:g}..{tols[-1]:g}",
                         "monotone" if mono else "NOT monotone", " > ".join(f"{e:.1e}" for e in errs)))
     if not quick:

@@ -34,7 +34,7 @@ def compare_exact(method: str, counts, rotary: bool = False) -> CheckResult:
     derived = system.substituted_f()
     hand = hand_equations(method, system.counts if method == "mixed" else (counts[0], counts[1], 0, 0),
                           rotary=rotary)
-    bad = [i for i, (a, b) in enumerate(zip(derived, hand)) if sp.expand(a - b) != 0]
+    bad = [i for i, (a, b) in enumerate(zip(derived, hand, strict=True)) if sp.expand(a - b) != 0]
     detail = f"{len(derived)} equations, difference expands to 0" if not bad else f"equations {bad} differ"
     return CheckResult("exact", method, tuple(counts), not bad, detail + (ROTARY_NOTE if rotary else ""))
 
@@ -63,7 +63,7 @@ def compare_numeric(method: str, counts, seed: int = 1, trials: int = 2) -> Chec
         a = [float(v) for v in _evaluate_derived(system, vals)]
         b = [float(h.xreplace(vals)) for h in hand]
         scale = max(abs(x) for x in b)
-        worst = max(worst, max(abs(x - y) for x, y in zip(a, b)) / scale)
+        worst = max(worst, max(abs(x - y) for x, y in zip(a, b, strict=True)) / scale)
     ok = worst <= NUMERIC_RTOL
     return CheckResult("numeric", method, tuple(counts), ok, f"{len(hand)} equations, {trials} random states: max rel diff {worst:.2e}")
 

@@ -88,16 +88,16 @@ def _quadrature_V(method: str, coords):
     Q1, Q2 = sp.S.Zero, sp.S.Zero
     local = [{a: n["Da"] * q1, b: n["Db"] * q2, c: n["Dc"] * q2} for n in nodes]
     for p in model.projected:
-        e = sum(n["w"] * n[f"W_{p.weight}"] * n[p.basis] * p.strain.expr.xreplace(loc) for n, loc in zip(nodes, local))
+        e = sum(n["w"] * n[f"W_{p.weight}"] * n[p.basis] * p.strain.expr.xreplace(loc) for n, loc in zip(nodes, local, strict=True))
         pj = G[p.basis] * e
         V += sp.Rational(1, 2) * e * pj
-        for n, loc in zip(nodes, local):
+        for n, loc in zip(nodes, local, strict=True):
             N = n[f"W_{p.weight}"] * n[p.basis] * pj
             ga, gb, gc = (gr.xreplace(loc) for gr in p.strain.gradient)
             Q1 += n["w"] * N * ga * n["Da"]
             Q2 += n["w"] * N * (gb * n["Db"] + gc * n["Dc"])
     for d in model.densities:
-        for n, loc in zip(nodes, local):
+        for n, loc in zip(nodes, local, strict=True):
             V += n["w"] * n[f"W_{d.weight}"] * d.function.expr.xreplace(loc)
             ga, gb, gc = (gr.xreplace(loc) for gr in d.function.gradient)
             Q1 += n["w"] * n[f"W_{d.weight}"] * ga * n["Da"]
@@ -108,16 +108,16 @@ def _quadrature_V(method: str, coords):
 def compare_quadrature_lagranges(method: str, seed: int = 5):
     """LagrangesMethod on T and the quadrature form's V, against f_kin - Q assembled by the chain rule."""
     system = derive(method, (1, 1, 1, 1), kinetic_only=True)
-    V, Q, node_syms = _quadrature_V(method, system.coords)
+    V, Q, _nodes = _quadrature_V(method, system.coords)
     M_lm, forcing = lagranges_method(system.coords, system.T - V)
     f_lm = list(forcing)
-    f_assembled = [fk - Qi for fk, Qi in zip(system.f, Q)]
+    f_assembled = [fk - Qi for fk, Qi in zip(system.f, Q, strict=True)]
     rng = random.Random(seed)
     free = set().union(*(e.free_symbols for e in f_lm + f_assembled))
     worst = 0.0
     for _ in range(3):
         vals = {s: sp.Float(rng.uniform(0.1, 0.6), 40) for s in free}
-        for x, y in zip(f_lm, f_assembled):
+        for x, y in zip(f_lm, f_assembled, strict=True):
             xv, yv = sp.N(x.xreplace(vals), 40), sp.N(y.xreplace(vals), 40)
             worst = max(worst, float(abs(xv - yv) / max(abs(yv), sp.Float(1e-30))))
     bad_M = any(sp.simplify(M_lm[i, j] - system.M[i, j]) != 0

@@ -214,7 +214,7 @@ def _mixed_strain_energy(c: Coordinates, nu1: int, nu2: int) -> StrainEnergy:
         lhs, rhs = _galerkin(psi, weight, p, geometric)  # Eqs. 23-24
         # Strain projections e_k: the right side of Eq. 23/24, which is dV/dp_k by Eqs. 21-22 and 25-26.
         e = [sp.Symbol(f"{proj}_{k}", real=True) for k in range(1, len(p) + 1)]
-        aux += list(zip(e, rhs))
+        aux += list(zip(e, rhs, strict=True))
         # Eqs. 23-24 solved for p with the numerically inverted Gram matrix (K^S or K^B, Eqs. 40-41).
         G = _inverse_symbols(inv, len(p))
         for a in range(len(p)):
@@ -228,19 +228,19 @@ def _mixed_strain_energy(c: Coordinates, nu1: int, nu2: int) -> StrainEnergy:
             if dV_dp[k] != lhs[k]:
                 raise AssertionError(f"dV/d{p[k]} differs from the Galerkin left side")
         # V is quadratic in p, so V = 1/2 sum_k p_k dV/dp_k = 1/2 sum_k p_k e_k at the constrained state.
-        V_terms += [SPoly.of(pk) * SPoly.of(ek) * half for pk, ek in zip(p, e)]
+        V_terms += [SPoly.of(pk) * SPoly.of(ek) * half for pk, ek in zip(p, e, strict=True)]
         drhs = [r.gradient(q_names) for r in rhs]
         for i, qi in enumerate(q_names):
             if not any(d[qi] for d in drhs):
                 continue
             # Chain rule (Eqs. 19-20): sum_k dV/dp_k * C_ki with C_ki = dp_k/dq_i (Eq. 35, corrected).
             C = [SPoly.of(sp.Symbol(f"C_{k + 1}_{i + 1}")) for k in range(len(p))]
-            chain = SPoly.total(d * Ck for d, Ck in zip(dV_dp, C))
+            chain = SPoly.total(d * Ck for d, Ck in zip(dV_dp, C, strict=True))
             # Differentiated Galerkin rows (Eqs. 36-39): sum_k K_jk C_ki = d(e_j)/dq_i. Since K is symmetric,
             # sum_k (K p)_k C_ki = sum_j p_j (K C)_ji = sum_j p_j de_j/dq_i.
             groups = chain.split_by(p_names)
             for j, pj in enumerate(p_names):
-                lhs_d = lhs[j].substitute({pk: Ck for pk, Ck in zip(p_names, C)})
+                lhs_d = lhs[j].substitute({pk: Ck for pk, Ck in zip(p_names, C, strict=True)})
                 if groups.pop((pj,), SPoly()) != lhs_d:
                     raise AssertionError(f"chain-rule coefficient of {pj} is not the differentiated Galerkin row")
                 Q[i] = Q[i] + SPoly.of(p[j]) * drhs[j][qi]
@@ -271,7 +271,7 @@ def _lagrange(T: SPoly, Q: list[SPoly], c: Coordinates):
             if Mij.names() & dynamic:
                 raise AssertionError("mass matrix is not constant")
             M[i, j] = Mij.to_expr()
-        dPdt_rest = SPoly.total([grad_P[qj] * SPoly.of(symbol(qdj)) for qj, qdj in zip(q, qd)])
+        dPdt_rest = SPoly.total([grad_P[qj] * SPoly.of(symbol(qdj)) for qj, qdj in zip(q, qd, strict=True)])
         dPdt_rest = dPdt_rest + SPoly.total([grad_P[s] * r for s, r in rates.items()])
         f.append(grad_T[q[i]] - dPdt_rest - Q[i])
     return M, f

@@ -17,14 +17,14 @@ def lagranges_method(coords, lagrangian) -> tuple[sp.Matrix, sp.Matrix]:
     t = dynamicsymbols._t
     qs = [dynamicsymbols(s.name) for s in coords.q]
     w, a1, a2 = (sp.Function(n)(t) for n in ("w", "a1", "a2"))
-    to_dyn = {s: q for s, q in zip(coords.q, qs)}
-    to_dyn.update({s: q.diff(t) for s, q in zip(coords.qd, qs)})
+    to_dyn = {s: q for s, q in zip(coords.q, qs, strict=True)}
+    to_dyn.update({s: q.diff(t) for s, q in zip(coords.qd, qs, strict=True)})
     to_dyn.update({omega: w, v1: a1, v2: a2})
     lm = LagrangesMethod(lagrangian.xreplace(to_dyn), qs)
     lm.form_lagranges_equations()
     back = {w.diff(t): omega_dot, a1.diff(t): v1_dot, a2.diff(t): v2_dot}
-    back.update({q.diff(t): s for s, q in zip(coords.qd, qs)})
-    back.update({q: s for s, q in zip(coords.q, qs)})
+    back.update({q.diff(t): s for s, q in zip(coords.qd, qs, strict=True)})
+    back.update({q: s for s, q in zip(coords.q, qs, strict=True)})
     back.update({w: omega, a1: v1, a2: v2})
 
     def plain(e):

@@ -110,7 +110,7 @@ def reference_files(reference: Reference) -> dict[str, str]:
     """{file name: text} of a reference: the curve (t, u1, u2 with 13 significant digits) and its record."""
     text = io.StringIO()
     text.write("t,u1,u2\n")
-    for t, a, b in zip(reference.t, reference.u1, reference.u2):
+    for t, a, b in zip(reference.t, reference.u1, reference.u2, strict=True):
         text.write(f"{t:.2f},{a:.12e},{b:.12e}\n")
     record = json.dumps(reference.record, indent=1, sort_keys=True) + "\n"
     return {f"{reference.name}.csv": text.getvalue(), f"{reference.name}.json": record}

@@ -53,8 +53,8 @@ def test_rest_frequencies_are_the_analytic_beam_and_rod_frequencies(scene, metho
     """At Omega = 0 the modes are the exact eigenfunctions: the Galerkin frequencies are exact (to quadrature)."""
     sp = F.spectrum(kernel(scene, method), F.steady_state(kernel(scene, method), 0.0))
     bending, axial = analytic_rest(scene)
-    got_b = [w for w, k in zip(sp.frequencies, sp.kinds) if k == "bending"]
-    got_a = [w for w, k in zip(sp.frequencies, sp.kinds) if k == "axial"]
+    got_b = [w for w, k in zip(sp.frequencies, sp.kinds, strict=True) if k == "bending"]
+    got_a = [w for w, k in zip(sp.frequencies, sp.kinds, strict=True) if k == "axial"]
     assert sp.state.kind == "straight" and not sp.unstable
     np.testing.assert_allclose(got_b, bending, rtol=1e-8)
     np.testing.assert_allclose(got_a, axial, rtol=1e-8)
@@ -75,7 +75,7 @@ def test_exact_frequencies_about_the_spinning_straight_state_differ_from_mixed_b
     for method in ("mixed", "exact"):
         k = kernel(CANT, method, backend="c")
         spectra[method] = F.spectrum(k, F.steady_state(k, omega, b.L))
-    bend = {m: np.array([w for w, kind in zip(s.frequencies, s.kinds) if kind == "bending"][:5])
+    bend = {m: np.array([w for w, kind in zip(s.frequencies, s.kinds, strict=True) if kind == "bending"][:5])
             for m, s in spectra.items()}
     assert all(s.state.kind == "straight" and not s.unstable for s in spectra.values())
     rel = np.abs(bend["exact"] / bend["mixed"] - 1)
@@ -163,7 +163,7 @@ def inextensible_critical_speed(n: int = 5) -> float:
     k = np.arange(1, n + 1) * math.pi / L
     K = np.diag(b.E * b.I * k**4 * L / 2)
     m = np.eye(n) * b.rho * L / 2
-    G = np.array([[quad(lambda x: b.rho * (L * L / 6 - x * x / 2) * ki * kj * math.cos(ki * x) * math.cos(kj * x), 0, L,
+    G = np.array([[quad(lambda x, ki=ki, kj=kj: b.rho * (L * L / 6 - x * x / 2) * ki * kj * math.cos(ki * x) * math.cos(kj * x), 0, L,
                         limit=200)[0] for kj in k] for ki in k])
     return float(1 / math.sqrt(eigh(m - G, K, eigvals_only=True)[-1]))
 
@@ -252,7 +252,7 @@ def test_command_writes_the_interface_json(tmp_path, capsys):
     s = F.scale_factor(CANT)
     assert res["omega"] == [0.0, 6.0]
     np.testing.assert_allclose(res["gamma"], np.array(res["omega"]) * s, rtol=1e-15)
-    for w, lam in zip(res["frequencies"], res["lambda"]):
+    for w, lam in zip(res["frequencies"], res["lambda"], strict=True):
         assert len(w) == 4 and w == sorted(w)
         np.testing.assert_allclose(lam, np.array(w) * s, rtol=1e-15)
     assert "gamma" in capsys.readouterr().out

@@ -147,7 +147,7 @@ def sample_points(n=6):
 
 def reference(exprs, yv, pv):
     """SymPy's value at the exact binary inputs, with 30 digits."""
-    values = {s: sp.Float(float(v), 30) for s, v in zip(Y + P, list(yv) + list(pv))}
+    values = {s: sp.Float(float(v), 30) for s, v in zip(Y + P, list(yv) + list(pv), strict=True)}
     return np.array([float(e.xreplace(values).evalf(30)) for e in exprs])
 
 
@@ -171,7 +171,7 @@ def test_printed_c_compiled_with_build_matches_sympy_evalf_to_1e_14(tmp_path, mo
     kernel = c_function(lib, "sample", [ADDRESS] * 3)
     out = np.empty(len(exprs))
     ys, ps = sample_points()
-    for yv, pv in zip(ys, ps):
+    for yv, pv in zip(ys, ps, strict=True):
         yv, pv = np.ascontiguousarray(yv), np.ascontiguousarray(pv)
         kernel(address(yv, "y", yv.shape, "sample"), address(pv, "par", pv.shape, "sample"),
                address(out, "out", out.shape, "sample", writable=True))
@@ -182,7 +182,7 @@ def test_numpy_printer_through_lambdify_with_cse_matches_sympy_evalf_to_1e_14():
     exprs = sample_exprs()
     f = sp.lambdify([Y, P], exprs, modules="numpy", printer=KernelNumpyPrinter, cse=lambdify_cse)
     ys, ps = sample_points()
-    for yv, pv in zip(ys, ps):
+    for yv, pv in zip(ys, ps, strict=True):
         np.testing.assert_allclose(np.array(f(yv, pv), dtype=float), reference(exprs, yv, pv), rtol=1e-14, atol=0)
     # vectorised over sample points too
     batch = np.array(f(ys.T, ps.T), dtype=float)
@@ -199,7 +199,7 @@ def test_numpy_printer_source_with_symbol_map_matches_sympy_evalf_to_1e_14():
     namespace = {}
     exec(compile(source, "<sample>", "exec"), namespace)
     ys, ps = sample_points()
-    for yv, pv in zip(ys, ps):
+    for yv, pv in zip(ys, ps, strict=True):
         np.testing.assert_allclose(np.array(namespace["sample"](yv, pv)), reference(exprs, yv, pv), rtol=1e-14, atol=0)
 
 
@@ -213,7 +213,7 @@ def test_cse_assignments_number_temporaries_in_order_and_reconstruct_the_inputs(
     rebuilt = list(reduced)
     for lhs, rhs in reversed(temporaries):
         rebuilt = [e.xreplace({lhs: rhs}) for e in rebuilt]
-    assert [sp.simplify(a - b) for a, b in zip(rebuilt, exprs)] == [0, 0, 0]
+    assert [sp.simplify(a - b) for a, b in zip(rebuilt, exprs, strict=True)] == [0, 0, 0]
 
 
 def test_cse_temporaries_skip_names_already_used_in_the_expressions():

@@ -40,7 +40,7 @@ def test_dropped_quartic_integrals_are_exactly_the_symmetry_zeros():
     n = scene.counts.mu2
     expected = set()
     for idx in itertools.combinations_with_replacement(range(1, n + 1), 4):
-        if not any(sum(s * i for s, i in zip(signs, idx)) == 0 for signs in itertools.product((1, -1), repeat=4)):
+        if not any(sum(s * i for s, i in zip(signs, idx, strict=True)) == 0 for signs in itertools.product((1, -1), repeat=4)):
             expected.add("D2222_" + "_".join(map(str, idx)))
     assert dropped == expected and expected
 

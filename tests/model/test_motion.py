@@ -151,8 +151,8 @@ def test_a_tabulated_spin_passes_its_samples_with_a_continuous_rate():
     continuous at every knot and at both ends (where the constant extensions join)."""
     t = np.array([0.0, 1.0, 2.5, 4.0, 7.0, 10.0])
     omega = np.array([0.0, 0.4, 1.9, 3.5, 5.6, 6.0])
-    m = Motion("table", 0.0, 1.0, table=tuple(zip(t.tolist(), omega.tolist())))
-    for tk, wk in zip(t, omega):
+    m = Motion("table", 0.0, 1.0, table=tuple(zip(t.tolist(), omega.tolist(), strict=True)))
+    for tk, wk in zip(t, omega, strict=True):
         assert m.inputs(tk)[0] == pytest.approx(wk, abs=1e-12)
         left, right = m.inputs(tk - 1e-9)[1], m.inputs(tk + 1e-9)[1]
         assert left == pytest.approx(right, abs=1e-6), tk

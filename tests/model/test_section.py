@@ -31,7 +31,7 @@ def tapered(tb: float, n: int = 5, **extra):
 def bending_lambdas(scene, count=3):
     hd = F.hand_dynamics(scene, "mixed", scene.counts.as_tuple())
     spectrum = F.spectrum(hd, F.steady_state(hd, 0.0, scene.beam.L))
-    return np.array([f for f, k in zip(spectrum.frequencies, spectrum.kinds) if k == "bending"][:count]) \
+    return np.array([f for f, k in zip(spectrum.frequencies, spectrum.kinds, strict=True) if k == "bending"][:count]) \
         * F.scale_factor(scene)
 
 
@@ -77,7 +77,7 @@ def test_the_modal_quadrature_resolves_polynomial_and_tabulated_sections(tmp_pat
         key = (weight, xpow, tuple(factors))
         got = ModalEvaluator(scene).integral(key)
         ref = _scipy_integral(scene, fn, factors, xpow)
-        scale = _scipy_integral(scene, lambda x: abs(fn(x)), [(f, d, i) for f, d, i in factors], xpow) or 1.0
+        scale = _scipy_integral(scene, lambda x, fn=fn: abs(fn(x)), [(f, d, i) for f, d, i in factors], xpow) or 1.0
         assert abs(got - ref) < 1e-11 * max(abs(scale), abs(ref)), (key, got, ref)
         assert quadrature_error([key], scene) < 1e-13
 
@@ -93,7 +93,7 @@ def test_hdvs_foreshortening_integrals_take_the_section():
         return quad(lambda s: float(phi(2, np.array([s]), 1)[0] * phi(3, np.array([s]), 1)[0]), 0.0, x,
                     epsabs=1e-15, epsrel=1e-12)[0]
     for p in (0, 1):
-        ref = quad(lambda x: np.polyval(cubic[::-1], x / L) * x**p * H(x), 0.0, L, epsabs=0.0, epsrel=1e-12,
+        ref = quad(lambda x, p=p: np.polyval(cubic[::-1], x / L) * x**p * H(x), 0.0, L, epsabs=0.0, epsrel=1e-12,
                    limit=200)[0]
         got = ModalEvaluator(scene).integral(("rho", p, (("H2", 0, (2, 3)),)))
         assert got == pytest.approx(ref, rel=1e-10)

@@ -34,7 +34,7 @@ def tip_scene(n: int, **modes):
 def bending_lambdas(scene, count=3):
     hd = F.hand_dynamics(scene, "mixed", scene.counts.as_tuple())
     spectrum = F.spectrum(hd, F.steady_state(hd, 0.0, scene.beam.L))
-    bending = [f for f, k in zip(spectrum.frequencies, spectrum.kinds) if k == "bending"]
+    bending = [f for f, k in zip(spectrum.frequencies, spectrum.kinds, strict=True) if k == "bending"]
     return np.array(bending[:count]) * F.scale_factor(scene)
 
 
@@ -116,4 +116,4 @@ def test_the_rotary_inertia_terms_pass_the_symbolic_checks(method):
     assert compare_lagranges_method(method, (1, 1, 1, 1), rotary=True).ok
     system = derive(method, (2, 2, 2, 2), features={"tip_inertia"})
     plain = hand_equations(method, system.counts if method == "mixed" else (2, 2, 0, 0))
-    assert any(sp.expand(a - b) != 0 for a, b in zip(system.substituted_f(), plain))
+    assert any(sp.expand(a - b) != 0 for a, b in zip(system.substituted_f(), plain, strict=True))

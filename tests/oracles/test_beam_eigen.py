@@ -135,7 +135,7 @@ def test_tip_mass_published():
     # mu = 1, j = 0: Math. Probl. Eng. 2017, Article 1568019, Table 1 (the j = 0 and "ref [11]" columns)
     ref = [1.557298, 16.25009, 50.89584, 105.1983, 179.2320]
     lam = cantilever_tip_body(1.0, 0.0, 5)
-    for a, b in zip(lam, ref):
+    for a, b in zip(lam, ref, strict=True):
         assert abs(a - b) <= 0.5 * 10.0 ** (np.floor(np.log10(b)) - 6), (a, b)   # 7 significant digits
     assert np.sqrt(lam[0]) == pytest.approx(1.24792, abs=5e-6)                   # beta1 = 1.24792
 
@@ -159,7 +159,7 @@ def test_double_tapered_published(th, tb):
     P = Pl.polymul([1.0, -tb], [1.0, -th])
     Q = Pl.polymul([1.0, -tb], Pl.polypow([1.0, -th], 3))
     lam = tapered_cantilever(P, Q, 3)
-    for a, b in zip(lam, DOUBLE_TAPER[(th, tb)]):
+    for a, b in zip(lam, DOUBLE_TAPER[(th, tb)], strict=True):
         assert abs(a - b) <= 0.5e-5 * 10.0 ** np.floor(np.log10(b)) * 1.0001, (th, tb, a, b)  # 6 digits
 
 

@@ -251,7 +251,7 @@ def test_concurrent_builds_in_separate_processes_all_succeed_compile_once_and_le
     time.sleep(0.3)  # let all children import and wait at the start line
     go.touch()
     results = [child.communicate(timeout=120) for child in children]
-    for child, (out, err) in zip(children, results):
+    for child, (_out, err) in zip(children, results, strict=True):
         assert child.returncode == 0, err
     paths = {out.split()[-1] for out, _err in results}
     assert len(paths) == 1

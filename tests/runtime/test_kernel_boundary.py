@@ -253,7 +253,7 @@ def test_solve_ivp_with_a_bound_kernel_reproduces_simulate(cantilever):
     rows = np.ascontiguousarray(sol.y.T)  # the kernel takes contiguous rows (sol.y.T's are strided views)
     for part in (slice(0, STATES // 2), slice(STATES // 2, STATES)):  # q, then qdot (measured: 4e-13, 3e-10)
         assert np.max(np.abs(rows[:, part] - res.states[:, part])) < 1e-8 * np.max(np.abs(res.states[:, part]))
-    u2 = np.array([bound.out(t, y)[1] for t, y in zip(sol.t, rows)])
+    u2 = np.array([bound.out(t, y)[1] for t, y in zip(sol.t, rows, strict=True)])
     assert np.max(np.abs(u2 - res.u2)) < 1e-8 * np.max(np.abs(res.u2))
 
 

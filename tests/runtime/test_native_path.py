@@ -41,7 +41,7 @@ def cantilever(cache_env):
 
 def _u2(kernel, scene, par, t, rows):
     out = np.empty(2)
-    return np.array([kernel.out(y, scene.motion.inputs(tk), par, out)[1] for tk, y in zip(t, rows)])
+    return np.array([kernel.out(y, scene.motion.inputs(tk), par, out)[1] for tk, y in zip(t, rows, strict=True)])
 
 
 def test_native_radau_agrees_with_scipy_radau_to_the_tolerance(cantilever):
@@ -123,7 +123,7 @@ def test_explicit_inverse_solves_agree_with_lu_solves(cache_env):
         out_fn = c_function(lib, f"{prefix}_out", [ADDRESS] * 4)
         out = np.empty(2)
         u2 = []
-        for tk, y in zip(t, rows):
+        for tk, y in zip(t, rows, strict=True):
             y, u = np.ascontiguousarray(y), np.asarray(scene.motion.inputs(tk), dtype=float)
             out_fn(y.ctypes.data, u.ctypes.data, par.ctypes.data, out.ctypes.data)
             u2.append(out[1])
@@ -339,13 +339,13 @@ def test_a_batch_gives_each_run_its_numbers_bit_for_bit(cantilever, integrator):
         jobs = [Job(s.motion.program(), par, simulate.output_times(t_end, 0.01), bound or s.beam.L)
                 for s, t_end, bound in cases]
         summary = run_batch(kernel, jobs, integrator, 2e-4, 2e-7, max_steps=max_steps).tolist()
-        for (s, t_end, bound), job, row in zip(cases, jobs, summary):
+        for (s, t_end, bound), job, row in zip(cases, jobs, summary, strict=True):
             res = simulate.run(kernel, s, integrator=integrator, rtol=2e-4, atol=2e-7, t_end=t_end,
                                max_deflection=bound, max_steps=max_steps, par=par)
             got = outcome(kernel, row, job.bound)
             assert {k: got[k] for k in _sweep_numbers(res)} == _sweep_numbers(res)
             assert 0 < got["loop_s"] <= got["point_s"]
-        verdicts = [outcome(kernel, row, job.bound)["message"].split(" (")[0] for row, job in zip(summary, jobs)]
+        verdicts = [outcome(kernel, row, job.bound)["message"].split(" (")[0] for row, job in zip(summary, jobs, strict=True)]
         if max_steps > 60:
             assert verdicts == ["", "", "diverged: deflection at the output point exceeds 0.2 m"]
         else:  # the third diverges before the step limit with Radau, after it with Rodas5P

@@ -11,6 +11,7 @@ import ctypes
 import math
 import shutil
 import subprocess
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -322,7 +323,7 @@ def test_error_decreases_as_tolerance_tightens_over_four_decades(lin):
         assert code == 0
         errs.append(rel_err(y, exact))
     print("errors:", errs)
-    for a, b in zip(errs, errs[1:]):
+    for a, b in pairwise(errs):
         assert b < 1.5 * a, errs
     assert errs[-1] < errs[0] / 1e3, errs
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import shutil
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -58,7 +59,7 @@ def test_stability_function_has_order_5_at_least():
     problems the method is more accurate than its order 5)."""
     defects = [abs(stability_function(z) - math.exp(z)) for z in (0.4, 0.2, 0.1)]
     assert all(d > 1e-13 for d in defects)  # well above rounding
-    for big, small in zip(defects, defects[1:]):
+    for big, small in pairwise(defects):
         assert math.log2(big / small) > 5.7, defects
 
 

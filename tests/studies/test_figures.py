@@ -261,8 +261,8 @@ def test_validation_figure_writes_each_format(tmp_path):
 # ------------------------------------------------------------------------------------------------ sweep figure
 def _sweep_rows():
     rows = []
-    for i, om in enumerate((2.0, 4.0, 6.0)):
-        for j, ts in enumerate((5.0, 10.0)):
+    for om in (2.0, 4.0, 6.0):
+        for ts in (5.0, 10.0):
             ok = not (om == 6.0 and ts == 5.0)
             rows.append({"motion.Omega_s": om, "motion.T_s": ts, "peak_abs_u2": 0.1 * om / ts if ok else None,
                          "status": "ok" if ok else "diverged", "method": "exact", "counts": "5,5,5,5"})

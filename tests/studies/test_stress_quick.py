@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -108,9 +109,9 @@ def test_native_tolerance_sweep_converges_monotonically(scene, kernel):
         run = stress.run_case(kernel, scene, 5.0, 0.01, "native", rtol, rtol * 1e-3)
         assert run.ok
         errs.append(np.abs(run.table[:, 2] - ref).max())
-    assert all(b < a for a, b in zip(errs, errs[1:])), errs
+    assert all(b < a for a, b in pairwise(errs)), errs
     assert errs[-1] < 1e-3 * errs[0]  # three decades of rtol buy (at least) three decades of error
-    assert all(e < rtol * np.abs(ref).max() for e, rtol in zip(errs, (1e-4, 1e-5, 1e-6, 1e-7)))
+    assert all(e < rtol * np.abs(ref).max() for e, rtol in zip(errs, (1e-4, 1e-5, 1e-6, 1e-7), strict=True))
 
 
 @pytest.mark.parametrize("integrator", ["native", "rodas"])

@@ -49,7 +49,7 @@ def test_each_printed_misprint_is_detected(misprint):
     counts = (2, 3, 4, 3)  # mu1 != mu2 and nu1 > mu1 so that every misprinted limit and index shows
     derived = derive("mixed", counts).substituted_f()
     printed = hand_equations("mixed", counts, printed=(misprint,))
-    assert any(sp.expand(a - b) != 0 for a, b in zip(derived, printed))
+    assert any(sp.expand(a - b) != 0 for a, b in zip(derived, printed, strict=True))
 
 
 def test_mass_matrix_is_constant_symmetric_block_diagonal():
@@ -168,7 +168,7 @@ def test_gauss_legendre_rule_is_correctly_rounded(n):
 
     t, w = _gauss(n)
     with mpmath.workdps(40):
-        for ti, wi in zip(t, w):
+        for ti, wi in zip(t, w, strict=True):
             x = mpmath.findroot(lambda v: mpmath.legendre(n, v), mpmath.mpf(ti))
             exact_w = 2 / ((1 - x * x) * mpmath.diff(lambda v: mpmath.legendre(n, v), x) ** 2)
             assert abs(mpmath.mpf(ti) - x) <= 0.5 * np.spacing(abs(float(x)))

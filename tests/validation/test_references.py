@@ -3,6 +3,7 @@ comparison that measures runs against them (generator/validation)."""
 from __future__ import annotations
 
 import dataclasses
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -31,7 +32,7 @@ def test_reference_ladder_converges_at_second_order(name):
     ref = REFERENCES[name]
     records = ref.record["records"]
     diffs = [r["max_du2"] for r in records[1:]]
-    assert all(b < a for a, b in zip(diffs, diffs[1:])), diffs
+    assert all(b < a for a, b in pairwise(diffs)), diffs
     ratios = [r["ratio_du2"] for r in records[2:]]
     assert 3.0 < ratios[-1] < 5.0
     # where the last levels refine the step alone, the mesh error of the finest step is bounded apart and added

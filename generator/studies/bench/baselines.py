@@ -95,7 +95,7 @@ class LambdifyBaseline:
         start = time.perf_counter()
         system = derive("mixed", tuple(counts))
         f = system.substituted_f()
-        values = dict(zip((name for name, _ in meta["parameters"]), parameter_values(meta, scene)))
+        values = dict(zip((name for name, _ in meta["parameters"]), parameter_values(meta, scene), strict=True))
         y = list(system.coords.y)
         known = set(y) | set(INPUTS)
         params = sorted({s for e in f for s in sp.sympify(e).free_symbols if s not in known}, key=lambda s: s.name)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import statistics
 import time
+from itertools import pairwise
 from typing import Callable
 
 from ..common import markdown_table
@@ -85,7 +86,7 @@ def cpu_at(front: list[dict], error: float) -> float | None:
     outside the front's range (no extrapolation)."""
     import math
 
-    for coarse, fine in zip(front, front[1:]):
+    for coarse, fine in pairwise(front):
         if fine["rel_u2"] <= error <= coarse["rel_u2"]:
             w = math.log(coarse["rel_u2"] / error) / math.log(coarse["rel_u2"] / fine["rel_u2"])
             return math.exp((1 - w) * math.log(coarse["cpu_s"]) + w * math.log(fine["cpu_s"]))

@@ -58,6 +58,18 @@ def _per_call_python(fn, repeats: int = 7, min_s: float = 0.02) -> float:
     return 1e9 * statistics.median(times)
 
 
+def _python_calls(kc, kn, hand, y, u, par) -> dict[str, float]:
+    """ns per call from Python: the C kernel's rhs and jac, the numpy kernel's, and the hand form's rhs."""
+    import numpy as np
+
+    rhs_out, jac_out = np.empty(kc.states), np.empty(kc.states ** 2)
+    return {"c_from_python_rhs_ns": _per_call_python(lambda: kc.rhs(y, u, par, rhs_out)),
+            "c_from_python_jac_ns": _per_call_python(lambda: kc.jac(y, u, par, jac_out)),
+            "numpy_rhs_ns": _per_call_python(lambda: kn.rhs(y, u, par, rhs_out)),
+            "numpy_jac_ns": _per_call_python(lambda: kn.jac(y, u, par, jac_out)),
+            "hand_rhs_ns": _per_call_python(lambda: hand.rhs(y, u))}
+
+
 def _state(n_states: int, seed: int = 1):
     import numpy as np
 
@@ -112,12 +124,7 @@ def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tabl
                         **{f"c_from_c_{k}": v for k, v in c_from_c(source, kc.prefix, y, u, par).items()}}
                 if hand is not None:
                     kn = load_kernel("mixed", counts, backend="numpy", form=form)
-                    rhs_out, jac_out = np.empty(kc.states), np.empty(kc.states ** 2)
-                    cost["c_from_python_rhs_ns"] = _per_call_python(lambda: kc.rhs(y, u, par, rhs_out))
-                    cost["c_from_python_jac_ns"] = _per_call_python(lambda: kc.jac(y, u, par, jac_out))
-                    cost["numpy_rhs_ns"] = _per_call_python(lambda: kn.rhs(y, u, par, rhs_out))
-                    cost["numpy_jac_ns"] = _per_call_python(lambda: kn.jac(y, u, par, jac_out))
-                    cost["hand_rhs_ns"] = _per_call_python(lambda: hand.rhs(y, u))
+                    cost.update(_python_calls(kc, kn, hand, y, u, par))
                     # the hand form has no Jacobian: forward differences cost 1 + 2n right-hand sides (scipy's num_jac)
                     cost["hand_fd_jac_ns"] = (1 + kc.states) * cost["hand_rhs_ns"]
                     cost["hand_vs_c_rhs_maxdiff"] = float(np.max(np.abs(hand.rhs(y, u) - kc.rhs(y, u, par))))
@@ -138,7 +145,7 @@ def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tabl
                     row = {"n": n, "form": form, "integrator": integrator, "states": kc.states, "wall_s": wall,
                            "cpu_s": cpu, "ok": res.ok,
                            "peak_u2": float(min(kc.out(yk, scene.motion.inputs(tk), par)[1]
-                                                for tk, yk in zip(t_out, res.rows))),
+                                                for tk, yk in zip(t_out, res.rows, strict=True))),
                            **{k: stats[k] for k in ("n_accepted", "n_rejected", "nfev", "njev", "nlu")}}
                     row["rhs_share"] = stats["nfev"] * cost["c_from_c_rhs_ns"] * 1e-9 / cpu  # both CPU times
                     row["jac_share"] = stats["njev"] * cost["c_from_c_jac_ns"] * 1e-9 / cpu
@@ -164,7 +171,7 @@ def kernel_study(sizes, repeats: int = 3, partial=None, forms=("unrolled", "tabl
             tag = form if integrator == "native" else f"{form}+{integrator}"
             attempts = [r["n_accepted"] + r["n_rejected"] for r in rows]
             for key, values in (("wall_s", [r["wall_s"] for r in rows]), ("cpu_s", [r["cpu_s"] for r in rows]),
-                                ("per_step_cpu_s", [r["cpu_s"] / max(a, 1) for r, a in zip(rows, attempts)]),
+                                ("per_step_cpu_s", [r["cpu_s"] / max(a, 1) for r, a in zip(rows, attempts, strict=True)]),
                                 ("steps", attempts)):
                 fit[f"{tag}:{key}"] = slope([r["n"] for r in rows], values)
     return {"per_call": per_call, "generation": generation, "scaling": scaling, "exponents": fit,

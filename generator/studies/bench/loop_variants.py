@@ -86,7 +86,7 @@ def at_target(rows: list[dict]) -> list[dict]:
         if key not in best or r["cpu_s"] < best[key]["cpu_s"]:
             best[key] = r
     out = []
-    for (scene, counts, variant), r in sorted(best.items()):
+    for (scene, counts, _variant), r in sorted(best.items()):
         ref = best.get((scene, counts, "default"))
         out.append({**r, "vs_default": r["cpu_s"] / ref["cpu_s"] if ref else None})
     return out

@@ -49,7 +49,7 @@ def _share(wall: float, cores: int, loops: list[float]) -> float:
 
 
 def _medians(points: int, workers: int, samples: list[tuple]) -> dict:
-    rates, shares, cores, threads, in_chunks = zip(*samples)
+    rates, shares, cores, threads, in_chunks = zip(*samples, strict=True)
     out = {"points": points, "workers": workers, "threads_used": max(threads),
            "points_per_s": statistics.median(rates), "overhead_share": statistics.median(shares),
            "cores_busy": statistics.median(cores)}

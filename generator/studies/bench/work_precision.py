@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import statistics
 import time
+from itertools import pairwise
 from pathlib import Path
 
 from ...files import write_json
@@ -93,7 +94,7 @@ class Case:
 
     def u2(self, rows):
         out, k, par, inputs = self._np.empty(2), self.kernels["c"], self.par, self.scene.motion.inputs
-        return self._np.array([k.out(y, inputs(t), par, out)[1] for t, y in zip(self.t_out, rows)])
+        return self._np.array([k.out(y, inputs(t), par, out)[1] for t, y in zip(self.t_out, rows, strict=True)])
 
     def error(self, ok: bool, rows) -> float | None:
         if not ok or len(rows) != len(self.t_out):
@@ -168,7 +169,7 @@ def _sweep(case: Case, path: str, method: str, integrator: str, run, tolerances,
     rows = []
     for rtol in tolerances:
         atol = ATOL_FACTOR * rtol
-        wall, cpu, (ok, message, states, stats), runs = _timed(lambda: run(integrator, rtol, atol), repeats)
+        wall, cpu, (ok, message, states, stats), runs = _timed(lambda rtol=rtol, atol=atol: run(integrator, rtol, atol), repeats)
         err = case.error(ok, states)
         row = {"scene": case.name, "method": method, "modes": list(case.counts), "path": path,
                "integrator": integrator, "rtol": rtol, "atol": atol, "wall_s": wall, "cpu_s": cpu, "runs": runs,
@@ -308,7 +309,7 @@ def wall_at_error(rows, target: float = ERROR_TARGET, key: str = "wall_s") -> fl
     """A path's cost at error ``target``, by log-log interpolation between the sweep's two points that bracket it
     (the sweep is a decade or two apart; the threshold rule would charge a path for its next point below)."""
     pts = sorted((r["err_max_u2"], r[key]) for r in rows if r["err_max_u2"] is not None and r["err_max_u2"] > 0)
-    for (e_lo, w_lo), (e_hi, w_hi) in zip(pts, pts[1:]):
+    for (e_lo, w_lo), (e_hi, w_hi) in pairwise(pts):
         if e_lo <= target <= e_hi:
             s = (math.log(target) - math.log(e_lo)) / (math.log(e_hi) - math.log(e_lo))
             return math.exp(math.log(w_lo) + s * (math.log(w_hi) - math.log(w_lo)))

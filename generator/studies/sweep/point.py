@@ -157,7 +157,7 @@ def run_points(todo: list[Point], kernels: Kernels, run: dict) -> list[dict]:
                 rows[i] = run_point(todo[i], kernels, run)
                 alone += rows[i]["wall_s"]
             continue
-        for (i, job), s in zip(items, summary):
+        for (i, job), s in zip(items, summary, strict=True):
             got = outcome(kernel, s, job.bound)
             row = _row(todo[i])
             row.update({k: got[k] for k in METRICS[:4] if k in got}, status=_status(got["ok"], got["message"]),

@@ -179,7 +179,7 @@ def points(spec: SweepSpec) -> list[dict]:
         return [{name: columns[name][k] for name in spec.ranges} for k in range(spec.n)]
     names = list(spec.axes)
     if spec.kind == "list":
-        return [dict(zip(names, values)) for values in zip(*(spec.axes[n] for n in names))]
+        return [dict(zip(names, values, strict=True)) for values in zip(*(spec.axes[n] for n in names), strict=True)]
     out: list[dict] = [{}]
     for name in names:
         out = [dict(p, **{name: v}) for p in out for v in spec.axes[name]]

@@ -81,6 +81,7 @@ def find_reference(scene, source: str = "auto", log: Callable[[str], None] = lam
         if source == "committed":
             raise InputError(f"--reference committed: no committed reference has the physics of {scene.name!r} "
                              f"(committed: {', '.join(r.name for r in ref.committed())})")
+    ref.computable(scene)  # its checks before the announcement
     log(f"{scene.name}: computing the Exudyn reference (refining elements and step until two levels agree "
         f"to {ref.CONVERGED_REL:g} of the peak |u2|)")
     return ref.compute(scene, levels=levels, log=log), "exudyn"

@@ -174,20 +174,27 @@ def exudyn_available() -> bool:
     return True
 
 
-def compute(scene, name: str | None = None, *, levels=None, log: Callable[[str], None] | None = None) -> Reference:
-    """A reference of ``scene`` computed now with Exudyn: the refinement ladder ``levels`` ((elements, step)
-    pairs, coarse to fine; default ``exudyn_model.DEFAULT_LEVELS``) run until two levels agree to
-    CONVERGED_REL of the peak |u2|. Without Exudyn: InputError naming the extra to install."""
+def computable(scene):
+    """The reference model of ``scene`` (:func:`reference_beam`) once every check of :func:`compute` has passed,
+    before any work: Exudyn is installed, the run is a whole number of output steps, and the scene is one the
+    model holds (InputError)."""
     if not exudyn_available():
         raise InputError("validate: Exudyn is not installed (pip install -e \".[validate]\"), and no committed "
                          f"reference matches scene {scene.name!r}")
-    from . import exudyn_model as ex
-
     steps = int(round(scene.t_end / DT_OUT))
     if abs(steps * DT_OUT - scene.t_end) > 1e-9 * scene.t_end:
         raise InputError(f"run.t_end: a reference needs a whole number of {DT_OUT:g} s output steps, "
                          f"got {scene.t_end:g}")
-    beam = reference_beam(scene)
+    return reference_beam(scene)
+
+
+def compute(scene, name: str | None = None, *, levels=None, log: Callable[[str], None] | None = None) -> Reference:
+    """A reference of ``scene`` computed now with Exudyn: the refinement ladder ``levels`` ((elements, step)
+    pairs, coarse to fine; default ``exudyn_model.DEFAULT_LEVELS``) run until two levels agree to
+    CONVERGED_REL of the peak |u2|. Without Exudyn: InputError naming the extra to install."""
+    beam = computable(scene)
+    from . import exudyn_model as ex
+
     result = ex.converge(beam, t_end=float(scene.t_end), dt_out=DT_OUT, levels=levels or ex.DEFAULT_LEVELS,
                          tol=CONVERGED_REL, log=log)
     sol = result["solution"]

@@ -28,7 +28,7 @@ def add(sub) -> None:
 
 
 def main(args) -> int:
-    from ..studies.sweep.report import figure
+    from ..studies.sweep.report import figure, why_no_figure
     from ..studies.sweep.run import read_table, run_sweep
     from ..studies.sweep.spec import read_sweep
 
@@ -48,6 +48,9 @@ def main(args) -> int:
     finally:
         progress.close()
     rows = read_table(summary["path"])
+    no_figure = why_no_figure(rows, spec.axis_names, spec.kind)
+    if no_figure is not None:
+        print(f"no figure: {no_figure}", file=sys.stderr)
     written = figure(rows, spec.axis_names, spec.kind, out / "sweep.png",
                      f"sweep of {spec.base_name}: peak |u2| at the output point", formats)
     bad = sum(1 for r in rows if r.get("status") != "ok")
@@ -55,5 +58,6 @@ def main(args) -> int:
     print(f"{summary['ran']} points run, {summary['skipped']} already done, of {summary['points']}; "
           f"{bad} diverged or failed; {summary['wall_s']:.2f} s; kernels: {len(summary['kernels'])} "
           f"({', '.join(summary['kernels'])})", file=sys.stderr)
-    print(f"wrote {summary['path']} and {', '.join(str(w) for w in written)}", file=sys.stderr)
+    print(f"wrote {summary['path']}" + (f" and {', '.join(str(w) for w in written)}" if written else ""),
+          file=sys.stderr)
     return EXIT_OK

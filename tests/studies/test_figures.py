@@ -320,3 +320,71 @@ def test_convergence_figure_names_the_frame_and_writes_each_format(tmp_path):
         assert path.read_bytes()[:64].lstrip().startswith(HEADERS[path.suffix[1:]]), path
     svg = written[1].read_text()
     assert "rotating frame A" in svg and "end of spin-up, t = 15.00 s" in svg
+
+
+def _rows(axes: dict[str, list]) -> list[dict]:
+    """A grid's rows (the last axis fastest) with a peak that tells every point apart."""
+    import itertools
+
+    rows = []
+    for k, values in enumerate(itertools.product(*axes.values())):
+        rows.append({**dict(zip(axes, values, strict=True)), "peak_abs_u2": 0.01 * (k + 1), "status": "ok",
+                     "point": float(k)})
+    return rows
+
+
+def _cells(ax) -> list[float]:
+    """A map panel's cells, row by row (y), as drawn."""
+    return [float(v) for v in np.ma.filled(ax.collections[0].get_array(), np.nan).ravel()]
+
+
+def test_a_sweep_map_over_three_axes_draws_a_panel_per_value_of_the_third(tmp_path, monkeypatch):
+    """Ω_s x tip mass x T_s (12 points): three panels, one per Ω_s, each cell the peak of its own point (the map
+    drew 4 cells, each the point that finished last, and said nothing of Ω_s)."""
+    from generator.studies.sweep import report
+
+    kept = {}
+    monkeypatch.setattr(report, "save", _keep(kept))
+    rows = _rows({"motion.Omega_s": [2.0, 4.0, 6.0], "tip.mass": [0.0, 1.0], "motion.T_s": [5.0, 10.0]})
+    report.figure(rows[::-1], ["motion.Omega_s", "tip.mass", "motion.T_s"], "grid", tmp_path / "s.png", "sweep")
+    *panels, bar = kept["fig"].axes
+    assert [ax.get_title() for ax in panels] == [f"motion.Omega_s = {w:g}" for w in (6.0, 4.0, 2.0)]
+    for ax, omega in zip(panels, (6.0, 4.0, 2.0), strict=True):
+        mine = sorted((r for r in rows if r["motion.Omega_s"] == omega), key=lambda r: (r["tip.mass"], r["motion.T_s"]))
+        assert _cells(ax) == [r["peak_abs_u2"] for r in mine]
+        assert ax.get_xlabel().endswith("motion.T_s") and ax.get_ylabel().endswith("tip.mass")
+    assert "12 points" in kept["fig"].get_suptitle()
+    pyplot().close("all")
+
+
+def test_a_sweep_map_places_each_cell_at_its_value_on_an_uneven_axis(tmp_path, monkeypatch):
+    """Tip masses 0, 0.5, 1, 2: four equal cells, each centred on the tick of its value, none reaching outside the
+    swept values (a cell of the 0 kg mass reached to -0.25 kg)."""
+    from generator.studies.sweep import report
+
+    kept = {}
+    monkeypatch.setattr(report, "save", _keep(kept))
+    masses = [0.0, 0.5, 1.0, 2.0]
+    rows = _rows({"motion.Omega_s": [2.0, 4.0], "tip.mass": masses})
+    report.figure(rows, ["motion.Omega_s", "tip.mass"], "grid", tmp_path / "s.png", "sweep")
+    ax = kept["fig"].axes[0]
+    edges = ax.collections[0].get_coordinates()[0, :, 0]
+    centres = (edges[:-1] + edges[1:]) / 2
+    assert list(ax.get_xticks()) == list(centres) == [0, 1, 2, 3]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["0", "0.5", "1", "2"]
+    assert ax.get_xlim() == (edges[0], edges[-1])
+    assert _cells(ax) == [r["peak_abs_u2"] for r in rows]  # Ω_s = 2 then 4, masses in order
+    pyplot().close("all")
+
+
+def test_a_sweep_map_with_too_many_panels_draws_nothing_and_says_why(tmp_path):
+    from generator.studies.sweep import report
+
+    axes = {"beam.L": [float(v) for v in range(1, report.MAX_PANELS + 2)], "motion.Omega_s": [2.0, 4.0],
+            "motion.T_s": [5.0, 10.0]}
+    rows = _rows(axes)
+    why = report.why_no_figure(rows, list(axes), "grid")
+    assert f"would need {report.MAX_PANELS + 1} panels, one per value of beam.L" in why
+    assert report.figure(rows, list(axes), "grid", tmp_path / "s.png", "sweep") == []
+    assert not (tmp_path / "s.png").exists()
+    assert report.why_no_figure(rows[: 2 * 2 * report.MAX_PANELS], list(axes), "grid") is None

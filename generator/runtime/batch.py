@@ -101,7 +101,8 @@ def run_batch(kernel: RuntimeKernel, jobs: Sequence[Job], integrator: str, rtol:
 
 def outcome(kernel: RuntimeKernel, s: Sequence[float], bound: float) -> dict:
     """A run's summary row as ``run`` reports it: ok, message (with the time it stopped, as a sweep's row has
-    it), the rows kept, peak_abs_u2, t_peak, u2_end, max_abs_u1 (where rows were kept), stats, loop_s."""
+    it), the rows kept, peak_abs_u2, peak_u2 (u2 there, signed), t_peak, u2_end, max_abs_u1 (where rows were
+    kept), stats, loop_s."""
     verdict, code = int(s[VERDICT]), int(s[CODE])
     out: dict = {"ok": verdict == 0, "rows": int(s[ROWS]), "loop_s": s[LOOP_S], "point_s": s[POINT_S],
                  "stats": {name: int(v) for name, v in zip(STATS_KEYS[:5], s[STATS:STATS + 5], strict=True)}}
@@ -112,5 +113,6 @@ def outcome(kernel: RuntimeKernel, s: Sequence[float], bound: float) -> dict:
                    None)[verdict - 1] or slope_message(kernel.meta, s[SLOPE], bool(s[STEEP]))
         out["message"] = f"{message} (at t = {s[T_FAILED]:g} s)"
     if out["rows"]:
-        out.update(peak_abs_u2=s[PEAK], t_peak=s[T_PEAK], u2_end=s[U2_END], max_abs_u1=s[MAX_U1])
+        out.update(peak_abs_u2=abs(s[PEAK]), peak_u2=s[PEAK], t_peak=s[T_PEAK], u2_end=s[U2_END],
+                   max_abs_u1=s[MAX_U1])
     return out

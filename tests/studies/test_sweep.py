@@ -98,6 +98,41 @@ def test_rows_match_separate_simulate_runs_with_one_kernel(tmp_path, capsys):
         assert r["steps"] > 0 and r["wall_s"] > 0
 
 
+def test_the_finished_table_is_sorted_by_point_and_its_peak_is_signed(tmp_path):
+    """Rows stream in finish order; the finished sweep.csv has them by point, each line as the journal wrote it,
+    with the signed peak_u2 beside peak_abs_u2 (u2 where |u2| peaks, as simulate's u2 has it: the spin-up's lag is
+    negative), from the compiled batch and from a point at a time (radau) alike."""
+    names = ["motion.Omega_s", *R.METRICS[:2], "point", "peak_u2"]
+    journal = tmp_path / "sweep.csv"
+    writer = R.TableWriter(journal, names, append=False)
+    for k in (2, 0, 1):  # as three chunks might finish
+        writer.write({"motion.Omega_s": float(k), "peak_abs_u2": 0.1 * k, "t_peak": 1.0, "point": k,
+                      "peak_u2": -0.1 * k})
+    writer.close()
+    before = journal.read_text().splitlines()
+    R.complete_table(journal)
+    after = journal.read_text().splitlines()
+    assert after == [before[0], before[2], before[3], before[1]]
+    assert R.columns(sweep_from_dict({"scene": "cantilever", "axes": {"motion.T_s": [5.0]}}))[:11] == [
+        "motion.T_s", "peak_abs_u2", "t_peak", "u2_end", "max_abs_u1", "status", "message", "steps", "wall_s",
+        "point", "peak_u2"]  # the sweep format's columns in its order (docs/sweeps.md), then the new ones
+    scene = api.load_scene("cantilever")
+    for integrator in ("native", "radau"):
+        spec = sweep_from_dict({"scene": "cantilever", "run": {"rtol": 1e-6, "atol": 1e-9, "integrator": integrator},
+                                "axes": {"motion.Omega_s": [6.0, 2.0, 4.0]}})
+        summary = R.run_sweep(spec, tmp_path / integrator, workers=2)
+        with summary["path"].open(newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        assert [r["point"] for r in rows] == ["0", "1", "2"]
+        for r in rows:
+            omega = float(r["motion.Omega_s"])
+            res = api.simulate(dataclasses.replace(scene, motion=dataclasses.replace(scene.motion, Omega_s=omega)),
+                               rtol=1e-6, atol=1e-9, integrator=integrator)
+            k = int(np.argmax(np.abs(res.u2)))
+            assert float(r["peak_u2"]) < 0 and float(r["peak_abs_u2"]) == -float(r["peak_u2"])
+            assert float(r["peak_u2"]) == pytest.approx(res.u2[k], rel=1e-4)
+
+
 def test_methods_and_counts_as_axes_build_one_kernel_each_and_failures_are_rows(tmp_path):
     """A method axis with cl (which diverges at 6 rad/s) and a counts axis: a kernel per (method, counts), the
     diverged points are rows that say why and when."""

@@ -19,8 +19,8 @@
  *      slope limit), the slope |u2,x| at every node, summed over i in order as simulate.first_steep does; the
  *      first row whose largest slope is not <= slope_limit, or, for a run already failed, a largest slope
  *      above 0.9: verdict 4 there, the rows from there dropped;
- *   5. on the rows kept: peak |u2| at its first maximum (the first NaN, as numpy's argmax), its time, u2 at the
- *      last row, max |u1| (NaN if any).
+ *   5. on the rows kept: u2 at the first maximum of |u2| (the first NaN, as numpy's argmax), signed (its absolute
+ *      value is the peak |u2|), its time, u2 at the last row, max |u1| (NaN if any).
  *
  * Returns 0, 5 for invalid arguments, 6 where the work rows cannot be allocated. The points run in order on the
  * calling thread; the call holds no Python lock (ctypes releases the GIL), so two threads run two batches at once.
@@ -38,7 +38,7 @@ enum {
     BEAMGEN_S_CODE,      /* the loop's return code */
     BEAMGEN_S_T_FAILED,  /* where it stopped (NaN for an ok run) */
     BEAMGEN_S_ROWS,      /* rows kept */
-    BEAMGEN_S_PEAK,      /* max |u2| over the rows kept (NaN without rows) */
+    BEAMGEN_S_PEAK,      /* u2 where |u2| is largest over the rows kept, signed (NaN without rows) */
     BEAMGEN_S_T_PEAK,    /* its time */
     BEAMGEN_S_U2_END,    /* u2 at the last row kept */
     BEAMGEN_S_MAX_U1,    /* max |u1| */
@@ -148,7 +148,7 @@ BEAMGEN_NOINLINE void BG(summarise)(int n, int code, int n_done, const double *t
     s[BEAMGEN_S_STEEP] = steep >= 0;
     if (m > 0) {
         const int k = beamgen_argmax_abs(uv + 1, 2, m);
-        s[BEAMGEN_S_PEAK] = fabs(uv[2 * k + 1]);
+        s[BEAMGEN_S_PEAK] = uv[2 * k + 1];
         s[BEAMGEN_S_T_PEAK] = tt[k];
         s[BEAMGEN_S_U2_END] = uv[2 * (m - 1) + 1];
         s[BEAMGEN_S_MAX_U1] = beamgen_max_abs(uv, 2, m);

@@ -14,7 +14,9 @@ from ...errors import InputError
 from .spec import SweepSpec, point_scene, points
 
 METRICS = ("peak_abs_u2", "t_peak", "u2_end", "max_abs_u1", "status", "message", "steps", "wall_s")
-EXTRA = ("point", "method", "counts", "loop_s", "n_rejected", "nfev", "njev", "nlu")
+#: after the columns of the sweep format (docs/sweeps.md): ``peak_u2`` is u2 where |u2| peaks, signed, as
+#: ``simulate`` writes it
+EXTRA = ("point", "peak_u2", "method", "counts", "loop_s", "n_rejected", "nfev", "njev", "nlu")
 
 
 
@@ -160,7 +162,7 @@ def run_points(todo: list[Point], kernels: Kernels, run: dict) -> list[dict]:
         for (i, job), s in zip(items, summary, strict=True):
             got = outcome(kernel, s, job.bound)
             row = _row(todo[i])
-            row.update({k: got[k] for k in METRICS[:4] if k in got}, status=_status(got["ok"], got["message"]),
+            row.update({k: got[k] for k in (*METRICS[:4], "peak_u2") if k in got}, status=_status(got["ok"], got["message"]),
                        message=got["message"], steps=got["stats"]["n_accepted"], loop_s=got["loop_s"],
                        wall_s=got["point_s"], **{k: got["stats"][k] for k in ("n_rejected", "nfev", "njev", "nlu")})
             rows[i] = row
@@ -185,7 +187,8 @@ def run_point(point: Point, kernels: Kernels, run: dict) -> dict:
         u1, u2 = result.u1, result.u2
         if len(u2):
             k = int(np.argmax(np.abs(u2)))
-            row.update(peak_abs_u2=float(abs(u2[k])), t_peak=float(result.t[k]), u2_end=float(u2[-1]),
+            row.update(peak_abs_u2=float(abs(u2[k])), peak_u2=float(u2[k]), t_peak=float(result.t[k]),
+                       u2_end=float(u2[-1]),
                        max_abs_u1=float(np.max(np.abs(u1))))
         status = _status(result.ok, result.message)
         message = result.message if not result.ok else ""

@@ -3,17 +3,18 @@ parameters, the points on all cores (threads: the compiled loops release the GIL
 row written to the table as it arrives.
 
 A point's row holds its axes, then ``peak_abs_u2``, ``t_peak``, ``u2_end``, ``max_abs_u1`` (m, s: on the output
-grid, as ``simulate`` writes it), ``status`` (ok, diverged or failed), ``message``, ``steps``, ``wall_s``, then the
-point's index and the integrator's other counts. A run that fails is a row with its reason, never a lost sweep.
+grid, as ``simulate`` writes it), ``status`` (ok, diverged or failed), ``message``, ``steps``, ``wall_s`` (the
+columns of the sweep format, in its order), then the point's index, ``peak_u2`` (u2 where |u2| peaks, signed), the
+method, the counts and the integrator's other counts. A run that fails is a row with its reason, never a lost sweep.
 
 What a reader of ``sweep.csv`` may see. While the sweep runs the table is a journal of whole lines
 (:class:`TableWriter`): the header, then each chunk's rows appended in one write of whole lines and flushed, so
 Ctrl-C, a crash or a failed thread keeps every finished row. A line is a row: a line break inside a text field is
 written as a space. Only a kill in the middle of a write can leave a torn last line, one without its newline;
 ``--resume`` cuts it off (:func:`drop_torn_line`) before it reads the points done and appends the rest. When
-every point has a row, :func:`complete_table` writes the final table in one atomic step (files.write_atomic), so
-a reader sees the journal or the final table, never a mix of the two. It is the one place the finished table is
-made.
+every point has a row, :func:`complete_table` writes the final table, its rows sorted by the point's index, in one
+atomic step (files.write_atomic), so a reader sees the journal or the final table, never a mix of the two. It is the
+one place the finished table is made.
 """
 from __future__ import annotations
 
@@ -84,7 +85,7 @@ class TableWriter:
         path.parent.mkdir(parents=True, exist_ok=True)
         fresh = not (append and path.is_file() and drop_torn_line(path) > 0)
         self._names = names
-        self._fh = path.open("w" if fresh else "a", newline="")
+        self._fh = path.open("w" if fresh else "a", newline="", encoding="utf-8")
         self._lock = threading.Lock()
         if fresh:
             self._append([], header=True)
@@ -110,9 +111,16 @@ class TableWriter:
 
 
 def complete_table(path: Path) -> None:
-    """The finished sweep's table, made from the journal ``path`` (every point has its row) and written over it in
-    one atomic step. Its rows stay in the order the chunks finished."""
-    write_atomic(path, path.read_bytes())
+    """The finished sweep's table, made from the journal ``path`` (every point has its row): the rows sorted by
+    the point's index (the journal has them in the order the chunks finished), each row's text as the journal
+    has it, written over it in one atomic step."""
+    with path.open(newline="", encoding="utf-8") as fh:
+        header, *rows = list(csv.reader(fh))
+    at = header.index("point")
+    rows.sort(key=lambda row: int(row[at]))
+    text = io.StringIO()
+    csv.writer(text).writerows([header, *rows])  # the journal's dialect (TableWriter's csv.DictWriter)
+    write_atomic(path, text.getvalue())
 
 
 def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, resume: bool = False,

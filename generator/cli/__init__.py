@@ -58,7 +58,11 @@ _default_show = warnings.showwarning
 def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
     try:
-        args = build_parser().parse_args(argv)
+        parser = build_parser()
+        if not (sys.argv[1:] if argv is None else argv):  # as git does: the commands, not one line about one
+            print(parser.format_help(), end="", file=sys.stderr)
+            return EXIT_INPUT
+        args = parser.parse_args(argv)
         with reporting(quiet=args.quiet, bars=True if args.progress else None):
             return int(args.run(args) or 0)
     except InputError as exc:

@@ -179,7 +179,7 @@ def test_a_sweep_file_is_a_sweep_or_a_one_line_error(base, sweep):
         try:
             prepared = prepare(spec)
         except InputError as exc:
-            assert one_line(exc).startswith("point ")
+            assert one_line(exc).startswith(f"{printable(path)}: point ")  # the sweep file named
             return
         assert len(prepared) == count
         event(f"a valid sweep of {min(count, 3)}{'+' if count > 3 else ''} points")

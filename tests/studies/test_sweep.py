@@ -61,7 +61,7 @@ def test_a_latin_hypercube_has_one_point_per_stratum_and_its_seed_fixes_it():
 @pytest.mark.parametrize("text,message", [
     ('scene = "cantilever"\n[axes]\n"motion.T_s" = [-1.0]\n', "point 0 (motion.T_s = -1.0): motion.T_s must be"),
     ('scene = "nowhere"\n[axes]\n"motion.T_s" = [1.0]\n', "scene nowhere: no such scene file"),
-    ('scene = "cantilever"\n[axes]\n"motion.T_s" = {start = 1.0, stop = 2.0}\n', 'axes."motion.T_s".num must be'),
+    ('scene = "cantilever"\n[axes]\n"motion.T_s" = {start = 1.0, stop = 2.0}\n', 'axes."motion.T_s".num is missing'),
     ('scene = "cantilever"\n[axes]\n"beam.colour" = [1.0]\n', "unknown key 'beam.colour'"),
     ('scene = "cantilever"\nspeed = 1\n[axes]\n"motion.T_s" = [1.0]\n', "unknown key 'speed'"),
     ('scene = "cantilever"\n[sample]\nkind = "lhs"\n[axes]\n"motion.T_s" = [1.0]\n', "sample.n must be"),

@@ -41,6 +41,8 @@ class SweepSpec:
     seed: int = 0
     ranges: dict[str, tuple[float, float]] = field(default_factory=dict)
     run: dict = field(default_factory=dict)
+    #: the sweep file as messages name it ("" for a sweep made in Python)
+    source: str = ""
 
     @property
     def axis_names(self) -> list[str]:
@@ -50,6 +52,13 @@ class SweepSpec:
 def _axis(name: str) -> str:
     """An axis as a message names it: ``axes."motion.T_s"`` (a name that would break the line as its repr)."""
     return f'axes."{name}"' if name.isprintable() else f"axes.{name!r}"
+
+
+def _require(label: str, table: dict, keys: tuple[str, ...]) -> None:
+    """An axis's range table has each of ``keys``: one missing is named, with what the table holds."""
+    for key in keys:
+        if key not in table:
+            raise InputError(f"{label}.{key} is missing: a range is a table {{{', '.join(keys)}}}")
 
 
 def _axis_values(name: str, spec) -> list:
@@ -63,6 +72,7 @@ def _axis_values(name: str, spec) -> list:
         unknown = set(spec) - {"start", "stop", "num"}
         if unknown:
             raise InputError(f"{label}: unknown key {show(sorted(unknown)[0])} (known: start, stop, num)")
+        _require(label, spec, ("start", "stop", "num"))
         start, stop = finite(f"{label}.start", spec.get("start")), finite(f"{label}.stop", spec.get("stop"))
         num = integer(f"{label}.num", spec.get("num"), 1, MAX_AXIS_VALUES)
         return [start] if num == 1 else [start + (stop - start) * k / (num - 1) for k in range(num)]
@@ -89,9 +99,11 @@ def read_sweep(path: str | Path) -> SweepSpec:
     label = printable(path)
     data = read_toml(path, label, "sweep file")
     try:
-        return sweep_from_dict(data, path.parent)
+        spec = sweep_from_dict(data, path.parent)
     except InputError as exc:
         raise InputError(f"{label}: {exc}") from None
+    spec.source = label
+    return spec
 
 
 def sweep_from_dict(data: dict, sweep_dir: Path | None = None) -> SweepSpec:
@@ -120,6 +132,7 @@ def sweep_from_dict(data: dict, sweep_dir: Path | None = None) -> SweepSpec:
         for name, axis in axes_t.items():
             if not isinstance(axis, dict) or "num" in axis:
                 raise InputError(f'{_axis(name)} must be a range {{start, stop}} with sample.kind = "lhs"')
+            _require(_axis(name), axis, ("start", "stop"))
             spec.ranges[name] = (finite(f"{_axis(name)}.start", axis.get("start")),
                                  finite(f"{_axis(name)}.stop", axis.get("stop")))
     else:
@@ -212,5 +225,5 @@ def point_scene(spec: SweepSpec, point: dict, index: int) -> tuple[Scene, str]:
         scene = scene_from_dict(data, spec.base_dir)
     except InputError as exc:
         shown = ", ".join(f"{printable(k)} = {show(v)}" for k, v in point.items())
-        raise InputError(f"point {index} ({shown}): {exc}") from None
+        raise InputError(f"{spec.source + ': ' if spec.source else ''}point {index} ({shown}): {exc}") from None
     return scene, method

@@ -7,7 +7,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..files import write_atomic, write_json
 from ..names import FORMS
-from .options import add_figure_format, command, figure_formats, log
+from .options import add_figure_format, command, figure_formats, log, made, output_path
 
 
 def add(sub) -> None:
@@ -73,21 +73,22 @@ def main(args) -> int:
     formats = figure_formats(args.formats)
     if args.repeats < 1:
         raise InputError(f"--repeats: must be at least 1, got {args.repeats}")
+    json_path = output_path("--json", args.json, directory=False) if args.json else None
     if args.sweep:
         from ..studies.bench import sweep as sweep_bench
         from ..studies.sweep.distributed import dask_available
 
         result = sweep_bench.study(repeats=args.repeats, dask_workers=(1, 2) if dask_available() else ())
         print(sweep_bench.table(result))
-        if args.json:
-            write_json(args.json, result)
+        if json_path is not None:
+            write_json(json_path, result)
         return 0
     if args.build_times:
         from ..studies.bench import build_times
 
         result = build_times.study(log=log)
-        if args.json:
-            write_json(args.json, result, sort_keys=True)
+        if json_path is not None:
+            write_json(json_path, result, sort_keys=True)
         print(build_times.table(result))
         return 0
     if args.exact_cost:
@@ -99,8 +100,8 @@ def main(args) -> int:
         from ..studies.bench import loop_variants
 
         rows = loop_variants.study(max(args.repeats, 7), log=log)
-        if args.json:
-            write_json(args.json, rows)
+        if json_path is not None:
+            write_json(json_path, rows)
         print(loop_variants.table(rows))
         return 0
     if args.derive:
@@ -119,17 +120,17 @@ def main(args) -> int:
 
         print(report(max(args.repeats, 1)))
         return 0
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_path("--out", args.out, directory=True)  # made once the study's own checks have passed
     if args.exudyn:
         from ..studies.bench import exudyn as ex
         from ..validation.reference import exudyn_available
 
         if not exudyn_available():
             raise InputError('--exudyn: Exudyn is not installed (pip install -e ".[validate]")')
+        made(out)
         result = ex.study(repeats=max(args.repeats, 1), log=log)
         markdown = ex.report(result)
-        path = Path(args.json or out / "exudyn.json")
+        path = json_path or out / "exudyn.json"
         write_json(path, result, sort_keys=True)
         write_atomic(out / "exudyn.md", markdown)
         print(markdown)
@@ -145,12 +146,13 @@ def main(args) -> int:
         bad = [f for f in forms if f not in concrete]
         if bad or not forms:
             raise InputError(f"--forms: expected some of {', '.join(concrete)}, got {args.forms!r}")
-        result = kernel_study(sizes, args.repeats, partial=out / "kernels.partial.json", forms=forms,
+        result = kernel_study(sizes, args.repeats, partial=made(out) / "kernels.partial.json", forms=forms,
                               unrolled_max=args.unrolled_max, log=log)
-        _write(out, args.json or out / "kernels.json", result, kernel_tables(result))
+        _write(out, json_path or out / "kernels.json", result, kernel_tables(result))
         return 0
     if args.from_json:
         parts = [json.loads(Path(f).read_text()) for f in args.from_json]
+        made(out)
         result = parts[0]
         for extra in parts[1:]:
             for k in ("rows", "cases"):
@@ -165,8 +167,8 @@ def main(args) -> int:
                 case["summary"]["interpolated_at_1e-6"] = wp.interpolated(rows)
                 case["summary"]["interpolated_at_1e-6_cpu"] = wp.interpolated(rows, key="cpu_s")
                 result["summary"][f"{case['scene']}@{','.join(map(str, case['modes']))}"] = case["summary"]
-            if args.json:
-                write_json(args.json, result, sort_keys=True)
+            if json_path is not None:
+                write_json(json_path, result, sort_keys=True)
             write_atomic(out / "bench.md", tables(result))
             plot(result, out, formats)
         return 0
@@ -174,16 +176,19 @@ def main(args) -> int:
         wp.TIMEOUT_S = float(args.timeout)
     cases = None
     if args.cases:
-        from ..model.scene import parse_counts
+        from ..model.scene import builtin_names, parse_counts
 
         try:
             cases = [(c.split(":")[0].strip(), parse_counts(c.split(":")[1], "--cases").as_tuple())
                      for c in args.cases.split(";")]
         except IndexError:
             raise InputError(f"--cases: expected SCENE:MU1,MU2,NU1,NU2, got {args.cases!r}") from None
+        unknown = [name for name, _ in cases if name not in builtin_names()]
+        if unknown:
+            raise InputError(f"--cases: unknown scene {unknown[0]!r} (known: {', '.join(builtin_names())})")
     result = wp.study(quick=args.quick, repeats=args.repeats, lambdify=not args.no_lambdify, explicit=args.explicit,
-                      partial=out / "bench.partial.json", cases=cases, log=log)
-    _write(out, args.json or out / "bench.json", result, tables(result))
+                      partial=made(out) / "bench.partial.json", cases=cases, log=log)
+    _write(out, json_path or out / "bench.json", result, tables(result))
     plot(result, out, formats)
     return 0
 

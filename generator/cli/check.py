@@ -1,8 +1,9 @@
 """``check``: the symbolic equations against the hand-derived Eqs. 27-28 (exit 0 if and only if they agree)."""
 from __future__ import annotations
 
+from ..checks import COUNT_RANGE
 from ..progress import Counter, println
-from .options import EXIT_OK, add_method, command
+from .options import EXIT_OK, MODES_HELP, add_method, command, modes
 
 
 def add(sub) -> None:
@@ -10,18 +11,18 @@ def add(sub) -> None:
                 description="Compares the equations of motion that SymPy derives with the hand-derived Eqs. "
                             "27-28, symbolically and numerically. Exit 0 if and only if they agree, 1 if not.")
     p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2",
-                   help="one set of mode counts mu1, mu2, nu1, nu2 (default: the standard set of symbolic/check.py)")
+                   help="one set of mode counts: " + MODES_HELP.format(low=COUNT_RANGE[0], high=COUNT_RANGE[1]).replace(
+                       "default: the scene's", "default: the standard set of symbolic/check.py"))
     add_method(p, None)
     p.add_argument("--quick", action="store_true", help="skip the n = 10 numeric comparison")
     p.set_defaults(run=main)
 
 
 def main(args) -> int:
-    from ..model.scene import parse_counts
     from ..names import METHODS
     from ..symbolic.check import run_checks
 
-    counts = parse_counts(args.modes).as_tuple() if args.modes else None
+    counts = modes(args.modes, args.method).as_tuple() if args.modes else None
     progress = Counter("check", "checks")
 
     def report(r) -> None:

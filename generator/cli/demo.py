@@ -2,10 +2,9 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 from ..errors import InputError
-from .options import EXIT_OK, add_backend, add_figure_format, command, figure_formats, log
+from .options import EXIT_OK, add_backend, add_figure_format, command, figure_formats, log, made, output_path
 
 
 def add(sub) -> None:
@@ -35,10 +34,7 @@ def main(args) -> int:
         if not math.isfinite(v) or not 0 < v < 1:
             raise InputError(f"--{name}: must be a number in (0, 1), got {v!r}")
     formats = figure_formats(args.formats)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out: {str(out)!r} exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
+    out = made(output_path("--out", args.out, directory=True))
     if args.study:
         figures = convergence.study(args.study, out, args.backend, say=log, formats=formats)
     else:

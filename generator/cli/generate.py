@@ -1,11 +1,9 @@
 """``generate``: write kernels (C, numpy, metadata) into a directory, or rewrite generated/."""
 from __future__ import annotations
 
-from pathlib import Path
-
 from ..errors import InputError
 from ..progress import Counter
-from .options import EXIT_OK, add_form, add_method, add_modes, command, log
+from .options import EXIT_OK, add_form, add_method, add_modes, command, log, modes, output_path
 
 
 def add(sub) -> None:
@@ -30,14 +28,14 @@ def add(sub) -> None:
 
 def main(args) -> int:
     from ..codegen.golden import generate_all, generate_for, write_all
-    from ..model.scene import load_scene, parse_counts, with_counts
+    from ..model.scene import load_scene, with_counts
     from ..paths import REPO_GENERATED
 
     if args.update:
         out = REPO_GENERATED
         args.all = args.all or args.scene is None
     elif args.out:
-        out = Path(args.out)
+        out = output_path("--out", args.out, directory=True)
     else:
         raise InputError("generate: give --out DIR (or --update to rewrite generated/)")
     if args.all:
@@ -48,7 +46,7 @@ def main(args) -> int:
     else:
         scene = load_scene(args.scene or "cantilever")
         if args.modes:
-            scene = with_counts(scene, parse_counts(args.modes))
+            scene = with_counts(scene, modes(args.modes, args.method))
         files = generate_for(scene, args.method or None, not args.no_specialize, args.form, progress=Counter("generate", "kernels"))
     write_all(out, files)
     log(f"wrote {len(files)} files to {out}")

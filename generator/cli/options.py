@@ -3,8 +3,10 @@ log line."""
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import textwrap
+from pathlib import Path
 
 from ..checks import COUNT_RANGE, option_number
 from ..errors import InputError
@@ -148,12 +150,28 @@ def add_method(p, default: str | None = "mixed", repeatable_default: str = "all 
                             "method, exact the mixed method with exact geometry, docs/physics.md §10)")
 
 
+MODES_HELP = ("axial and bending modes mu1, mu2, strain modes nu1, nu2 (integers {low}-{high}; nnc, hdv and cl "
+              "use mu1, mu2 only, and take MU1,MU2 alone, as 5,5; default: the scene's)")
+
+
 def add_modes(p, what: str = "mode counts") -> None:
-    """--modes MU1,MU2,NU1,NU2."""
+    """--modes MU1,MU2,NU1,NU2 (or MU1,MU2 for the methods without strain counts; read it with :func:`modes`)."""
     p.add_argument("--modes", metavar="MU1,MU2,NU1,NU2",
-                   help=f"{what}: axial and bending modes mu1, mu2, strain modes nu1, nu2 (integers "
-                        f"{COUNT_RANGE[0]}-{COUNT_RANGE[1]}; the "
-                        "methods other than mixed and exact use mu1, mu2 only; default: the scene's)")
+                   help=f"{what}: " + MODES_HELP.format(low=COUNT_RANGE[0], high=COUNT_RANGE[1]))
+
+
+def modes(text: str, methods, field: str = "--modes"):
+    """The counts of a ``--modes`` option (model.scene.Counts): four, or two (MU1,MU2) where every one of
+    ``methods`` (a name, or names; None for every method) has no strain counts; those two stand for MU1,MU2,MU1,MU2, as the API reads them
+    (pipeline: a kernel of such a method has no nu1, nu2)."""
+    from ..contract import STRAIN_COUNT_METHODS
+    from ..model.scene import parse_counts
+
+    names = [methods] if isinstance(methods, str) else list(methods or ())  # none: every method
+    parts = text.split(",")
+    if len(parts) == 2 and names and not any(m in STRAIN_COUNT_METHODS for m in names):
+        text = ",".join(parts * 2)
+    return parse_counts(text, field)
 
 
 def add_backend(p) -> None:
@@ -208,12 +226,48 @@ def figure_formats(values: list[str] | None) -> tuple[str, ...]:
 
 def scene_with_counts(args):
     """The scene of ``args.scene``, with ``args.modes`` if given."""
-    from ..model.scene import load_scene, parse_counts, with_counts
+    from ..model.scene import load_scene, with_counts
 
     scene = load_scene(args.scene)
     if getattr(args, "modes", None):
-        scene = with_counts(scene, parse_counts(args.modes))
+        scene = with_counts(scene, modes(args.modes, args.method))
     return scene
+
+
+def output_path(flag: str, text: str, directory: bool) -> Path:
+    """A path a command writes (its ``--out``, ``--json`` or DIR), checked before any work, the same way in every
+    command: a directory (``directory``) may exist as one or be made with its missing parents, a file may exist
+    as one or be made in a directory that exists; either way the directory it lands in must be writable. Anything
+    else is one line naming ``flag``. Nothing is made here: a command makes its directory once its own checks
+    have passed (:func:`made`)."""
+    path = Path(text)
+    shown = repr(str(path))  # a repr escapes what would break the line
+    if "\0" in str(path):  # no file system takes one (pathlib's tests answer False for it)
+        raise InputError(f"{flag}: {shown} holds a NUL character")
+    try:
+        if path.is_dir() and not directory:
+            raise InputError(f"{flag}: {shown} is a directory, not a file")
+        if path.exists() and directory and not path.is_dir():
+            raise InputError(f"{flag}: {shown} exists and is not a directory")
+        parent = path.absolute().parent
+        if not directory and not parent.exists():
+            raise InputError(f"{flag}: directory {str(path.parent)!r} does not exist")
+        existing = path.absolute() if directory else parent
+        while not existing.exists():  # the nearest folder that is there: the new ones are made in it
+            existing = existing.parent
+    except OSError as exc:  # a name too long for the file system, say
+        raise InputError(f"{flag}: {shown}: {exc.strerror}") from None
+    if not existing.is_dir():
+        raise InputError(f"{flag}: cannot make {shown}: {str(existing)!r} is a file, not a directory")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise InputError(f"{flag}: cannot write into {str(existing)!r} (permission denied)")
+    return path
+
+
+def made(directory: Path) -> Path:
+    """A directory that :func:`output_path` checked, made (with its parents) where it is not there yet."""
+    directory.mkdir(parents=True, exist_ok=True)
+    return directory
 
 
 def add_progress(p) -> None:

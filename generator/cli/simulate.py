@@ -2,14 +2,13 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from ..checks import MAX_ATOL, MAX_ROWS, MAX_T_END, compact
-from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS
 from ..progress import task
 from .options import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, RUN_FLAGS, add_backend, add_form, add_method, add_modes,
-                      add_scene, choice, command, exit_status, listing, paragraph, run_number, scene_with_counts)
+                      add_scene, choice, command, exit_status, listing, output_path, paragraph, run_number,
+                      scene_with_counts)
 
 
 def epilog() -> str:
@@ -71,12 +70,10 @@ def main(args) -> int:
     from ..runtime.integrators import INTERRUPTED, RETURN_CODES
     from ..runtime.simulate import check_run, write_csv
 
+    out_path = None if args.out == "-" else output_path("--out", args.out, directory=False)
     scene = scene_with_counts(args)
     t_end = check_run(scene, args.t_end, args.dt_out, args.rtol, args.atol, args.integrator, args.max_deflection,
                       RUN_FLAGS)
-    out_path = None if args.out == "-" else Path(args.out)
-    if out_path is not None and out_path.parent and not out_path.parent.exists():
-        raise InputError(f"--out: directory {str(out_path.parent)!r} does not exist")
     with task(f"simulate {args.method} {','.join(map(str, scene.counts.as_tuple()))}", t_end, "s",
               count_format=".2f") as bar:
         result = simulate(scene, method=args.method, backend=args.backend, integrator=args.integrator,

@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 from ..errors import InputError
 from ..names import program
 from ..progress import task
-from .options import EXIT_OK, command, log
+from .options import EXIT_OK, command, log, output_path
 
 
 def add(sub) -> None:
@@ -30,9 +29,7 @@ def main(args) -> int:
     unknown = [c for c in chosen if c not in CASES]
     if unknown:
         raise InputError(f"--case: unknown case {unknown[0]!r} (known: {', '.join(CASES)})")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out: {str(out)!r} exists and is not a directory")
+    out = output_path("--out", args.out, directory=True)
     invocation = f"{program()} stress" + (" --quick" if args.quick else "") + f" --out {args.out}" + "".join(
         f" --case {c}" for c in (args.case or []))
     start = time.perf_counter()

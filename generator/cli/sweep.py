@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from ..checks import MAX_WORKERS
 from ..errors import InputError
 from ..progress import Counter
-from .options import EXIT_OK, add_figure_format, command, figure_formats
+from .options import EXIT_OK, add_figure_format, command, figure_formats, output_path
 
 
 def add(sub) -> None:
@@ -33,6 +32,7 @@ def main(args) -> int:
     from ..studies.sweep.spec import read_sweep
 
     formats = figure_formats(args.formats)
+    out = output_path("--out", args.out, directory=True)
     if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
         raise InputError(f"--workers: must be from 1 to {MAX_WORKERS}, got {args.workers}")
     if args.dask is not None:
@@ -41,7 +41,6 @@ def main(args) -> int:
         if not dask_available():
             raise InputError("--dask: dask.distributed is not installed (pip install -e \".[dask]\")")
     spec = read_sweep(args.sweep)
-    out = Path(args.out)
     progress = Counter("sweep", "points")
     try:
         summary = run_sweep(spec, out, workers=args.workers, resume=args.resume, progress=progress, dask=args.dask)

@@ -5,8 +5,8 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..names import METHODS
-from .options import (EXIT_OK, add_figure_format, add_method, add_modes, command, figure_formats, log,
-                      positive_float)
+from .options import (EXIT_OK, add_figure_format, add_method, add_modes, command, figure_formats, log, made, modes,
+                      output_path, positive_float)
 
 LEVELS_HELP = ("Exudyn's refinement ladder as ELEMENTS/STEP pairs, coarse to fine (default "
                "8/2e-3,16/1e-3,32/5e-4,64/2.5e-4,128/1.25e-4: about 4 min of CPU on the cantilever)")
@@ -58,7 +58,6 @@ def add(sub) -> None:
 
 
 def main(args) -> int:
-    from ..model.scene import parse_counts
     from ..studies import validation as study
 
     formats = figure_formats(args.formats)
@@ -74,17 +73,18 @@ def main(args) -> int:
         return EXIT_OK
     if args.scene is None:
         raise InputError("validate: give SCENE (or --docs)")
-    out = Path(args.out or "validation")
+    out = output_path("--out", args.out or "validation", directory=True)
+    saved = output_path("--save-reference", args.save_reference, directory=True) if args.save_reference else None
     scene = study.scene_by_name(args.scene)
-    counts = parse_counts(args.modes).as_tuple() if args.modes else None
+    counts = modes(args.modes, args.method).as_tuple() if args.modes else None
     rtol = args.rtol if args.rtol is not None else study.RTOL
     v = study.validate(scene, methods=tuple(args.method or METHODS), counts=counts, source=args.reference,
                        rtol=rtol, atol=rtol * 1e-2, log=log, levels=args.levels)
-    text, files = study.write_report(v, out, formats)
-    if args.save_reference:
+    text, files = study.write_report(v, made(out), formats)
+    if saved is not None:
         from ..validation.reference import write
 
-        files += write(v.reference, Path(args.save_reference))
+        files += write(v.reference, made(saved))
     print(text, end="")
     for path in files:
         log(f"wrote {path}")

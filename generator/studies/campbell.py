@@ -60,11 +60,19 @@ def _slot(values: list[float], i: int) -> float:
     return values[i] if 0 <= i < len(values) else float("nan")
 
 
+def campbell_methods(scene, method: str | None = None) -> tuple[str, ...]:
+    """The methods a scene's Campbell diagram draws: those of the paper's figure for its support kind, and
+    ``method`` as well where it is not among them."""
+    methods = CAMPBELL[scene.supports]
+    return methods if method is None or method in methods else (*methods, method)
+
+
 def campbell(out_dir: Path, omega_max: float = 10.0, points: int = 101, n_bending: int = 3, backend: str = "c",
-             formats=DEFAULT_FORMATS) -> list[Path]:
-    """Campbell diagrams of both paper scenes: bending frequencies against Omega, the Omega = omega line and the
-    speed range where the straight state is unstable (shaded); saved as campbell_<scene>.png (and .pdf, .svg
-    with ``formats``); the files written."""
+             formats=DEFAULT_FORMATS, scenes=None) -> list[Path]:
+    """Campbell diagrams of ``scenes`` ((scene, methods) pairs; default: both paper scenes with the methods of
+    :data:`CAMPBELL`): bending frequencies against Omega, the Omega = omega line and the speed range where the
+    straight state is unstable (shaded); saved as campbell_<scene name>.png (and .pdf, .svg with ``formats``);
+    the files written."""
     plt = pyplot()
     import numpy as np
 
@@ -76,8 +84,8 @@ def campbell(out_dir: Path, omega_max: float = 10.0, points: int = 101, n_bendin
 
     omegas = np.linspace(0.0, omega_max, points)
     paths = []
-    for name, methods in CAMPBELL.items():
-        scene = builtin(name)
+    for scene, methods in scenes or [(builtin(name), methods) for name, methods in CAMPBELL.items()]:
+        name = scene.name
         fig, ax = plt.subplots(figsize=(7.0, 5.4))
         top, notes, lines, marks = 0.0, [], [], []
         for k, method in enumerate(methods):

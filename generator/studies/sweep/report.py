@@ -90,10 +90,14 @@ def why_no_figure(rows: list[dict], axes: list[str], kind: str) -> str | None:
 
 def _ticks(ax, values: list, which: str) -> None:
     """A map axis's ticks: one per cell, at its index, labelled with the cell's value (every k-th beyond
-    MAX_TICKS)."""
+    MAX_TICKS) to the fewest significant digits, from 3, that tell the values apart."""
     step = -(-len(values) // MAX_TICKS)
     at = list(range(0, len(values), step))
-    getattr(ax, f"set_{which}ticks")(at, [_shown(values[k]) for k in at])
+    for digits in range(3, 18):
+        labels = [f"{values[k]:.{digits}g}" for k in at]
+        if len(set(labels)) == len(labels):
+            break
+    getattr(ax, f"set_{which}ticks")(at, labels)
 
 
 def _map(fig, rows: list[dict], axes: list[str]) -> list:

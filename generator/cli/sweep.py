@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from ..checks import MAX_WORKERS
 from ..errors import InputError
 from ..progress import Counter
-from .options import EXIT_OK, add_figure_format, command, figure_formats
+from .options import EXIT_OK, add_figure_format, command, figure_formats, output_path
 
 
 def add(sub) -> None:
@@ -28,11 +27,12 @@ def add(sub) -> None:
 
 
 def main(args) -> int:
-    from ..studies.sweep.report import figure
+    from ..studies.sweep.report import figure, why_no_figure
     from ..studies.sweep.run import read_table, run_sweep
     from ..studies.sweep.spec import read_sweep
 
     formats = figure_formats(args.formats)
+    out = output_path("--out", args.out, directory=True)
     if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
         raise InputError(f"--workers: must be from 1 to {MAX_WORKERS}, got {args.workers}")
     if args.dask is not None:
@@ -41,13 +41,15 @@ def main(args) -> int:
         if not dask_available():
             raise InputError("--dask: dask.distributed is not installed (pip install -e \".[dask]\")")
     spec = read_sweep(args.sweep)
-    out = Path(args.out)
     progress = Counter("sweep", "points")
     try:
         summary = run_sweep(spec, out, workers=args.workers, resume=args.resume, progress=progress, dask=args.dask)
     finally:
         progress.close()
     rows = read_table(summary["path"])
+    no_figure = why_no_figure(rows, spec.axis_names, spec.kind)
+    if no_figure is not None:
+        print(f"no figure: {no_figure}", file=sys.stderr)
     written = figure(rows, spec.axis_names, spec.kind, out / "sweep.png",
                      f"sweep of {spec.base_name}: peak |u2| at the output point", formats)
     bad = sum(1 for r in rows if r.get("status") != "ok")
@@ -55,5 +57,6 @@ def main(args) -> int:
     print(f"{summary['ran']} points run, {summary['skipped']} already done, of {summary['points']}; "
           f"{bad} diverged or failed; {summary['wall_s']:.2f} s; kernels: {len(summary['kernels'])} "
           f"({', '.join(summary['kernels'])})", file=sys.stderr)
-    print(f"wrote {summary['path']} and {', '.join(str(w) for w in written)}", file=sys.stderr)
+    print(f"wrote {summary['path']}" + (f" and {', '.join(str(w) for w in written)}" if written else ""),
+          file=sys.stderr)
     return EXIT_OK

@@ -8,18 +8,22 @@ The public API (``generator.api``; the README has a worked example)::
     load_scene(name_or_path)          a built-in or TOML scene
     derive(method, counts)            the symbolic equations of motion (features=: terms beyond the paper's)
     generate(system, scene=None)      C and numpy source plus metadata
-    load(code, backend="c")           a callable kernel; kernel.bind(scene) gives its rhs(t, y), jac(t, y)
+    load(code, backend="c")           a callable kernel from generated code
+    kernel(method, counts)            the kernel of a method at counts: from generated/, the cache, or built now;
+                                      kernel.bind(scene) gives its rhs(t, y), jac(t, y)
     simulate(scene, method=..., ...)  a run: t, u1, u2, states, stats, ok, message
     write_csv(result, path_or_stream) the run as the CSV that ``simulate`` writes
     frequencies(scene, omega=...)     natural frequencies about the steady state
     bench(quick=True)                 the work-precision study
     reporting(quiet=False, bars=None) a context: build notices (on by default) and progress bars
+    InputError, BeamgenWarning        bad input (one line naming the field), and the notes given as warnings
+    __version__                       the version of the package
 
 The names load lazily: ``import generator`` imports neither numpy nor SymPy.
 """
 from .version import __version__
 
-__all__ = ["load_scene", "derive", "generate", "load", "simulate", "write_csv", "frequencies", "bench", "kernel",
+__all__ = ["load_scene", "derive", "generate", "load", "kernel", "simulate", "write_csv", "frequencies", "bench",
            "reporting", "InputError", "BeamgenWarning", "__version__"]
 
 
@@ -37,3 +41,8 @@ def __getattr__(name: str):
 
         return getattr(api, name)
     raise AttributeError(f"module 'generator' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    """The public names (tab completion, ``dir``, ``help``), not the submodules imported so far."""
+    return sorted(__all__ + ["__doc__", "__file__", "__name__", "__path__", "__spec__"])

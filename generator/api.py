@@ -33,7 +33,7 @@ def load_scene(name_or_path: str | Path):
     """A built-in scene (``"cantilever"``, ``"simply-supported"``) or the TOML scene file at a path."""
     from .model.scene import load_scene as _load
 
-    return _load(str(name_or_path) if isinstance(name_or_path, Path) else name_or_path)
+    return _load(name_or_path)
 
 
 def derive(method: str = "mixed", counts=(5, 5, 5, 5), *, features=()):

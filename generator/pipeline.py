@@ -37,7 +37,7 @@ def _scene(scene):
     """A Scene, or the scene a built-in name or TOML path names."""
     from .model.scene import Scene, load_scene
 
-    return scene if isinstance(scene, Scene) else load_scene(str(scene))
+    return scene if isinstance(scene, Scene) else load_scene(scene)
 
 
 def kernel_sources(method: str = "mixed", counts=None, *, scene=None, specialize: bool = False,

@@ -28,3 +28,14 @@ def test_import_generator_stays_light():
     code = "import sys, generator; dir(generator); print('numpy' in sys.modules, 'sympy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "False"]
+
+
+def test_a_scene_of_the_wrong_type_is_named_with_what_is_accepted():
+    import pytest
+
+    for value, shown in ((123, "123 (integer)"), (None, "None (NoneType)"), (["cantilever"], "['cantilever'] (array)")):
+        for call in (bg.simulate, bg.load_scene):
+            with pytest.raises(bg.InputError) as raised:
+                call(value)
+            assert str(raised.value) == ("scene: give a built-in scene name (cantilever, simply-supported), the path "
+                                         f"of a TOML scene file or a Scene, got {shown}")

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -473,10 +474,13 @@ def load_file(path: str | Path) -> Scene:
         raise InputError(f"{label}: {exc}") from None
 
 
-def load_scene(spec: str) -> Scene:
+def load_scene(spec: str | Path) -> Scene:
     """A built-in scene by name, or the scene in the TOML file at path ``spec``."""
     if isinstance(spec, str) and spec in _BUILTINS:
         return _BUILTINS[spec]
+    if not isinstance(spec, (str, os.PathLike)):  # simulate(123) named a file "123" that does not exist
+        raise InputError(f"scene: give a built-in scene name ({', '.join(_BUILTINS)}), the path of a TOML scene "
+                         f"file or a Scene, got {show(spec)} ({type_name(spec)})")
     return load_file(spec)
 
 

@@ -4,7 +4,7 @@ A session chains the four stages, as with PyDy or SymForce::
 
     import generator as bg
     scene = bg.load_scene("cantilever")                 # model: a validated Scene
-    system = bg.derive("mixed", (5, 5, 5, 5))           # symbolic: M qdd = f (Eqs. 19-28)
+    system = bg.derive("mixed", modes=(5, 5, 5, 5))     # symbolic: M qdd = f (Eqs. 19-28)
     code = bg.generate(system, scene)                   # codegen: C and numpy source plus metadata
     kernel = bg.load(code)                              # runtime: compiled, cached, callable
     result = bg.simulate(scene, kernel=kernel)          # t, u1, u2, states, stats, ok, message
@@ -22,10 +22,14 @@ from typing import Callable, TextIO
 
 from .errors import InputError
 from .names import check_choice
-from .pipeline import _counts, frequencies, kernel, kernel_for_run, kernel_sources, simulate
+from .pipeline import _counts, frequencies, kernel, kernel_for_run, kernel_sources, mode_counts, simulate
 
 __all__ = ["load_scene", "derive", "generate", "load", "simulate", "write_csv", "frequencies", "bench", "kernel",
            "kernel_sources", "kernel_for_run"]
+
+
+#: The mode counts (mu1, mu2, nu1, nu2) of :func:`derive` when none are given: the paper's.
+DEFAULT_MODES = (5, 5, 5, 5)
 
 
 # ------------------------------------------------------------------------------------------------ stages
@@ -36,9 +40,10 @@ def load_scene(name_or_path: str | Path):
     return _load(name_or_path)
 
 
-def derive(method: str = "mixed", counts=(5, 5, 5, 5), *, features=()):
-    """The symbolic equations of motion M qdd = f of ``method`` at mode counts (mu1, mu2, nu1, nu2)
-    (``generator.symbolic.derive.DerivedSystem``); nu1, nu2 matter for the mixed method only.
+def derive(method: str = "mixed", modes=None, *, features=(), counts=None):
+    """The symbolic equations of motion M qdd = f of ``method`` at mode counts ``modes`` = (mu1, mu2, nu1, nu2),
+    default (5, 5, 5, 5) (``generator.symbolic.derive.DerivedSystem``); nu1, nu2 matter for the mixed method only.
+    ``counts`` is another name for ``modes``.
 
     ``features`` are the derivation features beyond the paper's equations, by name (``generator.contract.
     FEATURES``: ``"tip_inertia"``, a tip body's rotary inertia); ``generator.contract.scene_features(scene)``
@@ -48,7 +53,8 @@ def derive(method: str = "mixed", counts=(5, 5, 5, 5), *, features=()):
     from .symbolic.derive import derive as _derive
 
     check_choice("method", method)
-    return _derive(method, _counts(method, counts), features=as_features(features))
+    counts, _ = mode_counts(method, modes, counts)
+    return _derive(method, counts or _counts(method, DEFAULT_MODES), features=as_features(features))
 
 
 def generate(system, scene=None, *, form: str = "auto"):

@@ -22,7 +22,7 @@ from .progress import build_notice
 _FRESH: dict[str, dict[str, str]] = {}
 
 
-def _counts(method: str, counts) -> tuple[int, int, int, int]:
+def _counts(method: str, counts, field: str = "counts") -> tuple[int, int, int, int]:
     """Validated (mu1, mu2, nu1, nu2). The methods other than the mixed ones have no strain counts: their
     (mu1, mu2) stand, and nu1, nu2 follow them (a kernel of theirs records zeros there)."""
     from .contract import STRAIN_COUNT_METHODS
@@ -30,7 +30,19 @@ def _counts(method: str, counts) -> tuple[int, int, int, int]:
 
     if method not in STRAIN_COUNT_METHODS and isinstance(counts, (list, tuple)) and len(counts) in (2, 4):
         counts = (counts[0], counts[1], counts[0], counts[1])
-    return counts_from(counts).as_tuple()
+    return counts_from(counts, field).as_tuple()
+
+
+def mode_counts(method: str, modes, counts) -> tuple[tuple[int, int, int, int] | None, str]:
+    """(the validated mode counts or None, the keyword they came as) of a call given ``modes=``, the documented
+    name (the command line's ``--modes``), or ``counts=``, its alias; an error names the keyword used. Both given
+    must be the same counts."""
+    given = [(_counts(method, value, field), field) for field, value in (("modes", modes), ("counts", counts))
+             if value is not None]
+    if len(given) == 2 and given[0][0] != given[1][0]:
+        raise InputError(f"modes: given as modes={given[0][0]} and as counts={given[1][0]} (counts is another "
+                         "name for modes): give one")
+    return given[0] if given else (None, "modes")
 
 
 def _scene(scene):
@@ -40,11 +52,12 @@ def _scene(scene):
     return scene if isinstance(scene, Scene) else load_scene(scene)
 
 
-def kernel_sources(method: str = "mixed", counts=None, *, scene=None, specialize: bool = False,
+def kernel_sources(method: str = "mixed", modes=None, *, counts=None, scene=None, specialize: bool = False,
                    form: str = "auto", features=(), on_generate: Callable[[str], None] | None = None,
                    on_c_source: Callable[[str, str], None] | None = None
                    ) -> tuple[dict, dict[str, str], str]:
-    """(meta, {"c": text, "py": text}, where) of a kernel: ``where`` is "generated" or "cache" for a valid copy
+    """(meta, {"c": text, "py": text}, where) of a kernel at ``modes`` (``counts`` is another name for it):
+    ``where`` is "generated" or "cache" for a valid copy
     found by the runtime, or "fresh" when it was generated now (``on_generate(name)`` is called first) and
     stored in the source cache. On that path ``on_c_source(name, c)`` is called as soon as the C source
     exists (``codegen.emit.generate_system``). The kernel is derived with ``features`` (names of
@@ -53,11 +66,11 @@ def kernel_sources(method: str = "mixed", counts=None, *, scene=None, specialize
 
     check_choice("method", method)
     check_choice("form", form)
+    counts, _ = mode_counts(method, modes, counts)
     if counts is None:
         if scene is None:
-            raise InputError("counts: give the mode counts, or a scene to take them from")
-        counts = scene.counts
-    counts = _counts(method, counts)
+            raise InputError("modes: give the mode counts, or a scene to take them from")
+        counts = _counts(method, scene.counts)
     if specialize and scene is None:
         raise InputError("scene: a specialised kernel needs the scene it is specialised to")
     form = resolve_form(method, counts, form)
@@ -89,9 +102,10 @@ def kernel_sources(method: str = "mixed", counts=None, *, scene=None, specialize
     return json.loads(files[f"{name}.json"]), {"c": files[f"{name}.c"], "py": files[f"{name}.py"]}, "fresh"
 
 
-def kernel(method: str = "mixed", counts=None, *, scene=None, specialize: bool = False, backend: str = "c",
-           form: str = "auto", features=(), on_generate: Callable[[str], None] | None = None):
-    """The kernel of ``method`` at ``counts`` (default: the scene's), specialised to ``scene`` if asked, with
+def kernel(method: str = "mixed", modes=None, *, counts=None, scene=None, specialize: bool = False,
+           backend: str = "c", form: str = "auto", features=(), on_generate: Callable[[str], None] | None = None):
+    """The kernel of ``method`` at ``modes`` (mu1, mu2, nu1, nu2; default: the scene's; ``counts`` is another name
+    for it), specialised to ``scene`` if asked, with
     ``features`` and those the scene needs: from generated/ or the source cache when a valid copy exists, else
     generated now and cached (:func:`kernel_sources`). ``backend="c"`` raises
     ``generator.runtime.build.BuildError`` without a compiler."""
@@ -100,7 +114,7 @@ def kernel(method: str = "mixed", counts=None, *, scene=None, specialize: bool =
     check_choice("backend", backend)
     compiling = _EarlyBuild() if backend == "c" else None
     try:
-        meta, sources, _ = kernel_sources(method, counts, scene=scene, specialize=specialize, form=form,
+        meta, sources, _ = kernel_sources(method, modes, counts=counts, scene=scene, specialize=specialize, form=form,
                                           features=features, on_generate=on_generate, on_c_source=compiling)
     finally:
         if compiling is not None:
@@ -135,32 +149,33 @@ class _EarlyBuild:
             self._thread.join()
 
 
-def kernel_for_run(scene, method: str = "mixed", counts=None, *, backend: str = "c", specialize: bool = True,
-                   form: str = "auto", on_generate: Callable[[str], None] | None = None):
-    """The kernel a run of ``scene`` uses; the C backend falls back to numpy with a warning where no compiler
+def kernel_for_run(scene, method: str = "mixed", modes=None, *, counts=None, backend: str = "c",
+                   specialize: bool = True, form: str = "auto", on_generate: Callable[[str], None] | None = None):
+    """The kernel a run of ``scene`` uses (at ``modes``, or ``counts``: default the scene's); the C backend falls back to numpy with a warning where no compiler
     works (or the kernel does not compile)."""
     from .runtime.build import BuildError
 
     check_choice("backend", backend)
     if backend == "c":
         try:
-            return kernel(method, counts, scene=scene, specialize=specialize, backend="c", form=form,
+            return kernel(method, modes, counts=counts, scene=scene, specialize=specialize, backend="c", form=form,
                           on_generate=on_generate)
         except BuildError as exc:
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             warnings.warn(f"C backend unavailable ({first}); falling back to numpy", BeamgenWarning, stacklevel=2)
-    return kernel(method, counts, scene=scene, specialize=specialize, backend="numpy", form=form,
+    return kernel(method, modes, counts=counts, scene=scene, specialize=specialize, backend="numpy", form=form,
                   on_generate=on_generate)
 
 
-def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c", integrator: str | None = None,
+def simulate(scene, *, method: str | None = None, modes=None, counts=None, backend: str = "c", integrator: str | None = None,
              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, dt_out: float = DEFAULT_DT_OUT,
              t_end: float | None = None, energy: bool = False, specialize: bool = True, form: str = "auto",
              max_deflection: float | None = None, kernel=None,
              progress: Callable[[float], bool | None] | None = None,
              on_generate: Callable[[str], None] | None = None):
     """Integrate ``scene`` (a Scene, a built-in name or a TOML path) from rest and sample the output point every
-    ``dt_out`` seconds with ``method`` (default mixed) at ``counts`` (default: the scene's), or with a ``kernel``
+    ``dt_out`` seconds with ``method`` (default mixed) at ``modes`` (mu1, mu2, nu1, nu2; default: the scene's;
+    ``counts`` is another name for it), or with a ``kernel``
     of the caller's (then its method and counts). Returns ``generator.runtime.simulate.SimResult``: ``t``, the
     columns by name (``result.u1``, ``result.u2``, ``result["h"]`` with ``energy``), ``states``, ``stats``, ``ok``
     and ``message``.
@@ -182,13 +197,15 @@ def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c
         if method != kernel.meta["method"]:
             raise InputError(f"method: {method!r}, but the kernel {kernel.name} is of the "
                              f"{kernel.meta['method']} method")
-        kernel_counts = _counts(method, kernel.meta["counts"])
-        if counts is not None and _counts(method, counts) != kernel_counts:
-            raise InputError(f"counts: {tuple(counts)}, but the kernel {kernel.name} has {kernel_counts}")
-        counts = kernel_counts
     method = check_choice("method", "mixed" if method is None else method)
+    counts, field = mode_counts(method, modes, counts)
+    if kernel is not None:
+        kernel_counts = _counts(method, kernel.meta["counts"])
+        if counts is not None and counts != kernel_counts:
+            raise InputError(f"{field}: {counts}, but the kernel {kernel.name} has {kernel_counts}")
+        counts = kernel_counts
     if counts is not None:
-        scene = with_counts(scene, counts_from(_counts(method, counts)))
+        scene = with_counts(scene, counts_from(counts))
     t_end = check_run(scene, t_end, dt_out, rtol, atol, integrator, max_deflection)
     if kernel is None:
         kernel = kernel_for_run(scene, method, backend=backend, specialize=specialize, form=form,
@@ -198,9 +215,10 @@ def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c
                energy=energy, progress=progress, max_deflection=max_deflection)
 
 
-def frequencies(scene, *, omega, method: str = "mixed", counts=None, count: int | None = None,
+def frequencies(scene, *, omega, method: str = "mixed", modes=None, counts=None, count: int | None = None,
                 backend: str = "c") -> dict:
-    """Natural frequencies about the steady state at each constant spin rate in ``omega`` (rad/s): the dict
+    """Natural frequencies about the steady state at each constant spin rate in ``omega`` (rad/s), at ``modes``
+    (default: the scene's; ``counts`` is another name for it): the dict
     of ``python -m generator frequencies --json`` (omega, gamma, frequencies, lambda, ...)."""
     from .analysis.frequencies import kernel_dynamics, results_dict, spectra
     from .checks import positive_integer, spin_rates
@@ -208,6 +226,7 @@ def frequencies(scene, *, omega, method: str = "mixed", counts=None, count: int 
 
     scene = _scene(scene)
     check_choice("method", method)
+    counts, _ = mode_counts(method, modes, counts)
     if counts is not None:
         scene = with_counts(scene, counts_from(counts))
     if count is not None:

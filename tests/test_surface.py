@@ -39,3 +39,31 @@ def test_a_scene_of_the_wrong_type_is_named_with_what_is_accepted():
                 call(value)
             assert str(raised.value) == ("scene: give a built-in scene name (cantilever, simply-supported), the path "
                                          f"of a TOML scene file or a Scene, got {shown}")
+
+
+def test_modes_is_the_keyword_in_python_as_on_the_command_line_and_counts_its_alias():
+    import pytest
+
+    a = bg.simulate("cantilever", modes=(2, 2, 2, 2), t_end=0.2, backend="numpy")
+    b = bg.simulate("cantilever", counts=[2, 2, 2, 2], t_end=0.2, backend="numpy")
+    assert a.states.shape == b.states.shape == (21, 8)  # 2 + 2 coordinates and their rates: the counts arrived
+    assert (a.table == b.table).all()
+    same = bg.simulate("cantilever", modes=(2, 2, 2, 2), counts="2,2,2,2", t_end=0.2, backend="numpy")
+    assert (same.table == a.table).all()  # the two names agree: accepted
+    with pytest.raises(bg.InputError) as raised:
+        bg.simulate("cantilever", modes=(2, 2, 2, 2), counts=(3, 3, 3, 3))
+    assert str(raised.value) == ("modes: given as modes=(2, 2, 2, 2) and as counts=(3, 3, 3, 3) (counts is another "
+                                 "name for modes): give one")
+    with pytest.raises(bg.InputError, match=r"^modes must be 4 integers mu1, mu2, nu1, nu2, got \[5, 5, 5\]"):
+        bg.simulate("cantilever", modes=(5, 5, 5))  # the message names the keyword given
+    assert bg.kernel("nnc", modes=(2, 2), backend="numpy").name == bg.kernel("nnc", counts=(2, 2),
+                                                                              backend="numpy").name == "nnc_2_2"
+    assert bg.derive("mixed", modes=(2, 1, 2, 1)).counts == bg.derive("mixed", counts=(2, 1, 2, 1)).counts \
+        == (2, 1, 2, 1)
+    assert bg.derive("mixed", (2, 1, 2, 1)).counts == (2, 1, 2, 1)  # positional, as before
+    with pytest.raises(bg.InputError, match="^modes: given as"):
+        bg.derive("mixed", modes=(2, 2, 2, 2), counts=(1, 1, 1, 1))
+    low = bg.frequencies("cantilever", omega=[0.0], modes=(2, 2, 2, 2), backend="numpy")
+    assert low == bg.frequencies("cantilever", omega=[0.0], counts=(2, 2, 2, 2), backend="numpy")
+    assert len(low["frequencies"][0]) == 4  # the 2 + 2 coordinates' frequencies: the counts arrived
+

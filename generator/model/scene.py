@@ -18,10 +18,12 @@ in file names and C comments.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import os
 import re
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -179,6 +181,20 @@ class Scene:
             for ratio, value in zip(("mass / (rho L)", "inertia / (rho L^3)"), self.tip_ratios, strict=True):
                 if not value <= MAX_MAGNITUDE:
                     raise InputError(f"tip: the ratio {ratio} must be at most {MAX_MAGNITUDE:g}, got {value:g}")
+
+    def replace(self, changes: dict) -> Scene:
+        """This scene with scene-file keys changed, dotted as in a scene file and a sweep's axes (docs/sweeps.md):
+        ``scene.replace({"tip.mass": 0.6, "motion.Omega_s": 4.0})``; ``"modes.counts": n`` means n, n, n, n. The
+        result is validated as a scene file is (:func:`vary`): an InputError of one line names the key."""
+        if not isinstance(changes, dict):
+            raise InputError(f"replace: give a dict of scene-file keys and values such as {{'tip.mass': 0.6}}, got "
+                             f"{show(changes)} ({type_name(changes)})")
+        try:
+            text = scene_to_toml(self)
+        except ValueError:  # its tables live in files, which a scene file names: vary that file
+            raise InputError(f"replace: the scene {self.name} reads a table file, which replace cannot carry; "
+                             "change its scene file instead") from None
+        return vary(tomllib.loads(text), changes)
 
     @property
     def tip_x(self) -> float:
@@ -450,6 +466,31 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         bending_modes=bending,
         section=section,
     )
+
+
+def set_key(data: dict, dotted: str, value) -> None:
+    """Set the scene-file key ``dotted`` (``"tip.mass"``) in the parsed TOML ``data``, adding its table if absent."""
+    if not isinstance(dotted, str):
+        raise InputError(f"a scene key is a dotted string such as 'tip.mass', got {show(dotted)} ({type_name(dotted)})")
+    *tables, key = dotted.split(".")
+    node = data
+    for t in tables:
+        node = node.setdefault(t, {})
+        if not isinstance(node, dict):
+            raise InputError(f"{printable(dotted)}: {printable(t)} is not a table of the scene")
+    node[key] = value
+
+
+def vary(data: dict, changes: dict, base_dir: Path | None = None) -> Scene:
+    """The scene of the parsed TOML ``data`` (left as it is) with ``changes`` {dotted key: value} set, validated
+    by :func:`scene_from_dict` as a scene file is: a sweep's points and :meth:`Scene.replace` both. An integer
+    ``modes.counts`` n means n, n, n, n."""
+    data = copy.deepcopy(data)
+    for key, value in changes.items():
+        if key == "modes.counts" and isinstance(value, int) and not isinstance(value, bool):
+            value = [value] * 4
+        set_key(data, key, value)
+    return scene_from_dict(data, base_dir)
 
 
 def _tip(table: dict) -> Tip | None:

@@ -16,14 +16,14 @@ from pathlib import Path
 
 from ...checks import MAX_AXIS_VALUES, MAX_POINTS, choice, finite, integer, printable, read_toml, show
 from ...errors import InputError
-from ...model.scene import Scene, builtin, builtin_names, scene_from_dict, scene_to_toml
+from ...model.scene import Scene, builtin, builtin_names, scene_from_dict, scene_to_toml, vary
 from ...names import METHODS
 
 KINDS = ("grid", "list", "lhs")
 RUN_KEYS = ("rtol", "atol", "integrator", "dt_out", "t_end")
 TOP_KEYS = ("scene", "method", "axes", "sample", "run")
 #: Axes that are not scene fields
-METHOD_AXIS, COUNTS_AXIS = "method", "modes.counts"
+METHOD_AXIS = "method"
 
 
 @dataclass
@@ -186,30 +186,13 @@ def points(spec: SweepSpec) -> list[dict]:
     return out
 
 
-def _set(data: dict, dotted: str, value) -> None:
-    *tables, key = dotted.split(".")
-    node = data
-    for t in tables:
-        node = node.setdefault(t, {})
-        if not isinstance(node, dict):
-            raise InputError(f"{printable(dotted)}: {printable(t)} is not a table of the scene")
-    node[key] = value
-
-
 def point_scene(spec: SweepSpec, point: dict, index: int) -> tuple[Scene, str]:
     """The scene and method of one point (every axis but ``method`` is a scene field, dotted as in the scene
-    file); an InputError names the point and the field."""
-    data = copy.deepcopy(spec.base)
-    method = spec.method
+    file, and set as :meth:`Scene.replace` sets it: ``model.scene.vary``); an InputError names the point and the
+    field."""
     try:
-        for name, value in point.items():
-            if name == METHOD_AXIS:
-                method = choice("method", value, METHODS)
-                continue
-            if name == COUNTS_AXIS and isinstance(value, int) and not isinstance(value, bool):
-                value = [value] * 4  # modes.counts = [5, 10]: n,n,n,n
-            _set(data, name, value)
-        scene = scene_from_dict(data, spec.base_dir)
+        method = choice("method", point[METHOD_AXIS], METHODS) if METHOD_AXIS in point else spec.method
+        scene = vary(spec.base, {k: v for k, v in point.items() if k != METHOD_AXIS}, spec.base_dir)
     except InputError as exc:
         shown = ", ".join(f"{printable(k)} = {show(v)}" for k, v in point.items())
         raise InputError(f"point {index} ({shown}): {exc}") from None

@@ -67,3 +67,35 @@ def test_modes_is_the_keyword_in_python_as_on_the_command_line_and_counts_its_al
     assert low == bg.frequencies("cantilever", omega=[0.0], counts=(2, 2, 2, 2), backend="numpy")
     assert len(low["frequencies"][0]) == 4  # the 2 + 2 coordinates' frequencies: the counts arrived
 
+
+def test_a_result_records_what_ran_and_says_it_briefly():
+    import re
+
+    import numpy as np
+
+    result = bg.simulate("cantilever", method="nnc", modes=(3, 3), t_end=2.0)
+    assert (result.method, result.counts, result.scene, result.integrator) == ("nnc", (3, 3, 0, 0), "cantilever",
+                                                                                "native")
+    assert result.ok and result.message == result.stats["message"] == "ok"
+    shown = repr(result)
+    assert "\n" not in shown and "array" not in shown and len(shown) < 160
+    assert shown.startswith("<SimResult nnc 3,3,0,0 on cantilever (native, c): ok; 201 rows")
+    lines = result.summary().splitlines()
+    k = int(np.argmax(np.abs(result.u2)))
+    peak, when = re.fullmatch(r"peak u2 (\S+) m at t = (\S+) s", lines[2]).groups()
+    assert float(peak) == float(f"{result.u2[k]:.6g}") and float(when) == result.t[k]
+    assert lines[3] == "error estimate: none computed"
+    s = result.stats
+    assert lines[4].startswith(f"cost: {s['n_accepted']} steps ({s['n_rejected']} rejected), {s['nfev']} rhs calls, "
+                               f"{s['njev']} jac calls")
+    scipy_run = bg.simulate("cantilever", modes=(2, 2, 2, 2), t_end=0.5, integrator="radau", backend="numpy")
+    assert scipy_run.message == scipy_run.stats["message"] == "ok"
+    assert scipy_run.summary().splitlines()[-1].startswith(f"cost: {scipy_run.stats['nfev']} rhs calls")
+
+
+def test_a_failed_result_says_the_same_in_both_places():
+    result = bg.simulate("cantilever", modes=(2, 2, 2, 2), t_end=5.0, max_deflection=1e-3)
+    assert not result.ok and result.message.startswith("diverged") and result.stats["message"] == result.message
+    assert f"failed at t = {result.t_failed:g} s: diverged" in repr(result)
+    assert result.summary().splitlines()[0].endswith(result.message)
+

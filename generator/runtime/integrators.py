@@ -22,7 +22,7 @@ from ..model.motion import FORMAT as MOTION_FORMAT, MAX_POLY, MAX_TRIG
 from .abi import ADDRESS, address, c_function
 
 RETURN_CODES: dict[int, str] = {
-    0: "success",
+    0: "ok",  # the words of a run's result.message
     1: "step size too small",
     2: "non-finite state",
     3: "too many steps",

@@ -68,10 +68,13 @@ class Integration:
     stats: dict
 
 
-@dataclass
+@dataclass(repr=False)
 class SimResult:
     """A sampled run: ``t``, the output ``columns`` by name (``result["u2"]``, or ``result.u2``), the states,
-    the integrator's stats, and ``ok``/``message`` (with ``t_failed``, the time it stopped, on a failure)."""
+    the integrator's stats, and ``ok``/``message`` (with ``t_failed``, the time it stopped, on a failure; ``"ok"``
+    otherwise, and ``stats["message"]`` is the same words). It records what ran: ``method``, ``counts`` (the
+    kernel's mu1, mu2, nu1, nu2), ``scene`` (its name), ``backend`` and ``integrator``; :meth:`summary` says how
+    it went in a few lines."""
 
     t: np.ndarray
     states: np.ndarray  # (rows, states): y = (q, qdot)
@@ -84,6 +87,38 @@ class SimResult:
     stats: dict = field(default_factory=dict)
     backend: str = "c"
     integrator: str = "native"
+    method: str = ""
+    counts: tuple[int, ...] = ()
+    scene: str = ""
+
+    def __repr__(self) -> str:
+        """One line, no arrays: what ran and how it ended."""
+        end = "ok" if self.ok else f"failed at t = {self.t_failed:g} s: {self.message}"
+        span = f"t = {self.t[0]:g}..{self.t[-1]:g} s" if len(self.t) else "no rows"
+        return (f"<SimResult {self._what()}: {end}; {len(self.t)} rows, {span}, columns "
+                f"{','.join(self.columns)}>")
+
+    def _what(self) -> str:
+        return (f"{self.method} {','.join(map(str, self.counts))} on {self.scene} "
+                f"({self.integrator}, {self.backend})")
+
+    def summary(self) -> str:
+        """A few lines: what ran and how it ended, the peaks of u1 and u2 (signed, the value of largest
+        magnitude) with their times, and the cost: steps, right-hand side and Jacobian calls, LU factorisations
+        and the integration's wall time (what the integrator reports: scipy's report no step counts)."""
+        lines = [f"{self._what()}: " + ("ok" if self.ok else f"failed at t = {self.t_failed:g} s: {self.message}")]
+        for name in ("u1", "u2"):
+            if len(self.t):
+                k = int(np.argmax(np.abs(self[name])))
+                lines.append(f"peak {name} {self[name][k]:.6g} m at t = {self.t[k]:g} s")
+        # the place of an error estimate: none is computed yet, and none is shown until one is
+        lines.append("error estimate: none computed")
+        s = self.stats
+        cost = [f"{s['n_accepted']} steps ({s['n_rejected']} rejected)"] if "n_accepted" in s else []
+        cost += [f"{s[k]} {label}" for k, label in (("nfev", "rhs calls"), ("njev", "jac calls"), ("nlu", "LU"))
+                 if k in s]
+        lines.append("cost: " + ", ".join(cost + [f"{self.wall_s:.3g} s wall"]))
+        return "\n".join(lines)
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -311,7 +346,9 @@ def run(kernel: RuntimeKernel, scene, *, integrator: str | None = None, rtol: fl
         ok = False
         message = slope_message(kernel.meta, slope, steep is not None)
         t, rows, table = t[:k], rows[:k], table[:k]
-    return SimResult(t, rows, columns, table, ok, message, t_failed, wall, res.stats, kernel.backend, integrator)
+    stats = dict(res.stats, message=message)  # the run's words, as result.message: "ok", or why it stopped
+    return SimResult(t, rows, columns, table, ok, message, t_failed, wall, stats, kernel.backend, integrator,
+                     kernel.meta["method"], tuple(kernel.meta["counts"]), scene.name)
 
 
 def write_csv(result: SimResult, target: str | Path | TextIO) -> None:

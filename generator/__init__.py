@@ -3,15 +3,16 @@
 Implements Kim, Hyun & Yoo's mixed-variable mode approximation method and the three methods it is compared
 with (naive nonlinear Cartesian, hybrid deformation variables, conventional linear).
 
-The public API (``generator.api``; the README has a worked example)::
+Import it as ``beamgen`` (``import beamgen as bg``: the same module as ``generator``). The public API
+(``generator.api``; the README has a worked example)::
 
     load_scene(name_or_path)          a built-in or TOML scene
-    derive(method, counts)            the symbolic equations of motion (features=: terms beyond the paper's)
+    derive(method, modes)             the symbolic equations of motion (features=: terms beyond the paper's)
     generate(system, scene=None)      C and numpy source plus metadata
     load(code, backend="c")           a callable kernel from generated code
-    kernel(method, counts)            the kernel of a method at counts: from generated/, the cache, or built now;
+    kernel(method, modes)             the kernel of a method at counts: from generated/, the cache, or built now;
                                       kernel.bind(scene) gives its rhs(t, y), jac(t, y)
-    simulate(scene, method=..., ...)  a run: t, u1, u2, states, stats, ok, message
+    simulate(scene, method=..., ...)  a run: t, u1, u2, states, stats, ok, message; .summary(): peaks and cost
     write_csv(result, path_or_stream) the run as the CSV that ``simulate`` writes
     frequencies(scene, omega=...)     natural frequencies about the steady state
     bench(quick=True)                 the work-precision study
@@ -19,6 +20,8 @@ The public API (``generator.api``; the README has a worked example)::
     InputError, BeamgenWarning        bad input (one line naming the field), and the notes given as warnings
     __version__                       the version of the package
 
+The mode counts are ``modes=(mu1, mu2, nu1, nu2)`` everywhere, as ``--modes`` on the command line (``counts=`` is
+another name for it). ``scene.replace({"tip.mass": 0.6})`` varies a scene with a sweep's dotted keys.
 The names load lazily: ``import generator`` imports neither numpy nor SymPy.
 """
 from .version import __version__

@@ -52,6 +52,8 @@ def layer_of(module: str) -> str:
     if module == "generator":
         return "api"  # the package facade re-exports the API (lazily)
     head = parts[1]
+    if head == "beamgen":
+        return "api"  # the documented import name: the facade itself (installed as the top-level beamgen)
     if head in BASE:
         return "base"
     if head == "__main__":
@@ -208,8 +210,15 @@ def room_problems(root: Path) -> list[str]:
         if path.suffix != ".j2" and path.name != "__init__.py":
             problems.append(f"{path.relative_to(root)}: templates/ holds jinja2 templates only")
     code = root / dirs["generator"]
+
+    def package_of(directory: Path) -> str:
+        """The package a folder installs as: by the package-dir entry of its nearest mapped folder."""
+        head = max((p for p in dirs if root / dirs[p] == directory or root / dirs[p] in directory.parents),
+                   key=lambda p: len((root / dirs[p]).parts))
+        return ".".join((head, *directory.relative_to(root / dirs[head]).parts))
+
     for init in sorted(code.rglob("__init__.py")):
-        package = ".".join(("generator", *init.parent.relative_to(code).parts))
+        package = package_of(init.parent)
         if package not in packages:
             problems.append(f"{package}: a package missing from pyproject.toml's packages")
     owners = {folder(p): p for p in packages if folder(p) == code or code in folder(p).parents}

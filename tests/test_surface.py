@@ -99,3 +99,31 @@ def test_a_failed_result_says_the_same_in_both_places():
     assert f"failed at t = {result.t_failed:g} s: diverged" in repr(result)
     assert result.summary().splitlines()[0].endswith(result.message)
 
+
+def test_import_beamgen_is_the_package_generator():
+    """The documented name: the same module, and a submodule through it is the one generator has (one InputError
+    class). Run in a fresh interpreter: the first ``import beamgen`` is what is checked."""
+    code = ("import beamgen, generator\n"
+            "from beamgen.errors import InputError\n"
+            "import generator.errors, generator.model.scene, beamgen.model.scene\n"
+            "assert beamgen is generator and beamgen.simulate is generator.simulate\n"
+            "assert InputError is generator.errors.InputError and beamgen.model.scene is generator.model.scene\n"
+            "assert generator.errors.__spec__.name == 'generator.errors'\n"
+            "try:\n"
+            "    beamgen.load_scene(123)\n"
+            "except generator.InputError as exc:\n"
+            "    print(type(exc).__module__)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd="/")
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["generator.errors"]
+
+
+def test_the_readme_python_examples_import_beamgen():
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", readme, re.S)
+    assert len(blocks) >= 2
+    for block in blocks:
+        assert "import beamgen as bg" in block and "import generator" not in block

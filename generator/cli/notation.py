@@ -23,7 +23,7 @@ from sympy.printing.str import StrPrinter
 from ..names import program
 
 if TYPE_CHECKING:
-    from ..codegen.inspection import Inspection
+    from ..codegen.inspection import Inspection, SceneTrace
     from ..symbolic.pointwise import PointwiseModel
 
 
@@ -399,9 +399,38 @@ def render(inspection: Inspection, fmt: str = "text", ops_only: bool = False) ->
     comment = "%" if fmt == "latex" else "#"
     block = [f"{comment} {title}"] + ([f"% {line}" for line in op_lines] if fmt == "latex" else op_lines)
     text = equations_text(inspection.system, fmt)
+    if inspection.trace is not None:
+        text = trace_text(inspection.trace, comment) + "\n\n" + text
     if inspection.pointwise is not None:
         text += "\n\n" + _pointwise_text(inspection.pointwise, comment)
     return text + "\n\n" + "\n".join(block)
+
+
+def trace_text(trace: SceneTrace, comment: str = "#", width: int = 116) -> str:
+    """The scene's trace as comment lines: the features in force and how each enters, the inputs kept, and the
+    numbers a specialised kernel folds in (by their printed names, several to a line)."""
+    import textwrap
+
+    kernel = "the specialised kernel" if trace.specialised else "the general kernel (--no-specialize)"
+    lines = [f"{comment} scene {trace.scene}, as it reaches {kernel}:"]
+    for feature, how in trace.features:
+        lines += textwrap.wrap(f"{feature}: {how}", width, initial_indent=f"{comment}   ",
+                               subsequent_indent=f"{comment}     ", break_on_hyphens=False)
+    dropped = f" (dropped with their terms: {', '.join(trace.dropped_inputs)})" if trace.dropped_inputs else ""
+    lines.append(f"{comment} inputs kept: {', '.join(trace.inputs)}{dropped}")
+    if not trace.specialised:
+        lines.append(f"{comment} numbers: none folded in; the kernel binds its {trace.parameters} parameters from the "
+                     "scene at run time")
+        return "\n".join(lines)
+    zeros = f"; {len(trace.zeros)} more are exact zeros, dropped" if trace.zeros else ""
+    lines.append(f"{comment} numbers folded in ({len(trace.numbers)}{zeros}):")
+    row = ""
+    for cell in (f"{text_name(name)} = {value:.6g}" for name, value in trace.numbers):  # a name with its number
+        if row and len(row) + 2 + len(cell) > width:
+            lines.append(row)
+            row = ""
+        row = f"{row}  {cell}" if row else f"{comment}   {cell}"
+    return "\n".join(lines + [row])
 
 
 def _pointwise_text(model: PointwiseModel, comment: str) -> str:

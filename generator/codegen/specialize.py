@@ -144,3 +144,11 @@ def specialize(system: DerivedSystem, scene) -> tuple[DerivedSystem, list[str]]:
         minv_values={(i, j): float(Minv[i, j]) for i in range(n) for j in range(n) if Minv[i, j] != 0},
     )
     return special, sorted(vals.dropped)
+
+
+def folded_values(system: DerivedSystem, scene) -> tuple[dict[str, float], list[str]]:
+    """The numbers that a kernel of ``system`` specialised to ``scene`` folds in, by parameter name (the modal
+    integrals, point values and inverse Gram entries that :func:`specialize` binds), and the names it takes as
+    exact zeros: what ``inspect`` shows of a scene (codegen/inspection.py)."""
+    vals = _Values(system, scene)
+    return vals.values, sorted(vals.dropped)

@@ -162,3 +162,46 @@ def test_markdown_is_only_for_the_legend_and_a_scene_is_needed_otherwise(capsys)
     assert cli_main(["inspect"]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "--legend" in err
+
+
+def _trace(output: str) -> list[str]:
+    """The scene's trace: the comment block before the equations' header."""
+    block = output.split("\n\n")[0].splitlines()
+    assert block[0].startswith("# scene "), block[0]
+    return block
+
+
+def test_inspect_shows_the_scene_that_reached_the_equations(tmp_path, capsys):
+    """A hub radius and a tip mass are seen in inspect's output: the features in force, the inputs they keep, and
+    the numbers folded in, which are the beam's with the tip mass added (M0 = rho L + m_t, S0 = rho L^2/2 + m_t L,
+    J0 = rho L^3/3 + m_t L^2: the tip body is a point weight at x = L)."""
+    path = tmp_path / "my-beam.toml"
+    path.write_text('name = "my-beam"\n[beam]\nL = 8.0\nhub_radius = 0.5\n[tip]\nmass = 0.6\n')
+    shown = {}
+    for name, scene, extra in (("my-beam", str(path), []), ("cantilever", "cantilever", []),
+                               ("general", str(path), ["--no-specialize"])):
+        assert cli_main(["inspect", scene, "--modes", "2,2,2,2", *extra]) == 0
+        shown[name] = capsys.readouterr().out
+    mine, plain, general = (_trace(shown[k]) for k in ("my-beam", "cantilever", "general"))
+    text = "\n".join(mine)
+    assert "#   hub radius: r = 0.5 m" in text and "#   tip body: m_t = 0.6 kg" in text
+    assert "hub radius" not in "\n".join(plain) and "tip body" not in "\n".join(plain)
+    assert "# inputs kept: omega3, omega3_dot, v2, v2_dot (dropped with their terms: v1, v1_dot)" in mine
+    assert "# inputs kept: omega3, omega3_dot (dropped with their terms: v1, v2, v1_dot, v2_dot)" in plain
+
+    def number(block: list[str], name: str) -> float:
+        found = re.search(rf"(?:^|  ){name} = (\S+)", "\n".join(line[4:] for line in block if line.startswith("#   ")),
+                          re.M)
+        assert found, name
+        return float(found.group(1))
+
+    rho, L, m_t = 1.2, 8.0, 0.6
+    assert number(mine, "M0") == pytest.approx(rho * L + m_t, rel=1e-5)
+    assert number(mine, "S0") == pytest.approx(rho * L**2 / 2 + m_t * L, rel=1e-5)
+    assert number(mine, "J0") == pytest.approx(rho * L**3 / 3 + m_t * L**2, rel=1e-5)
+    assert number(plain, "M0") == pytest.approx(1.2 * 10.0, rel=1e-5)
+    assert re.search(r"^# numbers folded in \((\d+); (\d+) more are exact zeros, dropped\):$", text, re.M)
+    assert "# numbers: none folded in; the kernel binds its" in "\n".join(general)
+    assert "# inputs kept: omega3, omega3_dot, v1, v2, v1_dot, v2_dot" in general
+    assert cli_main(["inspect", str(path), "--modes", "2,2,2,2", "--ops"]) == 0
+    assert all(line.startswith("ops ") for line in capsys.readouterr().out.splitlines())  # --ops: the counts only

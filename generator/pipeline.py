@@ -57,11 +57,11 @@ def kernel_sources(method: str = "mixed", modes=None, *, counts=None, scene=None
                    on_c_source: Callable[[str, str], None] | None = None
                    ) -> tuple[dict, dict[str, str], str]:
     """(meta, {"c": text, "py": text}, where) of a kernel at ``modes`` (``counts`` is another name for it):
-    ``where`` is "generated" or "cache" for a valid copy
-    found by the runtime, or "fresh" when it was generated now (``on_generate(name)`` is called first) and
-    stored in the source cache. On that path ``on_c_source(name, c)`` is called as soon as the C source
-    exists (``codegen.emit.generate_system``). The kernel is derived with ``features`` (names of
-    contract.FEATURES) and those the ``scene`` needs (``contract.scene_features``)."""
+    ``where`` is "generated" or "cache" for a valid copy found by the runtime, or "fresh" when it was generated
+    now (``on_generate(name)`` is called first) and stored in the source cache. On that path
+    ``on_c_source(name, c)`` is called as soon as the C source exists (``codegen.emit.generate_system``). The
+    kernel is derived with ``features`` (names of contract.FEATURES) and those the ``scene`` needs
+    (``contract.scene_features``)."""
     from .runtime import cache
 
     check_choice("method", method)
@@ -105,17 +105,17 @@ def kernel_sources(method: str = "mixed", modes=None, *, counts=None, scene=None
 def kernel(method: str = "mixed", modes=None, *, counts=None, scene=None, specialize: bool = False,
            backend: str = "c", form: str = "auto", features=(), on_generate: Callable[[str], None] | None = None):
     """The kernel of ``method`` at ``modes`` (mu1, mu2, nu1, nu2; default: the scene's; ``counts`` is another name
-    for it), specialised to ``scene`` if asked, with
-    ``features`` and those the scene needs: from generated/ or the source cache when a valid copy exists, else
-    generated now and cached (:func:`kernel_sources`). ``backend="c"`` raises
-    ``generator.runtime.build.BuildError`` without a compiler."""
+    for it), specialised to ``scene`` if asked, with ``features`` and those the scene needs: from generated/ or the
+    source cache when a valid copy exists, else generated now and cached (:func:`kernel_sources`).
+    ``backend="c"`` raises ``generator.runtime.build.BuildError`` without a compiler."""
     from .runtime.kernel import load as _load
 
     check_choice("backend", backend)
     compiling = _EarlyBuild() if backend == "c" else None
     try:
-        meta, sources, _ = kernel_sources(method, modes, counts=counts, scene=scene, specialize=specialize, form=form,
-                                          features=features, on_generate=on_generate, on_c_source=compiling)
+        meta, sources, _ = kernel_sources(method, modes, counts=counts, scene=scene, specialize=specialize,
+                                          form=form, features=features, on_generate=on_generate,
+                                          on_c_source=compiling)
     finally:
         if compiling is not None:
             compiling.join()
@@ -151,8 +151,8 @@ class _EarlyBuild:
 
 def kernel_for_run(scene, method: str = "mixed", modes=None, *, counts=None, backend: str = "c",
                    specialize: bool = True, form: str = "auto", on_generate: Callable[[str], None] | None = None):
-    """The kernel a run of ``scene`` uses (at ``modes``, or ``counts``: default the scene's); the C backend falls back to numpy with a warning where no compiler
-    works (or the kernel does not compile)."""
+    """The kernel a run of ``scene`` uses (at ``modes``, or ``counts``: default the scene's); the C backend falls
+    back to numpy with a warning where no compiler works (or the kernel does not compile)."""
     from .runtime.build import BuildError
 
     check_choice("backend", backend)
@@ -167,18 +167,18 @@ def kernel_for_run(scene, method: str = "mixed", modes=None, *, counts=None, bac
                   on_generate=on_generate)
 
 
-def simulate(scene, *, method: str | None = None, modes=None, counts=None, backend: str = "c", integrator: str | None = None,
-             rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, dt_out: float = DEFAULT_DT_OUT,
-             t_end: float | None = None, energy: bool = False, specialize: bool = True, form: str = "auto",
-             max_deflection: float | None = None, kernel=None,
+def simulate(scene, *, method: str | None = None, modes=None, counts=None, backend: str = "c",
+             integrator: str | None = None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
+             dt_out: float = DEFAULT_DT_OUT, t_end: float | None = None, energy: bool = False,
+             specialize: bool = True, form: str = "auto", max_deflection: float | None = None, kernel=None,
              progress: Callable[[float], bool | None] | None = None,
              on_generate: Callable[[str], None] | None = None):
     """Integrate ``scene`` (a Scene, a built-in name or a TOML path) from rest and sample the output point every
     ``dt_out`` seconds with ``method`` (default mixed) at ``modes`` (mu1, mu2, nu1, nu2; default: the scene's;
-    ``counts`` is another name for it), or with a ``kernel``
-    of the caller's (then its method and counts). Returns ``generator.runtime.simulate.SimResult``: ``t``, the
-    columns by name (``result.u1``, ``result.u2``, ``result["h"]`` with ``energy``), ``states``, ``stats``, ``ok``
-    and ``message``.
+    ``counts`` is another name for it), or with a ``kernel`` of the caller's (then its method and counts).
+    Returns ``generator.runtime.simulate.SimResult``: ``t``, the columns by name (``result.u1``, ``result.u2``,
+    ``result["h"]`` with ``energy``), ``states``, ``stats``, ``ok`` and ``message`` (``result.summary()``: the
+    peaks and the cost).
     A failed or diverged run returns ``ok=False`` with the rows up to ``t_failed``; it does not raise.
 
     ``progress(t)``, where given, is called with the time reached as the run goes: by the compiled integrators

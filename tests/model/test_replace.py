@@ -12,8 +12,8 @@ from generator.studies.sweep.spec import point_scene, points, sweep_from_dict
 
 RICH = {"name": "rich", "beam": {"L": 8.0, "hub_radius": 0.5}, "tip": {"mass": 1.5, "inertia": 0.2},
         "motion": {"profile": "harmonic", "Omega_0": 1.0, "amplitude": 0.5, "frequency": 0.3},
-        "base": {"acceleration": [0.0, -9.81]}, "section": {"EI": [14000.0, -2000.0]}, "modes": {"counts": [3, 3, 2, 2]},
-        "run": {"t_end": 4.0}}
+        "base": {"acceleration": [0.0, -9.81]}, "section": {"EI": [14000.0, -2000.0]},
+        "modes": {"counts": [3, 3, 2, 2]}, "run": {"t_end": 4.0}}
 
 
 def test_replace_sets_the_dotted_keys_and_keeps_the_rest():

@@ -2,7 +2,7 @@
 
 A session chains the four stages, as with PyDy or SymForce::
 
-    import generator as bg
+    import beamgen as bg                                # the package generator, by its documented name
     scene = bg.load_scene("cantilever")                 # model: a validated Scene
     system = bg.derive("mixed", modes=(5, 5, 5, 5))     # symbolic: M qdd = f (Eqs. 19-28)
     code = bg.generate(system, scene)                   # codegen: C and numpy source plus metadata

@@ -234,7 +234,15 @@ def tip_ratios(supports: str, beam: Beam, tip: Tip | None) -> tuple[float, float
     boundary conditions of the mode families (no body, an interior body, or both ends supported)."""
     if tip is None or supports != "cantilever" or (tip.x is not None and tip.x != beam.L):
         return (0.0, 0.0)
-    return (tip.mass / (beam.rho * beam.L), tip.inertia / (beam.rho * beam.L**3))
+    return (_ratio(tip.mass, beam.rho * beam.L), _ratio(tip.inertia, beam.rho * beam.L**3))
+
+
+def _ratio(body: float, beam: float) -> float:
+    """body / beam, infinite where the beam's product underflows to 0 (L = 5e-324: found by tests/fuzz), so that
+    the bound on the ratios refuses it in one line."""
+    if body == 0.0:
+        return 0.0
+    return body / beam if beam > 0.0 else math.inf
 
 
 def with_counts(scene: Scene, counts: Counts) -> Scene:

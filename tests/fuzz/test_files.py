@@ -32,7 +32,9 @@ from generator.checks import MAX_FILE_BYTES, printable
 from generator.errors import InputError
 from generator.model.scene import Scene, load_scene, scene_to_toml
 
-FILES = settings(derandomize=True, database=None, deadline=2000, max_examples=300,
+# a case's time limit: 5 s, as the command lines' (a valid scene's 0.05 s run took 3.1 s at a load of 10 on the
+# 2-core machine)
+FILES = settings(derandomize=True, database=None, deadline=5000, max_examples=300,
                  suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                         HealthCheck.large_base_example])
 
@@ -97,6 +99,8 @@ def test_a_scene_file_is_a_scene_or_a_one_line_error(content):
 # found by the fuzzer: a tip mass on a beam of rho = 5e-324 made an infinite mass ratio, and the scan for its
 # modes' roots never ended
 @example(data={"beam": {"rho": 5e-324}, "tip": {"mass": 0.01}, "run": {"t_end": 0.01}})
+# found by the fuzzer: a tip body on a beam of L = 5e-324, whose L^3 underflows to 0, divided by zero
+@example(data={"beam": {"L": 5e-324}, "tip": {"mass": 1.0}})
 def test_a_valid_scene_runs_to_a_result(data, prebuilt):
     from generator.model.scene import Counts, scene_from_dict, with_counts
     from generator.runtime.simulate import run

@@ -28,8 +28,7 @@
 #ifndef BEAMGEN_BATCH_H
 #define BEAMGEN_BATCH_H
 #include <time.h>
-#include "beamgen_radau5.h"
-#include "beamgen_rodas5p.h"
+#include "beamgen_loop.h" /* included by beamgen_integrators.h after the entries and BG(sample), which it calls */
 
 /* summary fields of a point (generator/runtime/batch.py reads them by these offsets) */
 #define BEAMGEN_SUMMARY 18

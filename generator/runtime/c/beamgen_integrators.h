@@ -13,13 +13,36 @@
  *                                                               reduced to a sweep's row, beamgen_batch.h
  *
  * with the contract of beamgen_loop.h. Compile with this folder on the include path (-I generator/runtime/c).
+ *
+ * By default the time loops are compiled here, in this translation unit: a complete library from one file. With
+ * BEAMGEN_LOOPS_EXTERN they are not: the library is linked with the loop objects of beamgen_loops.h, compiled once
+ * for every kernel of the same state count (generator/runtime/build.py caches them), and this header gives them
+ * the kernel's functions under their names (hidden, so each library keeps its own). The loops' machine code and so
+ * their results are the same either way; a kernel's compile is then its own functions alone.
  */
 #ifndef BEAMGEN_INTEGRATORS_H
 #define BEAMGEN_INTEGRATORS_H
 #include "beamgen_support.h"
 #include "beamgen_motion.h"
+#ifdef BEAMGEN_LOOPS_EXTERN
+#if !defined(__GNUC__)
+#error "BEAMGEN_LOOPS_EXTERN needs GNU C (aliases, hidden visibility): compile without it"
+#endif
+#include "beamgen_loop.h"
+/* The kernel's functions under the names the loop objects call (BL(rhs) is BG(rhs) of beamgen_loops.h) */
+extern __typeof__(BG(rhs)) BL(rhs) __attribute__((alias(BEAMGEN_STR(BG(rhs))))) BEAMGEN_HIDDEN;
+extern __typeof__(BG(jac)) BL(jac) __attribute__((alias(BEAMGEN_STR(BG(jac))))) BEAMGEN_HIDDEN;
+#ifdef BEAMGEN_HAVE_RHS_STAGES
+BEAMGEN_HIDDEN const beamgen_stages BL(stages) = {BG(rhs_stages), BEAMGEN_RHS_STAGES_WORK};
+#else
+BEAMGEN_HIDDEN const beamgen_stages BL(stages) = {0, 0};
+#endif
+BEAMGEN_EXTERN_ENTRY(radau5_run, integrate)
+BEAMGEN_EXTERN_ENTRY(rodas5p_run, rodas_integrate)
+#else
 #include "beamgen_radau5.h"
 #include "beamgen_rodas5p.h"
+#endif
 
 /* The inputs u = [omega3, omega3_dot, v1, v2, v1_dot, v2_dot] at t (for callers outside the loops) */
 void BG(motion)(double t, const double *motion, double *u)

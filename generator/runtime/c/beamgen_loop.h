@@ -103,8 +103,23 @@ BEAMGEN_INLINE int beamgen_loop_start(int n, const double *y0, const double *t_o
     return *code == RADAU5_OK && t_out[0] != t_out[n_out - 1];
 }
 
-/* The vectors of workspace a split BG(rhs_stages) needs in the AVX2 build (none without the stage function) */
-#ifdef BEAMGEN_HAVE_RHS_STAGES
+/* The kernel's vector stage function as the AVX2 build of a loop calls it (BEAMGEN_RHS_STAGES(y, u, par, f, work)),
+   whether it does (BEAMGEN_USE_STAGES) and the vectors of workspace a split one needs (BEAMGEN_STAGE_WORK; none
+   without the function). In a kernel's own translation unit that is BG(rhs_stages) and BEAMGEN_RHS_STAGES_WORK; a
+   loop object (beamgen_loops.h) serves every kernel of its state count, so there they are what the kernel it is
+   linked into names in BG(stages) (beamgen_integrators.h): a null function for a kernel without one. */
+typedef struct {
+    void (*rhs)(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u, const double *restrict par,
+                beamgen_v4d *restrict out, beamgen_v4d *restrict w);
+    long work;
+} beamgen_stages;
+#if defined(BEAMGEN_LOOPS_OBJECT) && defined(BEAMGEN_HAVE_RHS_STAGES)
+#define BEAMGEN_USE_STAGES(avx2_build) ((avx2_build) && BG(stages).rhs)
+#define BEAMGEN_RHS_STAGES BG(stages).rhs
+#define BEAMGEN_STAGE_WORK(avx2_build) (BEAMGEN_USE_STAGES(avx2_build) ? (size_t)BG(stages).work : 0)
+#elif defined(BEAMGEN_HAVE_RHS_STAGES)
+#define BEAMGEN_USE_STAGES(avx2_build) (avx2_build)
+#define BEAMGEN_RHS_STAGES BG(rhs_stages)
 #define BEAMGEN_STAGE_WORK(avx2_build) ((avx2_build) ? (size_t)BEAMGEN_RHS_STAGES_WORK : 0)
 #else
 #define BEAMGEN_STAGE_WORK(avx2_build) ((size_t)0)
@@ -153,8 +168,13 @@ BEAMGEN_INLINE void beamgen_loop_finish(double *stats, long n_acc, long n_rej, l
     y0, t_out, n_out, rtol, atol, first_step, max_step, max_steps, motion, par, y_out, n_done, stats, progress
 
 /* The entry point `BG(entry)(int n, BEAMGEN_LOOP_ARGS)` of a loop `BG(loop_run)`: the loop built for the baseline
-   ISA and, where BEAMGEN_AVX2 is defined, for AVX2 (with n fixed where the kernel fixes BEAMGEN_FIXED_STATES, so
-   every loop has a known trip count); the entry checks n and picks the AVX2 build when the CPU has it. */
+   ISA, BL(loop_run_base), and, where BEAMGEN_AVX2 is defined, for AVX2, BL(loop_run_avx2) (with n fixed where the
+   kernel fixes BEAMGEN_FIXED_STATES, so every loop has a known trip count); the entry checks n and picks the AVX2
+   build when the CPU has it, or runs it alone with BEAMGEN_AVX2_ONLY. BEAMGEN_DEFINE_ENTRY(loop, entry) defines the
+   builds (static) and the entry in a kernel's own translation unit; in a loop object (BEAMGEN_LOOPS_OBJECT) it
+   defines the one build that BEAMGEN_LOOP_AVX2 selects, hidden, for the kernels it is linked into; a kernel linked
+   with the loop objects (BEAMGEN_LOOPS_EXTERN) declares the builds and defines the entry with
+   BEAMGEN_EXTERN_ENTRY(loop, entry). */
 #ifdef BEAMGEN_FIXED_STATES
 #define BEAMGEN_N_OF_BUILD BEAMGEN_FIXED_STATES
 #define BEAMGEN_BUILD_N
@@ -170,32 +190,45 @@ BEAMGEN_INLINE void beamgen_loop_finish(double *stats, long n_acc, long n_rej, l
 #define BEAMGEN_PASS_N n,
 #define BEAMGEN_CHECK_N
 #endif
-#ifdef BEAMGEN_AVX2
-#define BEAMGEN_AVX2_BUILD(loop)                                                                               \
-    BEAMGEN_AVX2 BEAMGEN_LOOP_OPT static int BG(loop##_avx2)(BEAMGEN_BUILD_N BEAMGEN_LOOP_ARGS)                \
+#define BEAMGEN_BUILD(attributes, linkage, loop, isa, avx2_build)                                              \
+    attributes linkage int BL(loop##_##isa)(BEAMGEN_BUILD_N BEAMGEN_LOOP_ARGS)                                 \
     {                                                                                                          \
-        return BG(loop)(BEAMGEN_N_OF_BUILD, 1, BEAMGEN_LOOP_CALL);                                             \
+        return BG(loop)(BEAMGEN_N_OF_BUILD, avx2_build, BEAMGEN_LOOP_CALL);                                    \
     }
-#define BEAMGEN_PICK_AVX2(loop)                                                                                \
+#define BEAMGEN_DECLARE_BUILD(loop, isa) BEAMGEN_HIDDEN int BL(loop##_##isa)(BEAMGEN_BUILD_N BEAMGEN_LOOP_ARGS);
+#define BEAMGEN_RUN_BUILD(loop, isa) return BL(loop##_##isa)(BEAMGEN_PASS_N BEAMGEN_LOOP_CALL);
+#if defined(BEAMGEN_AVX2) && defined(BEAMGEN_AVX2_ONLY) /* a library for CPUs with AVX2 alone */
+#define BEAMGEN_BUILDS(linkage, loop) BEAMGEN_BUILD(BEAMGEN_AVX2 BEAMGEN_LOOP_OPT, linkage, loop, avx2, 1)
+#define BEAMGEN_DECLARE_BUILDS(loop) BEAMGEN_DECLARE_BUILD(loop, avx2)
+#define BEAMGEN_PICK_BUILD(loop) BEAMGEN_RUN_BUILD(loop, avx2)
+#elif defined(BEAMGEN_AVX2)
+#define BEAMGEN_BUILDS(linkage, loop)                                                                          \
+    BEAMGEN_BUILD(, linkage, loop, base, 0)                                                                    \
+    BEAMGEN_BUILD(BEAMGEN_AVX2 BEAMGEN_LOOP_OPT, linkage, loop, avx2, 1)
+#define BEAMGEN_DECLARE_BUILDS(loop) BEAMGEN_DECLARE_BUILD(loop, base) BEAMGEN_DECLARE_BUILD(loop, avx2)
+#define BEAMGEN_PICK_BUILD(loop)                                                                               \
     __builtin_cpu_init();                                                                                      \
-    if (__builtin_cpu_supports("avx2")) return BG(loop##_avx2)(BEAMGEN_PASS_N BEAMGEN_LOOP_CALL);
+    if (__builtin_cpu_supports("avx2")) BEAMGEN_RUN_BUILD(loop, avx2)                                          \
+    BEAMGEN_RUN_BUILD(loop, base)
 #else
-#define BEAMGEN_AVX2_BUILD(loop)
-#define BEAMGEN_PICK_AVX2(loop)
+#define BEAMGEN_BUILDS(linkage, loop) BEAMGEN_BUILD(, linkage, loop, base, 0)
+#define BEAMGEN_DECLARE_BUILDS(loop) BEAMGEN_DECLARE_BUILD(loop, base)
+#define BEAMGEN_PICK_BUILD(loop) BEAMGEN_RUN_BUILD(loop, base)
 #endif
-#define BEAMGEN_DEFINE_ENTRY(loop, entry)                                                                      \
-    static int BG(loop##_base)(BEAMGEN_BUILD_N BEAMGEN_LOOP_ARGS)                                              \
-    {                                                                                                          \
-        return BG(loop)(BEAMGEN_N_OF_BUILD, 0, BEAMGEN_LOOP_CALL);                                             \
-    }                                                                                                          \
-    BEAMGEN_AVX2_BUILD(loop)                                                                                   \
+#define BEAMGEN_ENTRY(loop, entry)                                                                             \
     int BG(entry)(int n, BEAMGEN_LOOP_ARGS)                                                                    \
     {                                                                                                          \
         BEAMGEN_CHECK_N                                                                                        \
-        BEAMGEN_PICK_AVX2(loop)                                                                                \
-        return BG(loop##_base)(BEAMGEN_PASS_N BEAMGEN_LOOP_CALL);                                              \
+        BEAMGEN_PICK_BUILD(loop)                                                                               \
     }
-
+#if defined(BEAMGEN_LOOPS_OBJECT) && defined(BEAMGEN_LOOP_AVX2)
+#define BEAMGEN_DEFINE_ENTRY(loop, entry) BEAMGEN_BUILD(BEAMGEN_AVX2 BEAMGEN_LOOP_OPT, BEAMGEN_HIDDEN, loop, avx2, 1)
+#elif defined(BEAMGEN_LOOPS_OBJECT)
+#define BEAMGEN_DEFINE_ENTRY(loop, entry) BEAMGEN_BUILD(, BEAMGEN_HIDDEN, loop, base, 0)
+#else
+#define BEAMGEN_DEFINE_ENTRY(loop, entry) BEAMGEN_BUILDS(static, loop) BEAMGEN_ENTRY(loop, entry)
+#endif
+#define BEAMGEN_EXTERN_ENTRY(loop, entry) BEAMGEN_DECLARE_BUILDS(loop) BEAMGEN_ENTRY(loop, entry)
 
 /* f = rhs(t, y) and J = jac(t, y) with the inputs u = motion(t) (the loop's motion, with its segment cache) */
 BEAMGEN_INLINE void BG(fun)(double t, const double *y, beamgen_motion *mo, const double *par, double *f)

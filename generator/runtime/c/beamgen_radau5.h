@@ -251,18 +251,19 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
                     for (int s = 0; s < 3; ++s)
                         beamgen_motion_at(&mo, t + h * radau5_C[s], u_stage[s], NULL);
 #ifdef BEAMGEN_HAVE_RHS_STAGES
-                    if (avx2_build)
+                    if (BEAMGEN_USE_STAGES(avx2_build))
                         for (int j = 0; j < 6; ++j)
                             u_lanes[j] = (beamgen_v4d){u_stage[0][j], u_stage[1][j], u_stage[2][j], u_stage[2][j]};
 #endif
                     for (k = 0; k < RADAU5_NEWTON_MAXITER; ++k) {
 #ifdef BEAMGEN_HAVE_RHS_STAGES
-                        if (avx2_build) { /* the three stages in one call, lane s = stage s (lane 3 repeats 2) */
+                        /* the three stages in one call, lane s = stage s (lane 3 repeats 2) */
+                        if (BEAMGEN_USE_STAGES(avx2_build)) {
                             for (int i = 0; i < n; ++i) {
                                 const double z2 = y[i] + Z[2 * n + i];
                                 y_lanes[i] = (beamgen_v4d){y[i] + Z[i], y[i] + Z[n + i], z2, z2};
                             }
-                            BG(rhs_stages)(y_lanes, u_lanes, par, f_lanes, stage_work);
+                            BEAMGEN_RHS_STAGES(y_lanes, u_lanes, par, f_lanes, stage_work);
                             for (int i = 0; i < n; ++i) {
                                 F[i] = f_lanes[i][0];
                                 F[n + i] = f_lanes[i][1];

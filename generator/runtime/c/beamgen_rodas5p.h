@@ -148,10 +148,11 @@ BEAMGEN_INLINE int BG(rodas5p_run)(int n, int avx2_build, const double *y0, cons
             double up[6], um[6];
             for (int j = 0; j < 6; ++j) { up[j] = u0[j] + delta * udot[j]; um[j] = u0[j] - delta * udot[j]; }
 #ifdef BEAMGEN_HAVE_RHS_STAGES
-            if (avx2_build) { /* f(u0), f(u+), f(u-) in one call; lane s is bitwise the scalar call */
+            /* f(u0), f(u+), f(u-) in one call; lane s is bitwise the scalar call */
+            if (BEAMGEN_USE_STAGES(avx2_build)) {
                 for (int i = 0; i < n; ++i) y_lanes[i] = (beamgen_v4d){y[i], y[i], y[i], y[i]};
                 for (int j = 0; j < 6; ++j) u_lanes[j] = (beamgen_v4d){u0[j], up[j], um[j], um[j]};
-                BG(rhs_stages)(y_lanes, u_lanes, par, f_lanes, stage_work);
+                BEAMGEN_RHS_STAGES(y_lanes, u_lanes, par, f_lanes, stage_work);
                 for (int i = 0; i < n; ++i) {
                     f0[i] = f_lanes[i][0];
                     ft[i] = (f_lanes[i][1] - f_lanes[i][2]) / (2.0 * delta);

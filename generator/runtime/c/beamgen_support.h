@@ -25,27 +25,52 @@
 #ifndef BEAMGEN_SUPPORT_H
 #define BEAMGEN_SUPPORT_H
 
+#define BEAMGEN_CAT_(a, b) a##_##b
+#define BEAMGEN_CAT(a, b) BEAMGEN_CAT_(a, b)
+#define BEAMGEN_STR_(x) #x
+#define BEAMGEN_STR(x) BEAMGEN_STR_(x)
+/* The prefix of a loop object's names (beamgen_loops.h): one per state count, so that a kernel linked with the
+   loops of another state count fails to link instead of running them */
+#ifdef BEAMGEN_FIXED_STATES
+#define BEAMGEN_LOOPS_NAME BEAMGEN_CAT(beamgen_loops_n, BEAMGEN_FIXED_STATES)
+#else
+#define BEAMGEN_LOOPS_NAME beamgen_loops_any
+#endif
+#if defined(BEAMGEN_LOOPS_OBJECT) && !defined(BEAMGEN_PREFIX)
+#define BEAMGEN_PREFIX BEAMGEN_LOOPS_NAME
+#endif
 #ifndef BEAMGEN_PREFIX
 #error "define BEAMGEN_PREFIX (the kernel's function-name prefix) before including beamgen_support.h"
 #endif
-#define BEAMGEN_CAT_(a, b) a##_##b
-#define BEAMGEN_CAT(a, b) BEAMGEN_CAT_(a, b)
 #define BG(name) BEAMGEN_CAT(BEAMGEN_PREFIX, name)
+/* BL(name): the builds of the time loops, the kernel's own (static) in an all-in-one translation unit, those of the
+   linked loop objects (hidden) with BEAMGEN_LOOPS_EXTERN or BEAMGEN_LOOPS_OBJECT */
+#if defined(BEAMGEN_LOOPS_EXTERN) || defined(BEAMGEN_LOOPS_OBJECT)
+#define BL(name) BEAMGEN_CAT(BEAMGEN_LOOPS_NAME, name)
+#else
+#define BL(name) BG(name)
+#endif
 
 #if defined(__GNUC__)
 #define BEAMGEN_INLINE static inline __attribute__((always_inline))
 #define BEAMGEN_NOINLINE static __attribute__((noinline))
+#define BEAMGEN_HIDDEN __attribute__((visibility("hidden")))
 #define BEAMGEN_HAVE_V4D 1
 typedef double beamgen_v4d __attribute__((vector_size(32)));
 #else
 #define BEAMGEN_INLINE static inline
 #define BEAMGEN_NOINLINE static
+#define BEAMGEN_HIDDEN
 typedef double beamgen_v4d; /* a placeholder for pointer types: vector code is compiled only with the extension */
 #endif
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 6 && defined(__x86_64__) && defined(__linux__) \
     && !defined(BEAMGEN_NO_AVX2)
 #define BEAMGEN_AVX2 __attribute__((target("avx2")))
+#ifdef BEAMGEN_AVX2_ONLY
+#define BEAMGEN_HOT BEAMGEN_AVX2
+#else
 #define BEAMGEN_HOT __attribute__((target_clones("avx2", "default")))
+#endif
 #else
 #define BEAMGEN_HOT
 #endif

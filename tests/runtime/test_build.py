@@ -90,7 +90,7 @@ def test_manifest_records_key_library_hash_flags_and_compiler(cache):
     headers = build.headers_digest([runtime_headers()])
     assert manifest["key"] == build.cache_key(DEMO_SOURCE, identity, flags, headers)
     assert lib_path.parent.name == "demo-" + manifest["key"][:16]
-    assert manifest["lib_sha256"] == build._sha256_file(lib_path)
+    assert manifest["sha256"] == build._sha256_file(lib_path) and manifest["artifact"] == "lib.so"
     assert manifest["flags"] == list(flags)
     assert manifest["compiler_identity"] == identity
     assert manifest["created"].endswith("Z")
@@ -187,7 +187,7 @@ def test_corrupt_or_partial_entry_is_detected_and_rebuilt_not_loaded(cache, comp
     assert rebuilt == lib_path
     assert len(compile_calls) == 2
     assert build.entry_is_valid(rebuilt.parent)
-    assert build._sha256_file(rebuilt) == json.loads((rebuilt.parent / "manifest.json").read_text())["lib_sha256"]
+    assert build._sha256_file(rebuilt) == json.loads((rebuilt.parent / "manifest.json").read_text())["sha256"]
     assert os.path.getsize(rebuilt) > 0 and good_sha  # a real library again
     ydot, expected = run_demo(rebuilt)
     np.testing.assert_allclose(ydot, expected, rtol=1e-15, atol=0)
@@ -428,3 +428,264 @@ def test_the_time_loops_headers_are_in_the_key_and_in_the_generator_fingerprint(
     edited.write_bytes(edited.read_bytes() + b"/* edited */\n")
     after = build.build_library(DEMO_SOURCE, "demo"), fingerprint()
     assert before[0] != after[0] and before[1] != after[1]
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# A kernel library: its own functions linked with the loop objects of its state count (beamgen_loops.h)
+# ---------------------------------------------------------------------------------------------------------------
+
+SMALL = ("cl", (1, 1, 1, 1))  # four states, generated in well under a second
+SAME_STATES = ("mixed", (1, 1, 1, 1))  # another kernel with four states
+
+
+@pytest.fixture(scope="module")
+def seed(tmp_path_factory):
+    """A cache holding the loop objects of four states (native and portable), built once for this module's tests
+    that do not measure their first build (they copy it: :func:`seeded`)."""
+    directory = tmp_path_factory.mktemp("loops-seed")
+    old = os.environ.get("BEAMGEN_CACHE_DIR")
+    os.environ["BEAMGEN_CACHE_DIR"] = str(directory)
+    try:
+        meta, source = _source(*SMALL)
+        build.portable_library(build.build_library(source, meta["kernel"]))
+    finally:
+        if old is None:
+            os.environ.pop("BEAMGEN_CACHE_DIR")
+        else:
+            os.environ["BEAMGEN_CACHE_DIR"] = old
+    return directory
+
+
+@pytest.fixture
+def seeded(cache, seed):
+    """A fresh cache with the seed's loop objects and kernel sources, and no library."""
+    import shutil
+
+    for folder in (build.LOOPS_DIR, "source"):
+        shutil.copytree(seed / folder, cache / folder)
+    return cache
+
+
+def _source(method, counts):
+    from generator import api
+
+    meta, sources, _ = api.kernel_sources(method, counts)
+    return meta, sources["c"]
+
+
+def _integrate(meta, path, integrator="native"):
+    """(rows, stats) of a 1 s spin-up of a compiled loop of the library at ``path``."""
+    from generator.model.scene import builtin
+    from generator.runtime import simulate
+    from generator.runtime.integrators import LOOPS
+    from generator.runtime.params import parameter_values
+
+    scene = builtin("cantilever")
+    loop = LOOPS[integrator](build.load_library(path), "bg_" + meta["kernel"])
+    code, rows, stats = loop.integrate(np.zeros(meta["states"]), simulate.output_times(1.0, 0.01), 1e-6, 1e-9,
+                                       scene.motion.program(), parameter_values(meta, scene))
+    assert code == 0 and np.all(np.isfinite(rows)) and np.any(rows != 0.0)
+    return rows, stats
+
+
+def _all_in_one_headers(tmp_path) -> pathlib.Path:
+    """The runtime headers without beamgen_loops.h: a kernel source then builds all in one, as written."""
+    include = tmp_path / "all-in-one"
+    include.mkdir(exist_ok=True)
+    for header in runtime_headers().glob("*.h"):
+        if header.name != build.LOOPS_HEADER:
+            (include / header.name).write_bytes(header.read_bytes())
+    return include
+
+
+def _labels(lib_path) -> set:
+    return {loop["label"] for loop in json.loads((lib_path.parent / "manifest.json").read_text())["loops"]}
+
+
+def test_kernels_of_one_state_count_share_their_loop_objects_and_each_library_stands_alone(cache, compile_calls):
+    """The first kernel of a state count compiles its functions and the loop objects (each loop in this CPU's
+    build); a second kernel of that count compiles its functions and links: two compiler runs, no loop compiled.
+    Each library carries its loops (they run with the loop objects gone) and hides them."""
+    (meta_a, source_a), (meta_b, source_b) = _source(*SMALL), _source(*SAME_STATES)
+    assert meta_a["states"] == meta_b["states"] == 4 and meta_a["kernel"] != meta_b["kernel"]
+    a = build.build_library(source_a, meta_a["kernel"])
+    isa = build.native_isa()
+    assert _labels(a) == {f"n4-{loop}-{isa}" for loop in build.LOOPS}
+    assert len(build.loop_entries()) == len(build.LOOPS) and all(map(build.entry_is_valid, build.loop_entries()))
+    assert len(compile_calls) == 2 + len(build.LOOPS)  # the kernel's object, its link, one object per loop
+    b = build.build_library(source_b, meta_b["kernel"])
+    assert len(compile_calls) == 2 + len(build.LOOPS) + 2  # the second kernel: its object and its link alone
+    assert _labels(b) == _labels(a) and len(build.loop_entries()) == len(build.LOOPS)
+    for entry in build.loop_entries():
+        for path in entry.iterdir():
+            path.unlink()
+        entry.rmdir()
+    for meta, path in ((meta_a, a), (meta_b, b)):
+        for integrator in ("native", "rodas"):
+            _integrate(meta, path, integrator)
+        lib = build.load_library(path)
+        for name in ("rhs", "jac", "out", "energy", "motion", "sample", "integrate", "rodas_integrate", "batch"):
+            getattr(lib, f"bg_{meta['kernel']}_{name}")  # the kernel contract's names are exported
+        for hidden in (f"beamgen_loops_n_4_radau5_run_{isa}", "beamgen_loops_n_4_rhs", "beamgen_loops_n_4_stages"):
+            with pytest.raises(AttributeError):
+                getattr(lib, hidden)  # the loops' names stay inside each library
+
+
+@pytest.mark.parametrize("kernel", [SMALL, ("exact", (1, 1, 1, 1))], ids=["vector-stages", "no-stage-function"])
+def test_the_linked_library_gives_the_bits_of_the_all_in_one_build(seeded, tmp_path, kernel):
+    """The loops in their own translation unit are the same operations (no fast-math): the same rows and step
+    statistics as the kernel compiled all in one, for both loops, in the native and the portable build, with the
+    vector stage function the loop object reaches at run time (an unrolled kernel) and without one (quadrature)."""
+    meta, source = _source(*kernel)
+    assert meta["states"] == 4 and (f"{meta['kernel']}_rhs_stages(" in source) == (kernel == SMALL)
+    linked = build.build_library(source, meta["kernel"])
+    portable = build.portable_library(linked)
+    whole = build.build_library(source, meta["kernel"], include_dirs=[_all_in_one_headers(tmp_path)])
+    assert len({linked, portable, whole}) == 3
+    assert json.loads((whole.parent / "manifest.json").read_text())["isa"] == "as written"
+    for integrator in ("native", "rodas"):
+        (rows, stats), *others = (_integrate(meta, path, integrator) for path in (whole, linked, portable))
+        for rows_b, stats_b in others:
+            assert np.array_equal(rows, rows_b) and stats == stats_b
+
+
+def test_portable_library_builds_both_isa_builds_once_and_is_its_own_portable_build(seeded, monkeypatch):
+    meta, source = _source(*SMALL)
+    native = build.build_library(source, meta["kernel"])
+    portable = build.portable_library(native)
+    manifest = json.loads((portable.parent / "manifest.json").read_text())
+    assert manifest["isa"] == "portable" and "-DBEAMGEN_AVX2_ONLY" not in manifest["flags"]
+    assert manifest["user_flags"] == list(build.effective_cflags())
+    if build.native_isa() == "avx2":  # both builds, the AVX2 one shared with the native library
+        assert _labels(portable) == {f"n4-{loop}-{isa}" for loop in build.LOOPS for isa in ("base", "avx2")}
+        assert _labels(native) < _labels(portable)
+
+    def compiler_must_not_run(*args, **kwargs):
+        raise AssertionError("the compiler ran for a library that is cached")
+
+    monkeypatch.setattr(build, "_compile", compiler_must_not_run)
+    assert build.portable_library(portable) == portable
+    assert build.portable_library(native) == portable
+    assert build.build_library(source, meta["kernel"], portable=True) == portable
+
+
+def test_a_cpu_without_avx2_gets_the_baseline_build_alone(cache, monkeypatch):
+    monkeypatch.setattr(build, "_cpu_avx2", [False])
+    assert build.native_isa() == "base"
+    meta, source = _source(*SMALL)
+    path = build.build_library(source, meta["kernel"])
+    manifest = json.loads((path.parent / "manifest.json").read_text())
+    assert manifest["isa"] == "base" and "-DBEAMGEN_NO_AVX2" in manifest["flags"]
+    assert _labels(path) == {f"n4-{loop}-base" for loop in build.LOOPS}
+    _integrate(meta, path)
+
+
+def test_loop_objects_are_keyed_on_compiler_flags_headers_states_and_isa(cache, tmp_path):
+    """Whatever reaches a loop object's binary is in its key: the compiler, a flag, an edited header, the state
+    count, the ISA build; and nothing of the kernel but its state count (a changed template or feature changes the
+    kernel's source, so its library's key, and shares the loops)."""
+    cc = build.find_compiler()
+    identity, flags, dirs = build.compiler_identity(cc), build.effective_cflags(), [runtime_headers()]
+    _, source = _source(*SMALL)
+    copy = tmp_path / "headers"
+    copy.mkdir()
+    for header in runtime_headers().glob("*.h"):
+        (copy / header.name).write_bytes(header.read_bytes())
+    (copy / "beamgen_rodas5p.h").write_bytes((copy / "beamgen_rodas5p.h").read_bytes() + b"/* edited */\n")
+
+    def keys(source=source, identity=identity, flags=flags, dirs=dirs, isa="portable"):
+        loops = build._loops_of(source, dirs)
+        objects = build.loop_objects(loops, isa, cc, identity, (*flags, "-DBEAMGEN_LOOPS_EXTERN",
+                                                                 *build.ISA_FLAGS[isa]), dirs,
+                                     build.headers_digest(dirs))
+        return {o.label.split("-", 1)[1]: o.key for o in objects}
+
+    base = keys()
+    assert len(set(base.values())) == len(base) == len(build.LOOPS) * (2 if build.native_isa() == "avx2" else 1)
+    changed = [keys(identity=identity + " (another)"), keys(flags=(*flags, "-DRADAU5_SCIPY_CONTROLLER")),
+               keys(dirs=[copy]), keys(source=source.replace("#define BEAMGEN_FIXED_STATES 4",
+                                                             "#define BEAMGEN_FIXED_STATES 6"))]
+    for other in changed:
+        assert not set(other.values()) & set(base.values())
+    assert keys(isa="base")["radau5-base"] != base["radau5-base"]  # built with BEAMGEN_NO_AVX2
+    other_kernel = _source(*SAME_STATES)[1]
+    assert keys(source=other_kernel) == base and other_kernel != source
+
+
+def test_a_source_defining_other_loop_macros_is_built_all_in_one():
+    """A macro the loops read, defined in the source, would not reach a shared loop object: such a source is
+    compiled as written, all in one (a macro from the flags reaches both). So is a source without the loops, or
+    compiled without beamgen_loops.h on its include path."""
+    _, source = _source(*SMALL)
+    dirs = [runtime_headers()]
+    assert build._loops_of(source, dirs) == build._Loops(states=4, no_avx2=False)
+    assert build._loops_of("#define RADAU5_SCIPY_CONTROLLER 1\n" + source, dirs) is None
+    assert build._loops_of(DEMO_SOURCE, dirs) is None
+    assert build._loops_of(source, [REPO_ROOT / "tests"]) is None
+
+
+def _loop_entry(label_part: str) -> pathlib.Path:
+    (entry,) = [e for e in build.loop_entries() if label_part in e.name]
+    return entry
+
+
+def _truncate_object(entry):
+    data = (entry / "loops.o").read_bytes()
+    (entry / "loops.o").write_bytes(data[: len(data) // 2])
+
+
+def _flip_object_byte(entry):
+    data = bytearray((entry / "loops.o").read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    (entry / "loops.o").write_bytes(bytes(data))
+
+
+def _half_written_object(entry):
+    """As a build killed before its manifest: the object and a temporary, no manifest."""
+    (entry / "manifest.json").unlink()
+    (entry / ".loops.o.x1y2z3.o").write_bytes(b"\x7fELF partial")
+
+
+@pytest.mark.parametrize("corrupt", [_truncate_object, _flip_object_byte, _garbage_manifest, _half_written_object,
+                                     lambda entry: (entry / "loops.o").unlink()],
+                         ids=["truncated", "flipped-byte", "garbage-manifest", "half-written", "missing"])
+def test_a_damaged_loop_object_is_rebuilt_and_the_library_keeps_its_bits(seeded, compile_calls, tmp_path, corrupt):
+    meta, source = _source(*SMALL)
+    first = build.build_library(source, meta["kernel"])
+    before = tmp_path / "before.so"  # loaded from a copy: the rebuilt library, at the same path, is loaded afresh
+    before.write_bytes(first.read_bytes())
+    entry = _loop_entry(f"rodas5p-{build.native_isa()}")
+    corrupt(entry)
+    assert not build.entry_is_valid(entry)
+    for path in first.parent.iterdir():  # the library gone too, so that it is built again from its objects
+        path.unlink()
+    calls = len(compile_calls)
+    rebuilt = build.build_library(source, meta["kernel"])
+    assert rebuilt == first and build.entry_is_valid(entry) and build.entry_is_valid(rebuilt.parent)
+    assert [c[4] for c in compile_calls[calls:]] == [meta["kernel"], f"loops {entry.name.rsplit('-', 1)[0]}",
+                                                     meta["kernel"]]  # its object, the damaged one, the link
+    assert sorted(p.name for p in entry.iterdir()) == [".lock", "loops.o", "manifest.json", "source.c"]
+    for integrator in ("native", "rodas"):
+        rows, stats = _integrate(meta, rebuilt, integrator)
+        rows_before, stats_before = _integrate(meta, before, integrator)
+        assert np.array_equal(rows, rows_before) and stats == stats_before
+
+
+def test_the_notice_adds_the_loops_first_build_where_they_are_missing(cache, monkeypatch):
+    """The caller's estimate is the kernel's compile with its loops cached (contract.build_seconds); the first
+    kernel of a state count adds the loops' first build (contract.loop_build_seconds) and says so."""
+    from generator.contract import loop_build_seconds
+
+    said = []
+    monkeypatch.setattr(build, "build_notice", lambda what, seconds: said.append((what, seconds)))
+    (meta_a, source_a), (meta_b, source_b) = _source(*SMALL), _source(*SAME_STATES)
+    build.build_library(source_a, meta_a["kernel"], expected_s=1.5)
+    build.build_library(source_b, meta_b["kernel"], expected_s=1.25)
+    build.build_library(source_b, meta_b["kernel"], expected_s=1.25)  # cached: nothing to say
+    assert said == [(f"compiling kernel {meta_a['kernel']} and the time loops for 4 states (first use",
+                     1.5 + loop_build_seconds(4)),
+                    (f"compiling kernel {meta_b['kernel']} (first use", 1.25)]
+    if build.native_isa() == "avx2":  # without an estimate (portable_library): the loops' baseline build alone
+        build.portable_library(build.build_library(source_a, meta_a["kernel"]))
+        assert said[2:] == [("compiling the time loops for kernels of 4 states (first use",
+                             loop_build_seconds(4, portable=True))]

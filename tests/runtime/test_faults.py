@@ -124,6 +124,47 @@ def test_concurrent_builds_of_one_kernel_share_one_entry(tmp_path):
     results = [p.communicate(timeout=300) for p in procs]
     assert [p.returncode for p in procs] == [0, 0], [r[1] for r in results]
     assert results[0][0] == results[1][0] and len(results[0][0].splitlines()) == 102
-    dirs = [p for p in cache.iterdir() if p.is_dir() and p.name != "source"]
+    dirs = [p for p in cache.iterdir() if p.is_dir() and p.name not in ("source", build.LOOPS_DIR)]
     assert len(dirs) == 1 and build.entry_is_valid(dirs[0])
-    assert not [p for p in cache.rglob("*") if p.name.endswith(".tmp") or p.name.startswith(".lib.")]
+    loops = sorted((cache / build.LOOPS_DIR).iterdir())  # and one entry for each loop object, valid
+    assert len(loops) == len(build.LOOPS) and all(map(build.entry_is_valid, loops))
+    assert not [p for p in cache.rglob(".*") if p.is_file() and p.name != ".lock"]  # no temporaries left
+
+
+RACE_SCRIPT = """
+import sys
+from generator import api
+from generator.runtime import build
+real_compile = build._compile
+def reporting_compile(*args, **kwargs):
+    print("compiled", args[4].replace(" ", "_"), flush=True)
+    return real_compile(*args, **kwargs)
+build._compile = reporting_compile
+meta, sources, _ = api.kernel_sources(sys.argv[1], tuple(int(c) for c in sys.argv[2].split(",")))
+print("library", build.build_library(sources["c"], meta["kernel"]))
+"""
+
+
+def test_two_kernels_of_one_state_count_built_at_once_compile_each_loop_object_once(cache):
+    """Two processes build two kernels of four states at the same moment: both succeed, each library is built once
+    and each loop object once (the other process waits on its lock, then links the finished object)."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT), BEAMGEN_CACHE_DIR=str(cache))
+    for kernel in (SMALL, ("mixed", (1, 1, 1, 1))):  # the sources first, so that the builds start together
+        api.kernel_sources(*kernel)
+    procs = [subprocess.Popen([sys.executable, "-c", RACE_SCRIPT, method, ",".join(map(str, counts))], env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for method, counts in (SMALL, ("mixed", (1, 1, 1, 1)), SMALL)]
+    results = [p.communicate(timeout=300) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0, 0], [r[1] for r in results]
+    compiled = [line.split()[1] for out, _ in results for line in out.splitlines() if line.startswith("compiled")]
+    loop_compiles = [c for c in compiled if c.startswith("loops_")]
+    assert sorted(loop_compiles) == sorted(set(loop_compiles)) and len(loop_compiles) == len(build.LOOPS)
+    assert sorted(set(compiled) - set(loop_compiles)) == ["cl_1_1", "mixed_1_1_1_1"]
+    assert len(compiled) == len(build.LOOPS) + 2 * 2  # each library: its object and its link, once
+    libraries = {line.split()[1] for out, _ in results for line in out.splitlines() if line.startswith("library")}
+    assert len(libraries) == 2 and sorted(build.entries()) == sorted(Path(p).parent for p in libraries)
+    assert all(map(build.entry_is_valid, build.entries() + build.loop_entries()))
+    assert len(build.loop_entries()) == len(build.LOOPS)
+    for path in libraries:
+        lib = build.load_library(path)
+        assert lib[f"bg_{Path(path).parent.name.rsplit('-', 1)[0]}_integrate"]

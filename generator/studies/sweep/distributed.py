@@ -7,16 +7,17 @@ worker writes the library into its temporary folder, keyed by its sha256, loads 
 (``runtime.kernel.load_prebuilt``) and binds each point's parameters with numpy. So a worker needs the package and
 numpy, no compiler, no SymPy, and no file system shared with the client. A named shared cache would work only
 where every node mounts the same folder and has the same CPU flags the library was built for; shipping a few
-hundred kB per kernel does not need either. (The library is built for the client's CPU: its AVX2 clones are
-chosen at run time, so it runs on any x86-64 node.)
+hundred kB per kernel does not need either. (The client ships the portable build of the library,
+``runtime.build.portable_library``: its AVX2 and baseline builds are chosen at run time, so it runs on any x86-64
+node, where the client's own build is for the client's CPU alone.)
 
 Why Dask and not Ray: the points are independent, short and numpy-only, which ``Client.submit`` and
 ``as_completed`` serve as they are; Dask's LocalCluster needs no daemon, its scheduler reschedules the tasks of a
 dead worker, and ``dask[distributed]`` is a pure-Python install from the package index, as Ray's wheels are not on
 every platform.
 
-Results are bit for bit those of the in-process run: the same library, the same parameter arrays (numpy, on the
-same numbers) and the same integrator.
+Results are bit for bit those of the in-process run: the same kernel and loops (their ISA builds agree bit for
+bit), the same parameter arrays (numpy, on the same numbers) and the same integrator.
 """
 from __future__ import annotations
 
@@ -95,6 +96,8 @@ def run_on_dask(todo: list, run: dict, address, kernels) -> Iterator[list[dict]]
     dies."""
     from distributed import Client, as_completed
 
+    from ...runtime import build
+
     if not todo:
         return
     if isinstance(address, Client):
@@ -106,7 +109,7 @@ def run_on_dask(todo: list, run: dict, address, kernels) -> Iterator[list[dict]]
         for p in todo:
             if p.structure not in payload:
                 kernel = kernels.kernel(p)
-                library = Path(kernel.library._name).read_bytes()
+                library = build.portable_library(kernel.library._name).read_bytes()
                 payload[p.structure] = (kernel.meta, library, hashlib.sha256(library).hexdigest())
         # one object under a fresh key (a dict would scatter under its own keys, which repeat between sweeps)
         [shared] = client.scatter([payload], broadcast=True, hash=False)

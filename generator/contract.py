@@ -92,6 +92,29 @@ def build_seconds(form: str, counts) -> tuple[float, float]:
     return interpolate(g0, g1), interpolate(c0, c1)
 
 
+@lru_cache(maxsize=None)
+def loop_build_times(portable: bool = False) -> tuple[tuple[int, float], ...]:
+    """The measured (states, seconds) that the first kernel of a state count adds to its compile for its time loops,
+    built for this machine's CPU (or ``portable``, both ISA builds): docs/build-times.json's "loops", in increasing
+    states, read once."""
+    from .paths import measurement
+
+    table = json.loads(measurement("build-times.json").read_text())["loops"]
+    return tuple(sorted((r["states"], r["portable_s" if portable else "native_s"]) for r in table))
+
+
+def loop_build_seconds(states: int | None, portable: bool = False) -> float:
+    """Seconds the loop objects of ``states`` add to a kernel's first compile (:func:`loop_build_times`, linear
+    between the measured state counts, the nearest end outside them; None, loops for any count: the smallest)."""
+    table = loop_build_times(portable)
+    if states is None or states <= table[0][0]:
+        return table[0][1]
+    if states >= table[-1][0]:
+        return table[-1][1]
+    (s0, t0), (s1, t1) = next((a, b) for a, b in zip(table, table[1:]) if states <= b[0])
+    return t0 + (t1 - t0) * (states - s0) / (s1 - s0)
+
+
 def kernel_name(method: str, counts, scene: str | None = None, form: str = "auto", rotary: bool = False) -> str:
     """e.g. mixed_5_5_5_5; the strain counts nu1, nu2 exist only for the mixed methods (nnc_5_5). A derivation
     with a tip body's rotary inertia adds ``_J`` (mixed_5_5_5_5_J).

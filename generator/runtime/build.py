@@ -616,6 +616,9 @@ def _build_entry(entry, source, name, cc, identity, flags, key, include_dirs, *,
     With ``objects`` (a kernel linked with the loop objects): the source is compiled to an object while the missing
     loop objects compile, each in its own entry, one compiler per core; then the library is linked."""
     _unlink_quietly(entry / MANIFEST_NAME)  # whatever is there is invalid: make sure it stays so until the end
+    for stale in entry.glob(".*"):  # a killed build's temporaries: only a build holding the lock writes them
+        if stale.name != LOCK_NAME:
+            _unlink_quietly(stale)
     tmp_paths = []
     try:
         try:

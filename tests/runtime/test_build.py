@@ -689,3 +689,19 @@ def test_the_notice_adds_the_loops_first_build_where_they_are_missing(cache, mon
         build.portable_library(build.build_library(source_a, meta_a["kernel"]))
         assert said[2:] == [("compiling the time loops for kernels of 4 states (first use",
                              loop_build_seconds(4, portable=True))]
+
+
+def test_loop_build_seconds_follows_the_committed_measurement():
+    """contract.loop_build_seconds is docs/build-times.json's "loops" at its state counts, linear between them and
+    the nearest end outside them; loops for any state count (a tables kernel) take the smallest's."""
+    from generator.contract import loop_build_seconds
+    from generator.paths import measurement
+
+    table = json.loads(measurement("build-times.json").read_text())["loops"]
+    for row in table:
+        assert loop_build_seconds(row["states"]) == pytest.approx(row["native_s"], rel=1e-12)
+        assert loop_build_seconds(row["states"], portable=True) == pytest.approx(row["portable_s"], rel=1e-12)
+    (s0, t0), (s1, t1) = ((r["states"], r["native_s"]) for r in table[:2])
+    assert loop_build_seconds((s0 + s1) / 2) == pytest.approx((t0 + t1) / 2, rel=1e-12)
+    assert loop_build_seconds(1) == loop_build_seconds(None) == pytest.approx(t0, rel=1e-12)
+    assert loop_build_seconds(10 * table[-1]["states"]) == pytest.approx(table[-1]["native_s"], rel=1e-12)

@@ -2,6 +2,8 @@
  *
  * A kernel translation unit defines BEAMGEN_PREFIX (its function-name prefix, e.g. bg_mixed_5_5_5_5) before it
  * includes this header; BG(name) then spells <prefix>_name, the names of docs/architecture.md's kernel contract.
+ * BL(name) spells the names of the time loops' builds: the kernel's own with the loops in its translation unit
+ * (the default), those of the loop objects (beamgen_loops.h) with BEAMGEN_LOOPS_EXTERN or BEAMGEN_LOOPS_OBJECT.
  * Headers in this folder are hand-written C99 (GNU C extensions where available, plain C99 without).
  *
  * BEAMGEN_INLINE   always-inline helpers, so the fixed-size copy of a step loop sees constant sizes.
@@ -11,16 +13,21 @@
  *                  build of each time loop; the entry point picks one when it is called. Target "avx2" does
  *                  not enable FMA, so both builds do the same IEEE operations. With it, the Radau stages are
  *                  evaluated in one vector call (BG(rhs_stages); define BEAMGEN_NO_STAGES to keep them
- *                  scalar). Define BEAMGEN_NO_AVX2 for the baseline build alone.
+ *                  scalar). Define BEAMGEN_NO_AVX2 for the baseline build alone, BEAMGEN_AVX2_ONLY for the AVX2
+ *                  build alone (of the loops and of BEAMGEN_HOT: a library for CPUs with AVX2, which
+ *                  generator/runtime/build.py builds on such a machine).
  * BEAMGEN_HOT      the kernel functions the time loops call at every stage (rhs, jac): built twice, for the
- *                  baseline ISA and for AVX2 (`target_clones`; the loader picks one for the CPU). Again no FMA,
- *                  so both give the same bits; the AVX2 build's three-operand instructions drop the register
- *                  copies of the baseline's (Rodas5P 0.95x the time at the default counts; compiling takes 25 %
- *                  longer).
+ *                  baseline ISA and for AVX2 (`target_clones`; the loader picks one for the CPU), or for AVX2
+ *                  alone with BEAMGEN_AVX2_ONLY. Again no FMA, so both give the same bits; the AVX2 build's
+ *                  three-operand instructions drop the register copies of the baseline's (Rodas5P 0.95x the time
+ *                  at the default counts; compiling takes 25 % longer).
  * BEAMGEN_LOOP_OPT the AVX2 builds of the time loops at -O3 under GCC: it peels and unrolls their short loops of
  *                  fixed trip count (8 % faster Rodas5P, 10 % faster Radau at the default counts, measured side
  *                  by side), with the same operations, so the same results bit for bit. The baseline builds at
  *                  -O3 would add 1 s of compile time, and the kernel functions stay at the command line's level.
+ *                  (It doubles the compile of the Radau loop's AVX2 object; at -O2 that loop took 1.17x the time
+ *                  per step, measured side by side with the loop objects of beamgen_loops.h.)
+ * BEAMGEN_HIDDEN   a name that stays inside its shared library: the loop objects' and the names they call.
  */
 #ifndef BEAMGEN_SUPPORT_H
 #define BEAMGEN_SUPPORT_H

@@ -332,7 +332,7 @@ def spectra(dyn: Dynamics, omegas, L: float = 1.0) -> list[Spectrum]:
 
 
 def bending(sp: Spectrum) -> list[float]:
-    return [w for w, k in zip(sp.frequencies, sp.kinds) if k == "bending"]
+    return [w for w, k in zip(sp.frequencies, sp.kinds, strict=True) if k == "bending"]
 
 
 # ------------------------------------------------------------------------------------------- no axial coupling
@@ -424,7 +424,7 @@ class ConstantSpinRun:
     u2: object
     u2_initial: float
     u2_max: float
-    growth_rate: float | None  # fitted slope of log|u2| while it grows through [1e3, 1e5] x the start
+    growth_rate: float | None  # fitted slope of log|u2| while it grows through [10, 1000] x the start
 
 
 def constant_spin_run(dyn: Dynamics, Omega: float, t_end: float = 40.0, perturbation: float = 1e-6,
@@ -451,7 +451,8 @@ def constant_spin_run(dyn: Dynamics, Omega: float, t_end: float = 40.0, perturba
         from ..runtime.integrators import NativeRadau
 
         program = Motion("constant", Omega, 1.0, hub_radius=dyn.hub_radius).program()
-        code, rows, info = NativeRadau(k.library, k.prefix).integrate(y0, t_out, rtol, atol, program, dyn.par)
+        loop = NativeRadau(k.library, k.prefix, k.sizes)
+        code, rows, info = loop.integrate(y0, t_out, rtol, atol, program, dyn.par)
         if code != 0:
             raise RuntimeError(f"constant-spin run failed at t = {info['t_reached']:g} s: {info['message']}")
     else:

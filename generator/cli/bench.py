@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 from ..errors import InputError
+from ..files import write_atomic, write_json
 from ..names import FORMS
 from .options import add_figure_format, command, figure_formats, log
 
@@ -15,6 +16,8 @@ def add(sub) -> None:
     parser = command(sub, "bench", "work-precision benchmark: run time against error, or one of the other studies",
                      description="Runs the work-precision study (docs/benchmarks.md), or with one of the options "
                                  "marked 'instead' another study. Progress goes to stderr, the tables to stdout.")
+    # the studies run instead of the work-precision study: one at a time (argparse: "not allowed with", exit 2)
+    study = parser.add_mutually_exclusive_group()
     parser.add_argument("--quick", action="store_true", help="only the cantilever at its default counts (minutes)")
     parser.add_argument("--json", default=None, metavar="FILE",
                         help="write the rows as JSON to FILE (default: OUT/bench.json, OUT/kernels.json or "
@@ -25,8 +28,8 @@ def add(sub) -> None:
                         help="runs per point, at least 1: the median is reported")
     parser.add_argument("--no-lambdify", action="store_true", help="skip the sympy.lambdify baseline")
     parser.add_argument("--explicit", action="store_true", help="add scipy DOP853 at rtol 1e-6 (~90 s per scene)")
-    parser.add_argument("--kernels", action="store_true",
-                        help="instead: per-call costs, generation and compile time, and wall time against n")
+    study.add_argument("--kernels", action="store_true",
+                       help="instead: per-call costs, generation and compile time, and wall time against n")
     parser.add_argument("--timeout", type=float, default=None, metavar="S",
                         help=f"CPU-time cap per scipy run in s (default {TIMEOUT_S:g})")
     parser.add_argument("--sizes", default="2,3,5,8,10,20", metavar="N,N,...",
@@ -36,28 +39,28 @@ def add(sub) -> None:
                              "unrolled runs only up to --unrolled-max")
     parser.add_argument("--unrolled-max", type=int, default=10, metavar="N",
                         help="with --kernels: the largest n for the unrolled form; n = 20 takes ~4 min to build")
-    parser.add_argument("--from-json", nargs="+", default=None, metavar="FILE",
-                        help="re-render the table and figures of earlier runs' JSON (merged) without running anything")
+    study.add_argument("--from-json", nargs="+", default=None, metavar="FILE",
+                       help="re-render the table and figures of earlier runs' JSON (merged) without running anything")
     parser.add_argument("--cases", default=None, metavar="SCENE:MU1,MU2,NU1,NU2;...",
                         help="run only these cases, e.g. 'cantilever:10,10,10,10' (default: the study's four)")
-    parser.add_argument("--derive", metavar="N,N,...", default=None,
-                        help="instead: the derivation's time and size at counts n,n,n,n (e.g. 5,10,20)")
-    parser.add_argument("--exudyn", action="store_true",
-                        help="instead: the exact method against Exudyn at equal error, side by side (needs the "
-                             "validate extra; about 2 min)")
-    parser.add_argument("--exact-cost", action="store_true",
-                        help="instead: a compiled exact run against a compiled mixed run, side by side (under a "
-                             "minute)")
-    parser.add_argument("--sweep", action="store_true",
-                        help="instead: sweep throughput, threads and Dask (about a minute; Dask needs the dask extra)")
-    parser.add_argument("--build-times", action="store_true",
-                        help="instead: generate and compile times of the cantilever's specialised kernels against n "
-                             "(what a first simulate waits for; about 5 min)")
-    parser.add_argument("--loop-variants", action="store_true",
-                        help="instead: the compiled Radau loop against its variants (scipy's step-size controller, "
-                             "LU solves), side by side on the rtol grid (about 3 min)")
-    parser.add_argument("--specialization", action="store_true",
-                        help="instead: general against specialised kernels (op counts, per-call cost, 30 s runs)")
+    study.add_argument("--derive", metavar="N,N,...", default=None,
+                       help="instead: the derivation's time and size at counts n,n,n,n (e.g. 5,10,20)")
+    study.add_argument("--exudyn", action="store_true",
+                       help="instead: the exact method against Exudyn at equal error, side by side (needs the "
+                            "validate extra; about 2 min)")
+    study.add_argument("--exact-cost", action="store_true",
+                       help="instead: a compiled exact run against a compiled mixed run, side by side (under a "
+                            "minute)")
+    study.add_argument("--sweep", action="store_true",
+                       help="instead: sweep throughput, threads and Dask (about a minute; Dask needs the dask extra)")
+    study.add_argument("--build-times", action="store_true",
+                       help="instead: generate and compile times of the cantilever's specialised kernels against n "
+                            "(what a first simulate waits for; about 5 min)")
+    study.add_argument("--loop-variants", action="store_true",
+                       help="instead: the compiled Radau loop against its variants (scipy's step-size controller, "
+                            "LU solves), side by side on the rtol grid (about 3 min)")
+    study.add_argument("--specialization", action="store_true",
+                       help="instead: general against specialised kernels (op counts, per-call cost, 30 s runs)")
     add_figure_format(parser)
     parser.set_defaults(run=main)
 
@@ -77,14 +80,14 @@ def main(args) -> int:
         result = sweep_bench.study(repeats=args.repeats, dask_workers=(1, 2) if dask_available() else ())
         print(sweep_bench.table(result))
         if args.json:
-            Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
+            write_json(args.json, result)
         return 0
     if args.build_times:
         from ..studies.bench import build_times
 
         result = build_times.study(log=log)
         if args.json:
-            Path(args.json).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+            write_json(args.json, result, sort_keys=True)
         print(build_times.table(result))
         return 0
     if args.exact_cost:
@@ -97,7 +100,7 @@ def main(args) -> int:
 
         rows = loop_variants.study(max(args.repeats, 7), log=log)
         if args.json:
-            Path(args.json).write_text(json.dumps(rows, indent=1) + "\n")
+            write_json(args.json, rows)
         print(loop_variants.table(rows))
         return 0
     if args.derive:
@@ -127,8 +130,8 @@ def main(args) -> int:
         result = ex.study(repeats=max(args.repeats, 1), log=log)
         markdown = ex.report(result)
         path = Path(args.json or out / "exudyn.json")
-        path.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
-        (out / "exudyn.md").write_text(markdown)
+        write_json(path, result, sort_keys=True)
+        write_atomic(out / "exudyn.md", markdown)
         print(markdown)
         log(f"wrote {path} and {out / 'exudyn.md'}")
         return 0
@@ -155,7 +158,7 @@ def main(args) -> int:
             result.get("speedup_at_1e-6", {}).update({k: v for k, v in extra.get("speedup_at_1e-6", {}).items()
                                                       if k not in result.get("speedup_at_1e-6", {})})
         if "per_call" in result:
-            (out / "kernels.md").write_text(kernel_tables(result))
+            write_atomic(out / "kernels.md", kernel_tables(result))
         else:
             for case in result["cases"]:  # recompute the derived figures (older JSON may lack some)
                 rows = [r for r in result["rows"] if r["scene"] == case["scene"] and r["modes"] == case["modes"]]
@@ -163,8 +166,8 @@ def main(args) -> int:
                 case["summary"]["interpolated_at_1e-6_cpu"] = wp.interpolated(rows, key="cpu_s")
                 result["summary"][f"{case['scene']}@{','.join(map(str, case['modes']))}"] = case["summary"]
             if args.json:
-                Path(args.json).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
-            (out / "bench.md").write_text(tables(result))
+                write_json(args.json, result, sort_keys=True)
+            write_atomic(out / "bench.md", tables(result))
             plot(result, out, formats)
         return 0
     if args.timeout is not None:
@@ -186,7 +189,7 @@ def main(args) -> int:
 
 
 def _write(out: Path, json_path, result: dict, markdown: str) -> None:
-    Path(json_path).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
-    (out / ("kernels.md" if "per_call" in result else "bench.md")).write_text(markdown)
+    write_json(json_path, result, sort_keys=True)
+    write_atomic(out / ("kernels.md" if "per_call" in result else "bench.md"), markdown)
     print(markdown)
     log(f"wrote {json_path} and {out}")

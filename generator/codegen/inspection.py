@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..contract import resolve_form
+from ..contract import resolve_form, scene_features
 from ..symbolic.derive import DerivedSystem, derive
 from ..symbolic.pointwise import PointwiseModel, pointwise_model
 from .emit import build_kernel
@@ -27,6 +27,6 @@ def inspection(scene, method: str, counts, specialize: bool = True, form: str = 
     """The derivation of ``method`` at ``counts`` and its kernel in ``form`` (``auto``: as ``simulate`` picks),
     specialised to ``scene`` unless ``specialize`` is False."""
     form = resolve_form(method, counts, form)
-    system = derive(method, counts, kinetic_only=form == "quadrature", rotary=scene.rotary_inertia)
+    system = derive(method, counts, kinetic_only=form == "quadrature", features=scene_features(scene))
     kernel = build_kernel(system, scene if specialize else None, form)
     return Inspection(system, form, dict(kernel.meta["ops"]), pointwise_model(method) if system.kinetic_only else None)

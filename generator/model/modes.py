@@ -33,8 +33,6 @@ from ..errors import InputError
 
 BENDING_FAMILIES: tuple[str, ...] = ("clamped-free", "pinned-pinned", "clamped-mass")
 ROD_FAMILIES: tuple[str, ...] = ("fixed-free-rod", "fixed-fixed-rod", "fixed-mass-rod")
-#: The families whose members depend on the tip body's ratios (mu, j)
-TIP_FAMILIES: tuple[str, ...] = ("clamped-mass", "fixed-mass-rod")
 POLYNOMIAL_BASES: tuple[str, ...] = ("legendre", "monomial")
 STRAIN1_BASES: tuple[str, ...] = tuple(
     f"{prefix}:{rod}" for prefix in ("axial-derivative", "constant+axial-derivative") for rod in ROD_FAMILIES
@@ -222,6 +220,9 @@ def _sign_change_roots(kind: str, mu: float, j: float, count: int) -> tuple[floa
     roots, step, a = [], math.pi / 64.0, 1e-9
     fa = fn(a)
     while len(roots) < count:
+        if a > (count + 2) * math.pi:  # a root every pi or so: none left means the ratios broke the function
+            raise InputError(f"tip: the mode family's frequency function has no {count} roots (mass ratio {mu:g}, "
+                             f"rotary inertia ratio {j:g})")
         b = a + step
         fb = fn(b)
         if fa == 0.0 or fa * fb < 0.0:

@@ -15,9 +15,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from itertools import pairwise
 
 import numpy as np
 
+from ..checks import MAX_MAGNITUDE, is_real, show
 from ..errors import InputError
 
 #: Polynomial sections hold at most this many coefficients (degree 7): the modal rule's 20 points per panel
@@ -59,7 +61,7 @@ class Piecewise:
         full = [F(k, self.breaks[k + 1]) - F(k, self.breaks[k]) for k in range(pieces)]
         tail = np.concatenate([np.cumsum(full[::-1])[::-1], [0.0]])  # int from breaks[k] to 1
         k = np.clip(np.searchsorted(self.breaks, xi, side="right") - 1, 0, pieces - 1)
-        return np.array([tail[kk + 1] + F(kk, self.breaks[kk + 1]) - F(kk, x) for kk, x in zip(k.ravel(), xi.ravel())]
+        return np.array([tail[kk + 1] + F(kk, self.breaks[kk + 1]) - F(kk, x) for kk, x in zip(k.ravel(), xi.ravel(), strict=True)]
                         ).reshape(xi.shape)
 
     @property
@@ -85,8 +87,7 @@ class Section:
             column = PROPERTIES.index(weight) + 1
             xi = [r[0] / L for r in self.table]
             pieces = []
-            for (x0, y0), (x1, y1) in zip(zip(xi, (r[column] for r in self.table)),
-                                          zip(xi[1:], (r[column] for r in self.table[1:]))):
+            for (x0, y0), (x1, y1) in pairwise(zip(xi, (r[column] for r in self.table), strict=True)):
                 slope = (y1 - y0) / (x1 - x0)
                 pieces.append((y0 - slope * x0, slope))
             return Piecewise(tuple(xi), tuple(pieces))
@@ -116,7 +117,7 @@ def section_from(table: dict, L: float, read_table) -> Section:
             raise InputError(f"section.file: the rows must run from x = 0 to x = L = {L:g}, got "
                              f"{rows[0][0]:g} to {rows[-1][0]:g}")
         for k, row in enumerate(rows):
-            for name, value in zip(PROPERTIES, row[1:]):
+            for name, value in zip(PROPERTIES, row[1:], strict=True):
                 if not value > 0:
                     raise InputError(f"section.file row {k + 1}: {name} must be > 0, got {value!r}")
         return Section(table=rows, file=str(table["file"]))
@@ -126,9 +127,9 @@ def section_from(table: dict, L: float, read_table) -> Section:
         if c is None:
             continue
         if not isinstance(c, list) or not 1 <= len(c) <= MAX_COEFFICIENTS or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in c):
+                is_real(v) and math.isfinite(v) and abs(v) <= MAX_MAGNITUDE for v in c):
             raise InputError(f"section.{key} must be a list of 1 to {MAX_COEFFICIENTS} finite numbers (coefficients "
-                             f"of a polynomial in x/L), got {c!r:.60}")
+                             f"of a polynomial in x/L, each of magnitude at most {MAX_MAGNITUDE:g}), got {show(c)}")
         poly = Piecewise((0.0, 1.0), (tuple(float(v) for v in c),))
         smallest = float(np.min(poly(np.linspace(0.0, 1.0, 2001))))
         if not smallest > 0:

@@ -19,8 +19,8 @@ from typing import Callable, TextIO
 
 import numpy as np
 
+from ..checks import MAX_ATOL, MAX_ROWS, MAX_T_END, option_at_most, option_number
 from ..errors import InputError
-from ..model.scene import MAX_T_END
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS, check_choice
 from .abi import ADDRESS, address, c_function
 from .integrators import LOOPS
@@ -28,24 +28,10 @@ from .kernel import RuntimeKernel
 from .params import parameter_values
 
 SCIPY_METHODS = {"radau": "Radau", "bdf": "BDF", "lsoda": "LSODA", "rk45": "RK45", "dop853": "DOP853"}
-#: Most output rows a run may write (each row is a few dozen bytes of CSV).
-MAX_ROWS = 10_000_000
 
 #: Field names of the run options, as the API spells them; the command line passes its flag names instead.
 API_FIELDS = {"t_end": "t_end", "dt_out": "dt_out", "rtol": "rtol", "atol": "atol", "integrator": "integrator",
               "max_deflection": "max_deflection"}
-
-
-def _shown(value) -> str:
-    """A value as an error shows it: a number as %g (the command line's 0.0 and the API's 0 alike), else repr."""
-    number = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
-    return f"{value:g}" if number else repr(value)
-
-
-def _positive(field: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
-        raise InputError(f"{field}: must be a finite positive number, got {_shown(value)}")
-    return float(value)
 
 
 def check_run(scene, t_end: float | None = None, dt_out: float = DEFAULT_DT_OUT, rtol: float = DEFAULT_RTOL,
@@ -53,22 +39,21 @@ def check_run(scene, t_end: float | None = None, dt_out: float = DEFAULT_DT_OUT,
               fields: dict[str, str] = API_FIELDS) -> float:
     """Validate the options of a run of ``scene``; returns the end time. Every problem is an InputError naming
     the field as ``fields`` spells it (the API's names by default, the command line's flags from there)."""
-    t_end = scene.t_end if t_end is None else _positive(fields["t_end"], t_end)
-    if t_end > MAX_T_END:
-        raise InputError(f"{fields['t_end']}: must be at most {MAX_T_END:g} s, got {t_end:g}")
-    dt_out = _positive(fields["dt_out"], dt_out)
+    t_end = scene.t_end if t_end is None else option_at_most(fields["t_end"], option_number(fields["t_end"], t_end),
+                                                             MAX_T_END, " s")
+    dt_out = option_number(fields["dt_out"], dt_out)
     if dt_out > t_end:
         raise InputError(f"{fields['dt_out']}: {dt_out:g} s exceeds the end time {t_end:g} s")
     if t_end / dt_out > MAX_ROWS:
         raise InputError(f"{fields['t_end']}: {t_end:g} s at an output step of {dt_out:g} s gives more than "
                          f"{MAX_ROWS:.0e} output rows")
-    if _positive(fields["rtol"], rtol) >= 1:
+    if option_number(fields["rtol"], rtol) >= 1:
         raise InputError(f"{fields['rtol']}: must be below 1, got {rtol:g}")
-    _positive(fields["atol"], atol)
+    option_at_most(fields["atol"], option_number(fields["atol"], atol), MAX_ATOL)
     if integrator is not None:
         check_choice("integrator", integrator, fields["integrator"])
     if max_deflection is not None:
-        _positive(fields["max_deflection"], max_deflection)
+        option_number(fields["max_deflection"], max_deflection)
     return t_end
 
 
@@ -148,12 +133,13 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
     as interrupted with the rows so far), by scipy at every right-hand side."""
     n = kernel.states
     y0 = np.zeros(n) if y0 is None else np.array(y0, dtype=float)
+    address(y0, "y0", (n,), f"{kernel.name} integrate")  # for scipy's path too, whose first call would name y
     motion = scene.motion
     if integrator in COMPILED_INTEGRATORS:
         if kernel.backend != "c" or kernel.library is None:
             raise InputError(f"integrator: {integrator} is compiled into C kernels; this kernel is "
                              f"{kernel.backend} (no working C compiler, or the numpy backend was chosen)")
-        solver = _bound(kernel, integrator, lambda: LOOPS[integrator](kernel.library, kernel.prefix))
+        solver = _bound(kernel, integrator, lambda: LOOPS[integrator](kernel.library, kernel.prefix, kernel.sizes))
         code, rows, info = solver.integrate(y0, t_out, rtol, atol, motion.program(), par, max_steps=max_steps,
                                             progress=progress)
         if code == 0 and np.all(np.isfinite(rows)):
@@ -200,29 +186,33 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
 
 def sample(kernel: RuntimeKernel, scene, par: np.ndarray, t: np.ndarray, rows: np.ndarray,
            energy: bool = False) -> tuple[list[str], np.ndarray]:
-    """The output columns (t, u1, u2 [, T, V, h]) of the state rows at the times ``t``."""
+    """The output columns (t, u1, u2 [, T, V, h]) of the state rows (rows x states) at the times ``t``.
+    InputError where the rows, times or parameters do not fit the kernel (checked once, for the whole run)."""
     columns = ["t", "u1", "u2"] + (["T", "V", "h"] if energy else [])
+    owner = f"{kernel.name} sample"
+    y = np.ascontiguousarray(rows, dtype=np.float64)  # the integrators' rows are already; once per run
+    t = np.ascontiguousarray(t, dtype=np.float64)
+    address(y, "rows", (None, kernel.states), owner)
+    address(t, "t", (len(y),), owner)
+    address(par, "par", (kernel.sizes.parameters,), owner)
     table = np.empty((len(rows), len(columns)))
     if kernel.backend == "c" and kernel.library is not None and len(rows):
         # one call for the whole run (beamgen_integrators.h): the inputs from the motion program, then out/energy
         sample_rows = _bound(kernel, "sample", lambda: c_function(kernel.library, f"{kernel.prefix}_sample",
                                                                   [ctypes.c_int, ctypes.c_int] + [ADDRESS] * 6))
-        y = np.ascontiguousarray(rows, dtype=np.float64)
-        t = np.ascontiguousarray(t, dtype=np.float64)
-        mp = scene.motion.program()
+        mp = scene.motion.program()  # compiled by model.motion (compile_program), well-formed
         out = np.empty((len(rows), 2))
         en = np.empty((len(rows), 3)) if energy else None
-        sample_rows(y.shape[1], len(rows), address(t), address(y), address(mp), address(par), address(out),
-                    address(en) if energy else None)
+        sample_rows(y.shape[1], len(rows), t.ctypes.data, y.ctypes.data, mp.ctypes.data, par.ctypes.data,
+                    out.ctypes.data, en.ctypes.data if energy else None)
         table[:, 0], table[:, 1:3] = t, out
         if energy:
             table[:, 3:6] = en
         return columns, table
     out2, e3 = np.empty(2), np.empty(3)
     inputs = scene.motion.inputs
-    for k, (tk, yk) in enumerate(zip(t, rows)):
+    for k, (tk, yk) in enumerate(zip(t, y, strict=True)):  # rows of a C-contiguous array: each one contiguous
         u = inputs(tk)
-        yk = np.ascontiguousarray(yk)
         table[k, 0] = tk
         table[k, 1:3] = kernel.out(yk, u, par, out2)
         if energy:
@@ -325,10 +315,16 @@ def run(kernel: RuntimeKernel, scene, *, integrator: str | None = None, rtol: fl
 
 
 def write_csv(result: SimResult, target: str | Path | TextIO) -> None:
-    """The result as CSV (one header row, then one row per output time) to a path or an open text stream."""
+    """The result as CSV (one header row, then one row per output time) to a path, written atomically (the
+    whole text, then files.write_atomic), or to an open text stream, row by row."""
     if isinstance(target, (str, Path)):
-        with open(target, "w") as fh:
-            write_csv(result, fh)
+        import io
+
+        from ..files import write_atomic
+
+        text = io.StringIO()
+        write_csv(result, text)
+        write_atomic(target, text.getvalue())
         return
     target.write(",".join(result.columns) + "\n")
     for row in result.table:

@@ -13,6 +13,7 @@ import sympy as sp
 
 from .check_result import CheckResult
 from .derive import DerivedSystem, derive
+from ..contract import NO_FEATURES
 from .hand import hand_equations
 from .lagranges_method import lagranges_method
 from ..names import PAPER_METHODS as METHODS
@@ -25,14 +26,15 @@ NUMERIC_RTOL = 1e-12
 
 
 ROTARY_NOTE = " (with a tip body's rotary inertia)"
+TIP_INERTIA = frozenset({"tip_inertia"})
 
 
 def compare_exact(method: str, counts, rotary: bool = False) -> CheckResult:
-    system = derive(method, counts, rotary=rotary)
+    system = derive(method, counts, features=TIP_INERTIA if rotary else NO_FEATURES)
     derived = system.substituted_f()
     hand = hand_equations(method, system.counts if method == "mixed" else (counts[0], counts[1], 0, 0),
                           rotary=rotary)
-    bad = [i for i, (a, b) in enumerate(zip(derived, hand)) if sp.expand(a - b) != 0]
+    bad = [i for i, (a, b) in enumerate(zip(derived, hand, strict=True)) if sp.expand(a - b) != 0]
     detail = f"{len(derived)} equations, difference expands to 0" if not bad else f"equations {bad} differ"
     return CheckResult("exact", method, tuple(counts), not bad, detail + (ROTARY_NOTE if rotary else ""))
 
@@ -61,14 +63,14 @@ def compare_numeric(method: str, counts, seed: int = 1, trials: int = 2) -> Chec
         a = [float(v) for v in _evaluate_derived(system, vals)]
         b = [float(h.xreplace(vals)) for h in hand]
         scale = max(abs(x) for x in b)
-        worst = max(worst, max(abs(x - y) for x, y in zip(a, b)) / scale)
+        worst = max(worst, max(abs(x - y) for x, y in zip(a, b, strict=True)) / scale)
     ok = worst <= NUMERIC_RTOL
     return CheckResult("numeric", method, tuple(counts), ok, f"{len(hand)} equations, {trials} random states: max rel diff {worst:.2e}")
 
 
 def compare_lagranges_method(method: str, counts, rotary: bool = False) -> CheckResult:
     """The third route: sympy.physics.mechanics.LagrangesMethod on the same T and V."""
-    system = derive(method, counts, rotary=rotary)
+    system = derive(method, counts, features=TIP_INERTIA if rotary else NO_FEATURES)
     M_lm, f_lm = lagranges_method(system.coords, system.T - system.substituted_V())
     bad_M = any(sp.expand(M_lm[i, j] - system.M[i, j]) != 0 for i in range(system.n) for j in range(system.n))
     f_derived = system.substituted_f()

@@ -26,6 +26,7 @@ import sympy as sp
 
 from . import integrals as ig
 from .spoly import SPoly, register, symbol
+from ..contract import NO_FEATURES, Features, as_features
 from ..names import METHODS
 from .symbols import INPUT_RATES, INPUTS, Coordinates, coordinates, omega, strain_coordinates, v1, v2
 
@@ -63,8 +64,9 @@ class DerivedSystem:
     minv_values: dict | None = None
     #: f holds the inertial terms alone; the strain energy is the method's pointwise model (quadrature form)
     kinetic_only: bool = False
-    #: T holds a tip body's rotary inertia (the "J" integrals): a derivation feature, used by scenes that need it
-    rotary: bool = False
+    #: The derivation features it holds (contract.FEATURES), e.g. a tip body's rotary inertia in T (the "J"
+    #: integrals): every form emitted from it carries them
+    features: Features = NO_FEATURES
 
     @property
     def n(self) -> int:
@@ -212,7 +214,7 @@ def _mixed_strain_energy(c: Coordinates, nu1: int, nu2: int) -> StrainEnergy:
         lhs, rhs = _galerkin(psi, weight, p, geometric)  # Eqs. 23-24
         # Strain projections e_k: the right side of Eq. 23/24, which is dV/dp_k by Eqs. 21-22 and 25-26.
         e = [sp.Symbol(f"{proj}_{k}", real=True) for k in range(1, len(p) + 1)]
-        aux += list(zip(e, rhs))
+        aux += list(zip(e, rhs, strict=True))
         # Eqs. 23-24 solved for p with the numerically inverted Gram matrix (K^S or K^B, Eqs. 40-41).
         G = _inverse_symbols(inv, len(p))
         for a in range(len(p)):
@@ -226,19 +228,19 @@ def _mixed_strain_energy(c: Coordinates, nu1: int, nu2: int) -> StrainEnergy:
             if dV_dp[k] != lhs[k]:
                 raise AssertionError(f"dV/d{p[k]} differs from the Galerkin left side")
         # V is quadratic in p, so V = 1/2 sum_k p_k dV/dp_k = 1/2 sum_k p_k e_k at the constrained state.
-        V_terms += [SPoly.of(pk) * SPoly.of(ek) * half for pk, ek in zip(p, e)]
+        V_terms += [SPoly.of(pk) * SPoly.of(ek) * half for pk, ek in zip(p, e, strict=True)]
         drhs = [r.gradient(q_names) for r in rhs]
         for i, qi in enumerate(q_names):
             if not any(d[qi] for d in drhs):
                 continue
             # Chain rule (Eqs. 19-20): sum_k dV/dp_k * C_ki with C_ki = dp_k/dq_i (Eq. 35, corrected).
             C = [SPoly.of(sp.Symbol(f"C_{k + 1}_{i + 1}")) for k in range(len(p))]
-            chain = SPoly.total(d * Ck for d, Ck in zip(dV_dp, C))
+            chain = SPoly.total(d * Ck for d, Ck in zip(dV_dp, C, strict=True))
             # Differentiated Galerkin rows (Eqs. 36-39): sum_k K_jk C_ki = d(e_j)/dq_i. Since K is symmetric,
             # sum_k (K p)_k C_ki = sum_j p_j (K C)_ji = sum_j p_j de_j/dq_i.
             groups = chain.split_by(p_names)
             for j, pj in enumerate(p_names):
-                lhs_d = lhs[j].substitute({pk: Ck for pk, Ck in zip(p_names, C)})
+                lhs_d = lhs[j].substitute({pk: Ck for pk, Ck in zip(p_names, C, strict=True)})
                 if groups.pop((pj,), SPoly()) != lhs_d:
                     raise AssertionError(f"chain-rule coefficient of {pj} is not the differentiated Galerkin row")
                 Q[i] = Q[i] + SPoly.of(p[j]) * drhs[j][qi]
@@ -269,7 +271,7 @@ def _lagrange(T: SPoly, Q: list[SPoly], c: Coordinates):
             if Mij.names() & dynamic:
                 raise AssertionError("mass matrix is not constant")
             M[i, j] = Mij.to_expr()
-        dPdt_rest = SPoly.total([grad_P[qj] * SPoly.of(symbol(qdj)) for qj, qdj in zip(q, qd)])
+        dPdt_rest = SPoly.total([grad_P[qj] * SPoly.of(symbol(qdj)) for qj, qdj in zip(q, qd, strict=True)])
         dPdt_rest = dPdt_rest + SPoly.total([grad_P[s] * r for s, r in rates.items()])
         f.append(grad_T[q[i]] - dPdt_rest - Q[i])
     return M, f
@@ -289,11 +291,12 @@ def _outputs(method: str, c: Coordinates) -> dict[str, sp.Expr]:
     return {"u1": u1, "u2": u2}
 
 
-def derive(method: str, counts, kinetic_only: bool = False, rotary: bool = False) -> DerivedSystem:
+def derive(method: str, counts, kinetic_only: bool = False, features: Features = NO_FEATURES) -> DerivedSystem:
     """Derive M and f for ``method`` at mode counts (mu1, mu2, nu1, nu2); nu1, nu2 matter only for the mixed
     methods. With ``kinetic_only``, f holds the inertial terms alone (V = 0): the quadrature form adds the strain
     energy from the pointwise functions of ``pointwise`` (and ``exact``, whose strain energy is not a polynomial,
-    exists only so). ``rotary`` adds a tip body's rotary inertia to T (:func:`kinetic_energy`)."""
+    exists only so). ``features`` (contract.FEATURES) adds terms beyond the paper's: ``tip_inertia``, a tip
+    body's rotary inertia in T (:func:`kinetic_energy`)."""
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
     if method == "exact" and not kinetic_only:
@@ -302,7 +305,8 @@ def derive(method: str, counts, kinetic_only: bool = False, rotary: bool = False
     mu1, mu2, nu1, nu2 = as_counts(counts)
     start = time.perf_counter()
     c = coordinates(mu1, mu2)
-    T = kinetic_energy(method, c, rotary)
+    features = as_features(features)
+    T = kinetic_energy(method, c, "tip_inertia" in features)
     se = StrainEnergy(SPoly(), [SPoly() for _ in c.q], [], {}) if kinetic_only else strain_energy(method, c, nu1, nu2)
     M, f_poly = _lagrange(T, se.Q, c)
     inputs = _names(INPUTS)
@@ -329,5 +333,5 @@ def derive(method: str, counts, kinetic_only: bool = False, rotary: bool = False
         aux_poly=se.aux,
         seconds=time.perf_counter() - start,
         kinetic_only=kinetic_only,
-        rotary=rotary,
+        features=features,
     )

@@ -15,12 +15,12 @@ build notices read these numbers from docs/build-times.json (``contract.build_ti
 """
 from __future__ import annotations
 
-import os
 import resource
 import shutil
 import statistics
-import tempfile
 import time
+
+from ..common import fresh_cache, markdown_table
 
 #: (form, sizes n): the unrolled form up to n = 10 (beyond, --form auto picks quadrature), quadrature throughout
 SIZES = (("unrolled", (2, 3, 5, 8, 10)), ("quadrature", (2, 5, 10, 20, 30, 40)))
@@ -47,29 +47,21 @@ def study(sizes=SIZES, repeats: int = 3, log=lambda message: None) -> dict:
     from .work_precision import machine
 
     rows = []
-    previous = os.environ.get("BEAMGEN_CACHE_DIR")
-    with tempfile.TemporaryDirectory(prefix="beamgen-build-times-") as cache:
-        os.environ["BEAMGEN_CACHE_DIR"] = cache
-        try:
-            for form, ns in sizes:
-                for n in ns:
-                    scene = with_counts(builtin("cantilever"), counts_from((n, n, n, n)))
-                    start = time.perf_counter()
-                    files = generate("mixed", (n, n, n, n), scene=scene, form=form).files
-                    generate_s = time.perf_counter() - start
-                    name, source = next((k[:-2], v) for k, v in files.items() if k.endswith(".c"))
-                    runs = [_compiles(build, source, name) for _ in range(repeats)]
-                    row = {key: statistics.median(run[key] for run in runs) for key in runs[0]}
-                    rows.append({"form": form, "n": n, "states": 4 * n, "generate_s": generate_s, **row,
-                                 "c_bytes": len(source)})
-                    log(f"{form:10s} n = {n:2d}: generate {generate_s:6.1f} s, compile {row['compile_s']:5.1f} s "
-                        f"(CPU {row['compile_cpu_s']:5.1f} s), first of {4 * n} states {row['compile_first_s']:5.1f}"
-                        f" s (CPU {row['compile_first_cpu_s']:5.1f} s), portable {row['portable_s']:5.1f} s")
-        finally:
-            if previous is None:
-                os.environ.pop("BEAMGEN_CACHE_DIR", None)
-            else:
-                os.environ["BEAMGEN_CACHE_DIR"] = previous
+    with fresh_cache():
+        for form, ns in sizes:
+            for n in ns:
+                scene = with_counts(builtin("cantilever"), counts_from((n, n, n, n)))
+                start = time.perf_counter()
+                files = generate("mixed", (n, n, n, n), scene=scene, form=form).files
+                generate_s = time.perf_counter() - start
+                name, source = next((k[:-2], v) for k, v in files.items() if k.endswith(".c"))
+                runs = [_compiles(build, source, name) for _ in range(repeats)]
+                row = {key: statistics.median(run[key] for run in runs) for key in runs[0]}
+                rows.append({"form": form, "n": n, "states": 4 * n, "generate_s": generate_s, **row,
+                             "c_bytes": len(source)})
+                log(f"{form:10s} n = {n:2d}: generate {generate_s:6.1f} s, compile {row['compile_s']:5.1f} s "
+                    f"(CPU {row['compile_cpu_s']:5.1f} s), first of {4 * n} states {row['compile_first_s']:5.1f}"
+                    f" s (CPU {row['compile_first_cpu_s']:5.1f} s), portable {row['portable_s']:5.1f} s")
     return {"rows": rows, "loops": loops(rows), "machine": machine()}
 
 
@@ -96,10 +88,9 @@ def loops(rows) -> list[dict]:
 
 
 def table(result: dict) -> str:
-    lines = ["| form | n | generate (s) | compile, loops cached (s) | CPU (s) | first of its state count (s) | CPU (s) "
-             "| portable (s) | C source (kB) |", "|---|---|---|---|---|---|---|---|---|"]
-    for r in result["rows"]:
-        lines.append(f"| {r['form']} | {r['n']} | {r['generate_s']:.1f} | {r['compile_s']:.1f} | "
-                     f"{r['compile_cpu_s']:.1f} | {r['compile_first_s']:.1f} | {r['compile_first_cpu_s']:.1f} | "
-                     f"{r['portable_s']:.1f} | {r['c_bytes'] / 1000:.0f} |")
-    return "\n".join(lines)
+    header = ["form", "n", "generate (s)", "compile, loops cached (s)", "CPU (s)", "first of its state count (s)",
+              "CPU (s)", "portable (s)", "C source (kB)"]
+    return "\n".join(markdown_table(header, [
+        (r["form"], r["n"], f"{r['generate_s']:.1f}", f"{r['compile_s']:.1f}", f"{r['compile_cpu_s']:.1f}",
+         f"{r['compile_first_s']:.1f}", f"{r['compile_first_cpu_s']:.1f}", f"{r['portable_s']:.1f}",
+         f"{r['c_bytes'] / 1000:.0f}") for r in result["rows"]]))

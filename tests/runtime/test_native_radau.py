@@ -8,7 +8,12 @@ integrators with its own prefix, and compiled into one shared library with a pla
 from __future__ import annotations
 
 import ctypes
+import fcntl
+import hashlib
+import json
 import math
+import os
+import pathlib
 import shutil
 import subprocess
 from itertools import pairwise
@@ -20,6 +25,7 @@ from scipy.integrate import solve_ivp
 from generator.contract import ArraySizes
 from generator.model.motion import compile_program, constant_theta, spin_up_theta
 from generator.paths import runtime_headers
+from generator.runtime.build import headers_digest
 from generator.runtime.integrators import NativeRadau
 
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler (cc)")
@@ -115,30 +121,42 @@ def spin_up(Om: float, Ts: float) -> np.ndarray:
 
 def compile_test_systems(d) -> ctypes.CDLL:
     """The three test systems with both compiled loops, one translation unit each (the prefix is a macro),
-    built warning-free with -Wall -Wextra in directory d. Each gets the output pair (y[0], omega3) and the
-    energy triple (y[0]^2, y[1], omega3_dot) that BG(sample) evaluates per row."""
-    sources = []
+    built warning-free with -Wall -Wextra into a folder of d named by the sources, headers and command. Each gets the
+    output pair (y[0], omega3) and the energy triple (y[0]^2, y[1], omega3_dot) that BG(sample) evaluates per row.
+    Built once per run (test_rodas.py links the same): an flock serialises the xdist workers, and the library is moved
+    into place only after a clean compile."""
+    texts = {}
     for part in C_SYSTEMS.split("@@")[1:]:
         prefix, body = part.split("\n", 1)
-        src = d / f"{prefix}.c"
-        src.write_text(f"#define BEAMGEN_PREFIX {prefix}\n#include <math.h>\n#include \"beamgen_support.h\"\n"
-                       f"{body}\n{C_SAMPLED.replace('PREFIX', prefix)}\n#include \"beamgen_integrators.h\"\n",
-                       encoding="utf-8")
-        sources.append(str(src))
-    so = d / "lib.so"
-    res = subprocess.run(
-        ["cc", "-O2", "-std=c99", "-Wall", "-Wextra", "-shared", "-fPIC", f"-I{runtime_headers()}", "-o", str(so),
-         *sources, "-lm"],
-        capture_output=True, text=True,
-    )
-    assert res.returncode == 0, res.stderr
-    assert "warning" not in res.stderr, res.stderr
+        texts[f"{prefix}.c"] = (f"#define BEAMGEN_PREFIX {prefix}\n#include <math.h>\n#include \"beamgen_support.h\"\n"
+                                f"{body}\n{C_SAMPLED.replace('PREFIX', prefix)}\n#include \"beamgen_integrators.h\"\n")
+    command = ["cc", "-O2", "-std=c99", "-Wall", "-Wextra", "-shared", "-fPIC", f"-I{runtime_headers()}"]
+    digest = hashlib.sha256(json.dumps([command, texts, headers_digest([runtime_headers()])]).encode()).hexdigest()
+    folder = pathlib.Path(d) / f"test-systems-{digest[:16]}"
+    folder.mkdir(parents=True, exist_ok=True)
+    so = folder / "lib.so"
+    with open(folder / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not so.exists():
+            for name, text in texts.items():
+                (folder / name).write_text(text, encoding="utf-8")
+            # one compiler per translation unit, at once (each holds both loops: ~27 s of CPU), then the link
+            units = [subprocess.Popen([*command, "-c", "-o", str(folder / f"{n}.o"), str(folder / n)],
+                                      stderr=subprocess.PIPE, text=True) for n in texts]
+            for res in units:
+                stderr = res.communicate()[1]
+                assert res.returncode == 0, stderr
+                assert "warning" not in stderr, stderr
+            res = subprocess.run([*command, "-o", str(folder / ".lib.so"), *(str(folder / f"{n}.o") for n in texts),
+                                  "-lm"], capture_output=True, text=True)
+            assert res.returncode == 0 and "warning" not in res.stderr, res.stderr
+            os.replace(folder / ".lib.so", so)
     return ctypes.CDLL(str(so))
 
 
 @pytest.fixture(scope="module")
-def lib(tmp_path_factory):
-    return compile_test_systems(tmp_path_factory.mktemp("radau5"))
+def lib(run_dir):
+    return compile_test_systems(run_dir)
 
 
 @pytest.fixture(scope="module")

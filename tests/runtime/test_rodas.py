@@ -118,10 +118,10 @@ def _rodas(lib, name: str) -> NativeRodas:
 
 
 @pytest.fixture(scope="module")
-def lib(tmp_path_factory):
+def lib(run_dir):
     if shutil.which("cc") is None:
         pytest.skip("needs a C compiler (cc)")
-    return compile_test_systems(tmp_path_factory.mktemp("rodas5p"))
+    return compile_test_systems(run_dir)
 
 
 def test_constant_forcing_matches_the_analytic_solution(lib):

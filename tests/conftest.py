@@ -6,6 +6,14 @@ from pathlib import Path
 import pytest
 
 
+def pytest_collection_modifyitems(items):
+    """The modules with long runs (marked slow) first, each whole (so that its module fixtures are set up once), then
+    the rest, in their order: the xdist workers (--dist worksteal, pyproject.toml) then start the long runs early and
+    end on short tests, not with one worker on a long run while the other waits."""
+    long = {item.module for item in items if item.get_closest_marker("slow") is not None}
+    items.sort(key=lambda item: item.module not in long)
+
+
 def run_directory(tmp_path_factory) -> Path:
     """A directory shared by all the xdist workers of this run (each worker's base temporary directory is a folder of
     the controller's), or the base temporary directory without xdist."""

@@ -133,6 +133,7 @@ def test_every_feature_has_a_scene_that_needs_it_here():
 
 
 @pytest.mark.parametrize("feature", ["tip_inertia"])
+@pytest.mark.slow
 def test_a_feature_reaches_the_auto_kernel_above_the_quadrature_threshold(feature):
     """api.derive -> generate -> load -> simulate with form auto at 17 coordinates, where auto picks the quadrature
     form (whose emission derives the kinetic part again): the kernel's rhs is the hand form's (model.hand_numpy,

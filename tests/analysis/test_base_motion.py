@@ -34,6 +34,7 @@ def static_state(kernel, par, u, n):
 
 
 @pytest.mark.parametrize("method", ["mixed", "exact", "hdv"])
+@pytest.mark.slow
 def test_a_uniform_field_deflects_the_beam_as_a_uniform_load(method):
     """a0 = 0.01 m/s^2 against the paper's cantilever (tip deflection 1.07 cm, 0.1 % of L): u2 at the tip is
     rho a0 L^4 / (8 EI), downward, within 2e-4 with 5 + 5 modes; the field needs only the rates v1_dot, v2_dot."""
@@ -53,6 +54,7 @@ def test_a_uniform_field_deflects_the_beam_as_a_uniform_load(method):
     assert abs(u1) < 1e-2 * abs(u2)
 
 
+@pytest.mark.slow
 def test_a_harmonic_base_and_a_hub_keep_their_inputs_only():
     """Specialisation pays for what a scene uses: a hub radius at constant spin keeps v2 alone; a moving base
     keeps all four root inputs; the paper's scene none."""

@@ -20,6 +20,7 @@ def _run(*args, cache_dir):
                           env=env, timeout=600)
 
 
+@pytest.mark.slow
 def test_validate_writes_the_table_and_figure(tmp_path, cache_dir):
     r = _run("validate", "cantilever", "--method", "exact", "--method", "mixed", "--out", str(tmp_path),
              cache_dir=cache_dir)
@@ -31,6 +32,7 @@ def test_validate_writes_the_table_and_figure(tmp_path, cache_dir):
     assert (tmp_path / "cantilever.md").is_file() and (tmp_path / "cantilever.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_validate_names_a_scene_of_docs_validation(tmp_path, cache_dir):
     r = _run("validate", "cantilever-spin-up-1s", "--method", "exact", "--out", str(tmp_path), cache_dir=cache_dir)
     assert r.returncode == 0, r.stderr

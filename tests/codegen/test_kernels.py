@@ -77,6 +77,7 @@ def test_analytic_jacobian_matches_central_differences(method, counts, form):
         assert np.all(J[~mask] == 0.0)
 
 
+@pytest.mark.slow
 def test_generated_directory_is_up_to_date_byte_for_byte():
     """The golden-file test: regenerating generated/ gives identical bytes (update: generate --update)."""
     files = generate_all()

@@ -68,6 +68,7 @@ def test_specialised_tables_agree_with_specialised_unrolled(scene_name, method):
             assert _rel(getattr(tab, f)(y, u, par), getattr(ref, f)(y, u, par)) <= 1e-12, f
 
 
+@pytest.mark.slow
 def test_many_mode_tables_kernel_matches_the_hand_form():
     """mu2 = nu2 = 30, mu1 = nu1 = 10 (80 states): the hand form of Eqs. 27-28 and the tables kernel agree."""
     counts = (10, 30, 10, 30)

@@ -245,6 +245,7 @@ def folder():
 # --------------------------------------------------------------------------------------------- tests
 @IN_PROCESS
 @given(which=st.sampled_from(["simulate", "simulate", "frequencies", "sweep"]), data=st.data())
+@pytest.mark.slow
 def test_a_command_line_ends_in_0_2_or_3(which, data):
     with folder() as d:
         argv = data.draw({"simulate": simulate_argv, "frequencies": frequencies_argv, "sweep": sweep_argv}[which](d))

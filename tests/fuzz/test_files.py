@@ -24,6 +24,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 
@@ -97,6 +98,7 @@ def test_a_scene_file_is_a_scene_or_a_one_line_error(content):
 # found by the fuzzer: a tip mass on a beam of rho = 5e-324 made an infinite mass ratio, and the scan for its
 # modes' roots never ended
 @example(data={"beam": {"rho": 5e-324}, "tip": {"mass": 0.01}, "run": {"t_end": 0.01}})
+@pytest.mark.slow
 def test_a_valid_scene_runs_to_a_result(data, prebuilt):
     from generator.model.scene import Counts, scene_from_dict, with_counts
     from generator.runtime.simulate import run
@@ -159,6 +161,7 @@ def test_a_table_file_is_read_or_refused_in_one_line(case):
 @example(base={}, sweep={"scene": "cantilever", "axes": {"motion.Omega_s": [1.0], "a\nb": [1.0]}})
 # found by the fuzzer: an axis below a number (motion.Omega_s.x) was refused without naming the point
 @example(base={}, sweep={"scene": "cantilever", "axes": {"motion.Omega_s": [1.0], "motion.Omega_s.x": [1.0]}})
+@pytest.mark.slow
 def test_a_sweep_file_is_a_sweep_or_a_one_line_error(base, sweep):
     from generator.studies.sweep.point import prepare
     from generator.studies.sweep.spec import point_count, points, read_sweep

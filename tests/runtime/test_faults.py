@@ -114,6 +114,7 @@ def test_no_compiler_falls_back_to_numpy(env, tmp_path):
     assert len(proc.stdout.strip().splitlines()) == 22
 
 
+@pytest.mark.slow
 def test_concurrent_builds_of_one_kernel_share_one_entry(tmp_path):
     cache = tmp_path / "cache"
     env = dict(os.environ, PYTHONPATH=str(ROOT), BEAMGEN_CACHE_DIR=str(cache))

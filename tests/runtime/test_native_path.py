@@ -21,15 +21,10 @@ COUNTS = (5, 5, 5, 5)
 
 
 @pytest.fixture(scope="session")
-def cache_env(tmp_path_factory):
-    """A private kernel cache for this file (kernels compile once per session)."""
-    old = os.environ.get("BEAMGEN_CACHE_DIR")
-    os.environ["BEAMGEN_CACHE_DIR"] = str(tmp_path_factory.mktemp("bgcache-native"))
-    yield dict(os.environ, PYTHONPATH=str(ROOT))
-    if old is None:
-        os.environ.pop("BEAMGEN_CACHE_DIR", None)
-    else:
-        os.environ["BEAMGEN_CACHE_DIR"] = old
+def cache_env(cache_dir):
+    """The environment of this file's subprocesses: the session's kernel cache (tests/conftest.py, shared by the
+    run's workers, so these kernels compile once per run), and this checkout on the path."""
+    return dict(os.environ, BEAMGEN_CACHE_DIR=cache_dir, PYTHONPATH=str(ROOT))
 
 
 @pytest.fixture(scope="session")

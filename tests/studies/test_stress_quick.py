@@ -44,6 +44,7 @@ def test_twenty_clamped_free_modes_stay_orthonormal_and_well_conditioned(scene):
     assert cond["GB"] < 1 + 1e-8 and cond["GS"] < 1 + 1e-8 and warning == ""
 
 
+@pytest.mark.slow
 def test_spin_up_converges_with_the_bending_mode_count(scene, kernel):
     """mu2 = nu2 = 5 -> 10 -> 15 at mu1 = nu1 = 5: the change of the tip deflection over the 30 s spin-up must
     shrink (measured 3.4e-5 m, then 2.3e-6 m), every run finite, M, K^S, K^B as well conditioned as at n = 10."""

@@ -206,6 +206,7 @@ def client():
     cluster.close()
 
 
+@pytest.mark.slow
 def test_dask_gives_the_in_process_rows_bit_for_bit(tmp_path, client):
     spec = sweep_from_dict({"scene": "cantilever", "run": RUN,
                             "axes": {"method": ["mixed", "hdv"], "motion.Omega_s": [2.0, 4.0, 6.0],

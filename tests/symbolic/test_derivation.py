@@ -30,6 +30,7 @@ def test_symbolic_equals_hand_form_numerically_n5(method):
     assert r.ok, r.detail
 
 
+@pytest.mark.slow
 def test_symbolic_equals_hand_form_numerically_n10():
     r = check.compare_numeric("mixed", (10, 10, 10, 10), trials=1)
     assert r.ok, r.detail

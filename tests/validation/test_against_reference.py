@@ -23,6 +23,7 @@ def _run(scene_name: str, method: str, n: int | None = None):
 
 @pytest.mark.parametrize("scene,target", [("cantilever", 1e-3), ("simply-supported", 1e-3),
                                           ("cantilever-spin-10", 3e-3), ("cantilever-spin-up-5s", 3e-3)])
+@pytest.mark.slow
 def test_exact_meets_its_targets_at_ten_modes(scene, target):
     """Targets: 0.1 % on the paper's scenes, 0.3 % at Omega_s = 10 rad/s and at T_s = 5 s, at counts of at most
     (10, 10, 11, 10). Measured: 7.5e-6, 1.8e-4, 7.6e-5, 9.7e-5."""
@@ -41,6 +42,7 @@ def test_exact_at_the_default_counts_is_ten_times_closer_than_the_paper_on_the_c
     assert mixed.rel_u2 > 10 * exact.rel_u2
 
 
+@pytest.mark.slow
 def test_exact_completes_the_two_second_spin_up_where_von_karman_diverges():
     """T_s = 2 s: the tip lags 6.2 m and is pulled in 2.6 m. Targets: within 0.2 % during the spin-up and 2 % over
     0..30 s. Measured at (10, 10, 10, 10): 8.8e-4 and 1.81e-2; at 5 modes 2.3e-3 and 2.84e-2: both fall with
@@ -65,6 +67,7 @@ def test_exact_stops_at_its_slope_limit_in_the_one_second_spin_up():
     assert d.rel_u2 < 1.5e-2
 
 
+@pytest.mark.slow
 def test_exact_converges_toward_the_reference_with_the_mode_count():
     """On the cantilever at T_s = 5 s (measured 1.05e-3, 2.8e-4, 9.7e-5 at 5, 7 and 10 modes): the error falls
     with every step in n, unlike the "complete" curvature measure whose error grew (docs/physics.md §10)."""
@@ -73,6 +76,7 @@ def test_exact_converges_toward_the_reference_with_the_mode_count():
     assert errors[0] / errors[2] > 5
 
 
+@pytest.mark.slow
 def test_a_hub_and_a_tip_mass_against_the_reference_need_the_tip_mass_rod_modes():
     """The paper's spin-up with hub radius 1 m and a tip mass of 20 % of the beam (2.4 kg), peak lag 0.990 m.
     With the modes of its boundary conditions (the fixed-mass rod, whose psi1 = phi1' carries the tip mass's

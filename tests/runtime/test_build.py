@@ -478,13 +478,14 @@ def _source(method, counts):
 
 def _integrate(meta, path, integrator="native"):
     """(rows, stats) of a 1 s spin-up of a compiled loop of the library at ``path``."""
+    from generator.contract import array_sizes
     from generator.model.scene import builtin
     from generator.runtime import simulate
     from generator.runtime.integrators import LOOPS
     from generator.runtime.params import parameter_values
 
     scene = builtin("cantilever")
-    loop = LOOPS[integrator](build.load_library(path), "bg_" + meta["kernel"])
+    loop = LOOPS[integrator](build.load_library(path), "bg_" + meta["kernel"], array_sizes(meta))
     code, rows, stats = loop.integrate(np.zeros(meta["states"]), simulate.output_times(1.0, 0.01), 1e-6, 1e-9,
                                        scene.motion.program(), parameter_values(meta, scene))
     assert code == 0 and np.all(np.isfinite(rows)) and np.any(rows != 0.0)

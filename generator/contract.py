@@ -108,6 +108,19 @@ def check_fits(meta: dict, scene) -> None:
                          f"with features={{{', '.join(repr(m) for m in missing)}}}")
 
 
+def general_cannot_run(form: str, scene) -> str | None:
+    """Why the general kernel of ``form`` cannot run ``scene``, which then needs the kernel specialised to it, or
+    None: the one place that says which scene data a general kernel cannot take as run-time parameters. A general
+    kernel binds every modal integral, point value, section block and input of a scene at run time
+    (runtime/params.py), but its quadrature nodes follow the counts alone, not a tabulated section's rows
+    (docs/scenes.md, "Non-uniform sections")."""
+    section = scene.section
+    if form == "quadrature" and section is not None and section.table:
+        return (f"section.file {section.file}: a tabulated section needs a kernel specialised to the scene "
+                "(the general quadrature kernel's nodes do not follow the table's rows)")
+    return None
+
+
 #: ``auto`` picks the quadrature form above this many coordinates mu1 + mu2, the unrolled form at or below it:
 #: the fastest 30 s run of each (docs/benchmarks.md, "Which form auto picks", measures all three forms n = 2 ... 40).
 QUADRATURE_ABOVE = 16

@@ -21,6 +21,10 @@ PAPER_METHODS: tuple[str, ...] = ("mixed", "nnc", "hdv", "cl")
 #: loops, pointwise functions at quadrature nodes contracted by loops, or auto (the measured fastest).
 FORMS: tuple[str, ...] = ("auto", "unrolled", "tables", "quadrature")
 
+#: Which kernel a run uses (``simulate --kernel``): the one specialised to the scene where it is ready, else the
+#: general one where that can run the scene (auto, ``pipeline.choose_specialize``); or either, always.
+KERNEL_CHOICES: tuple[str, ...] = ("auto", "general", "specialised")
+
 #: Where a kernel runs: compiled C (loaded with ctypes) or generated numpy.
 BACKENDS: tuple[str, ...] = ("c", "numpy")
 
@@ -45,12 +49,12 @@ DEFAULT_RTOL: float = 1e-6
 DEFAULT_ATOL: float = 1e-9
 
 _CHOICES: dict[str, tuple[str, ...]] = {
-    "method": METHODS, "form": FORMS, "backend": BACKENDS, "integrator": INTEGRATORS,
+    "method": METHODS, "form": FORMS, "backend": BACKENDS, "integrator": INTEGRATORS, "kernel": KERNEL_CHOICES,
 }
 
 
 def choices(kind: str) -> tuple[str, ...]:
-    """The known names of ``kind``: method, form, backend or integrator."""
+    """The known names of ``kind``: method, form, backend, integrator or kernel."""
     return _CHOICES[kind]
 
 
@@ -62,6 +66,6 @@ def program() -> str:
 
 
 def check_choice(kind: str, value: object, field: str | None = None) -> str:
-    """``value`` if it is one of the known names of ``kind`` (method, form, backend, integrator), else an
+    """``value`` if it is one of the known names of ``kind`` (method, form, backend, integrator, kernel), else an
     InputError naming ``field`` (default: the kind) and the known names."""
     return choice(field or kind, value, _CHOICES[kind], kind)

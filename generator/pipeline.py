@@ -11,15 +11,24 @@ import json
 import warnings
 from typing import Callable
 
-from .contract import (as_features, build_seconds, check_fits, kernel_name, resolve_form, scene_features, scene_tag,
-                       with_hashes)
+from .contract import (as_features, build_seconds, check_fits, general_cannot_run, kernel_name, resolve_form,
+                       scene_features, scene_tag, with_hashes)
 from .errors import BeamgenWarning, InputError
 from .names import DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, check_choice
-from .progress import build_notice
+from .progress import about, build_notice, notice
 
 #: Kernels generated in this process, kept when the cache cannot be written (the numpy fallback must not
 #: generate the same kernel again).
 _FRESH: dict[str, dict[str, str]] = {}
+
+#: The time of a run on the scene's specialised kernel over its time on the general kernel: the cantilever's
+#: 30 s spin-up at 5,5,5,5 and the default tolerances, CPU seconds, median of 61 interleaved pairs
+#: (docs/benchmarks.md, "The first run of an own scene"). What the notice of a run on the general kernel says
+#: the specialised one gains.
+SPECIALISED_RUN_RATIO = 0.79
+
+#: The specialised kernels whose absence a notice has named in this process (one notice each, not one a run).
+_NOTIFIED: set[str] = set()
 
 
 def _counts(method: str, counts) -> tuple[int, int, int, int]:
@@ -135,13 +144,60 @@ class _EarlyBuild:
             self._thread.join()
 
 
-def kernel_for_run(scene, method: str = "mixed", counts=None, *, backend: str = "c", specialize: bool = True,
+def specialised_ready(scene, method: str = "mixed", counts=None, form: str = "auto") -> bool:
+    """Whether the sources of ``scene``'s specialised kernel exist (generated/, the source cache, or made in this
+    process): then it costs a run no more than the general kernel, whose sources are as ready at best."""
+    from .runtime import cache
+
+    counts = _counts(method, scene.counts if counts is None else counts)
+    name = kernel_name(method, counts, scene_tag(scene), resolve_form(method, counts, form), scene_features(scene))
+    return name in _FRESH or cache.find_sources(name) is not None
+
+
+def choose_specialize(scene, method: str = "mixed", counts=None, form: str = "auto",
+                      specialize: bool | str = "auto") -> bool:
+    """Whether a run of ``scene`` uses the kernel specialised to it (True) or the general kernel (False).
+    ``specialize`` True or False decides; ``"auto"`` is the policy of a first result in seconds:
+
+    1. the specialised kernel when its sources are ready (:func:`specialised_ready`);
+    2. else the general kernel, where it can run the scene (``contract.general_cannot_run``): built once for each
+       (method, counts, features) and cached, and for the paper's method at its default counts committed in
+       generated/, so a new scene compiles at most, and derives nothing. One notice line (once per process and
+       scene) says so, how to build the specialised kernel, and what that gains (:data:`SPECIALISED_RUN_RATIO`);
+    3. else the specialised kernel, built as on a miss.
+
+    Generating the general kernel costs less than the specialised one even where neither is ready (4.1 against
+    4.9 s of CPU at 5,5,5,5, 9.5 against 14.0 s at 8,8,8,8, a scene with a tip mass), so step 2 does not ask
+    whether the general kernel is ready."""
+    if specialize in (True, False):
+        return bool(specialize)
+    if specialize != "auto":
+        raise InputError(f"specialize: True, False or 'auto', got {specialize!r}")
+    counts = _counts(method, scene.counts if counts is None else counts)
+    resolved = resolve_form(method, counts, form)
+    if specialised_ready(scene, method, counts, form) or general_cannot_run(resolved, scene) is not None:
+        return True
+    features = scene_features(scene)
+    special = kernel_name(method, counts, scene_tag(scene), resolved, features)
+    if special not in _NOTIFIED:
+        _NOTIFIED.add(special)
+        general = kernel_name(method, counts, None, resolved, features)
+        generate_s, compile_s = build_seconds(resolved, counts)
+        notice(f"running on the general kernel {general}; the one specialised to {scene.name} is not built yet: "
+               f"--kernel specialised (specialize=True) builds it once, {about(generate_s + compile_s)}, for runs in "
+               f"{SPECIALISED_RUN_RATIO:.2f}x the time (the cantilever's at 5,5,5,5)")
+    return False
+
+
+def kernel_for_run(scene, method: str = "mixed", counts=None, *, backend: str = "c", specialize: bool | str = True,
                    form: str = "auto", on_generate: Callable[[str], None] | None = None):
-    """The kernel a run of ``scene`` uses; the C backend falls back to numpy with a warning where no compiler
-    works (or the kernel does not compile)."""
+    """The kernel a run of ``scene`` uses, specialised to it or general as ``specialize`` says (True, False, or
+    "auto": :func:`choose_specialize`); the C backend falls back to numpy with a warning where no compiler works
+    (or the kernel does not compile)."""
     from .runtime.build import BuildError
 
     check_choice("backend", backend)
+    specialize = choose_specialize(scene, method, counts, form, specialize)
     if backend == "c":
         try:
             return kernel(method, counts, scene=scene, specialize=specialize, backend="c", form=form,
@@ -155,7 +211,7 @@ def kernel_for_run(scene, method: str = "mixed", counts=None, *, backend: str = 
 
 def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c", integrator: str | None = None,
              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, dt_out: float = DEFAULT_DT_OUT,
-             t_end: float | None = None, energy: bool = False, specialize: bool = True, form: str = "auto",
+             t_end: float | None = None, energy: bool = False, specialize: bool | str = "auto", form: str = "auto",
              max_deflection: float | None = None, kernel=None,
              progress: Callable[[float], bool | None] | None = None,
              on_generate: Callable[[str], None] | None = None):
@@ -163,7 +219,13 @@ def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c
     ``dt_out`` seconds with ``method`` (default mixed) at ``counts`` (default: the scene's), or with a ``kernel``
     of the caller's (then its method and counts). Returns ``generator.runtime.simulate.SimResult``: ``t``, the
     columns by name (``result.u1``, ``result.u2``, ``result["h"]`` with ``energy``), ``states``, ``stats``, ``ok``
-    and ``message``.
+    and ``message``. ``stats["kernel"]`` names the kernel that ran, ``stats["kernel_kind"]`` says "specialised" (to
+    the scene) or "general".
+
+    ``specialize`` picks the kernel: True, the one specialised to the scene (its numbers folded in; built on first
+    use); False, the general one; "auto" (default), the specialised one where it is ready, else the general one
+    where it can run the scene, with one notice line (:func:`choose_specialize`). The two agree to the integration
+    tolerance, not bit for bit.
     A failed or diverged run returns ``ok=False`` with the rows up to ``t_failed``; it does not raise.
 
     ``progress(t)``, where given, is called with the time reached as the run goes: by the compiled integrators
@@ -194,8 +256,10 @@ def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c
         kernel = kernel_for_run(scene, method, backend=backend, specialize=specialize, form=form,
                                 on_generate=on_generate)
     check_fits(kernel.meta, scene)  # specialised to this scene (if at all), and derived with what it needs
-    return run(kernel, scene, integrator=integrator, rtol=rtol, atol=atol, dt_out=dt_out, t_end=t_end,
-               energy=energy, progress=progress, max_deflection=max_deflection)
+    result = run(kernel, scene, integrator=integrator, rtol=rtol, atol=atol, dt_out=dt_out, t_end=t_end,
+                 energy=energy, progress=progress, max_deflection=max_deflection)
+    result.stats.update(kernel=kernel.name, kernel_kind="general" if kernel.meta.get("scene") is None else "specialised")
+    return result
 
 
 def frequencies(scene, *, omega, method: str = "mixed", counts=None, count: int | None = None,

@@ -7,7 +7,7 @@ from pathlib import Path
 from ..checks import MAX_ATOL, MAX_ROWS, MAX_T_END, compact
 from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS
-from ..progress import task
+from ..progress import notice, task
 from .options import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, RUN_FLAGS, add_backend, add_form, add_method, add_modes,
                       add_scene, choice, command, exit_status, listing, paragraph, run_number, scene_with_counts)
 
@@ -56,8 +56,11 @@ def add(sub) -> None:
                    help="time integrator: native (compiled Radau IIA), rodas (compiled Rodas5P), or scipy's radau, "
                         "bdf, lsoda, rk45, dop853 (default: native with the C backend, radau with numpy; see below)")
     p.add_argument("--energy", action="store_true", help="add the columns T, V and the Jacobi integral h (J)")
-    p.add_argument("--no-specialize", action="store_true",
-                   help="use the general kernel, not one specialised to the scene's numbers")
+    p.add_argument("--kernel", type=choice("kernel", "--kernel"), default="auto",
+                   help="which kernel runs: specialised (to the scene's numbers; built on first use), general (one "
+                        "per method and counts, the scene's numbers as parameters), or auto (default: the "
+                        "specialised one if it is built, else the general one, with a notice)")
+    p.add_argument("--no-specialize", action="store_true", help="the same as --kernel general")
     p.add_argument("--out", default="-", metavar="FILE", help="the CSV file to write, or - for stdout")
     p.add_argument("--max-deflection", type=run_number, default=None, metavar="M",
                    help="deflection in m at the output point, M > 0, beyond which the run counts as diverged and "
@@ -71,6 +74,9 @@ def main(args) -> int:
     from ..runtime.integrators import INTERRUPTED, RETURN_CODES
     from ..runtime.simulate import check_run, write_csv
 
+    if args.no_specialize and args.kernel == "specialised":
+        raise InputError("--no-specialize: it asks for the general kernel, and --kernel specialised for the other")
+    specialize = {"auto": "auto", "general": False, "specialised": True}["general" if args.no_specialize else args.kernel]
     scene = scene_with_counts(args)
     t_end = check_run(scene, args.t_end, args.dt_out, args.rtol, args.atol, args.integrator, args.max_deflection,
                       RUN_FLAGS)
@@ -81,10 +87,11 @@ def main(args) -> int:
               count_format=".2f") as bar:
         result = simulate(scene, method=args.method, backend=args.backend, integrator=args.integrator,
                           rtol=args.rtol, atol=args.atol, dt_out=args.dt_out, t_end=t_end, energy=args.energy,
-                          specialize=not args.no_specialize, form=args.form, max_deflection=args.max_deflection,
+                          specialize=specialize, form=args.form, max_deflection=args.max_deflection,
                           progress=bar.update)
         if len(result.t):
             bar.update(result.t[-1])  # the compiled loops report every 256 steps: end on the time reached
+    notice(f"kernel: {result.stats['kernel']} ({result.stats['kernel_kind']})")
     write_csv(result, sys.stdout if out_path is None else out_path)
     if not result.ok and result.message == RETURN_CODES[INTERRUPTED]:  # Ctrl-C in a compiled loop: its rows are kept
         print(f"interrupted at t = {result.t_failed:.6g} s ({len(result.t)} rows written)", file=sys.stderr)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..contract import general_cannot_run
 from ..errors import InputError
 from ..model.modal import ModalEvaluator, gram_key, stable_inverse
 from ..model.nodes import block_values
@@ -89,10 +90,9 @@ class Binder:
 def parameter_values(meta: dict, scene) -> np.ndarray:
     """The parameter array of a kernel (its ``meta`` as written by ``emit``) for ``scene``: its scalar
     parameters, then (quadrature kernels) its data blocks (generator/model/nodes.py)."""
-    section = scene.section
-    if meta.get("form") == "quadrature" and meta.get("scene") is None and section is not None and section.table:
-        raise InputError(f"section.file {section.file}: a tabulated section needs a kernel specialised to the scene "
-                         "(the general quadrature kernel's nodes do not follow the table's rows)")
+    cannot = general_cannot_run(meta.get("form", "unrolled"), scene) if meta.get("scene") is None else None
+    if cannot is not None:
+        raise InputError(cannot)
     binder = Binder(scene, meta["counts"])
     # a beam whose numbers are valid one by one can still overflow the modes or the integrals (L = 1e-300 m, or a
     # subnormal E; found by tests/fuzz): that is bad input, not a traceback or a kernel fed NaN

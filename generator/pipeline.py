@@ -209,6 +209,46 @@ def kernel_for_run(scene, method: str = "mixed", counts=None, *, backend: str = 
                   on_generate=on_generate)
 
 
+def kernels_for_runs(jobs, *, backend: str = "c") -> list[tuple[object, float]]:
+    """(kernel, seconds it took to get) of each (scene, method) of ``jobs`` (:func:`kernel_for_run`, specialised), in
+    their order, built on a pool of one thread per core (os.cpu_count()): the compilers are subprocesses, so the
+    threads share the cores (the demo's ten kernels: docs/benchmarks.md, "Build times").
+
+    The first job of each state count runs before the pool, alone and in order: it builds the time loops its state
+    count shares (the longest compile) with its notice, and the jobs of the pool then link them. The pool's notices
+    are held per job and printed in the order of the jobs, as each finishes after those before it, so the output
+    is the same however the threads ran."""
+    import os
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    from .progress import held_notices
+
+    def timed(scene, method) -> tuple[object, float]:
+        start = time.perf_counter()
+        got = kernel_for_run(scene, method, backend=backend)
+        return got, time.perf_counter() - start
+
+    def held(scene, method) -> tuple[tuple[object, float], list[str]]:
+        with held_notices() as lines:
+            return timed(scene, method), lines
+
+    out: dict[int, tuple[object, float]] = {}
+    first: dict[int, int] = {}  # state count -> the job that builds its loops
+    for k, (scene, method) in enumerate(jobs):
+        first.setdefault(2 * sum(_counts(method, scene.counts)[:2]), k)
+    for k in first.values():
+        out[k] = timed(*jobs[k])
+    rest = [k for k in range(len(jobs)) if k not in out]
+    with ThreadPoolExecutor(max_workers=max(1, min(len(rest), os.cpu_count() or 1))) as pool:
+        futures = {k: pool.submit(held, *jobs[k]) for k in rest}
+        for k in rest:  # in job order: each job's notices once those before it are out
+            out[k], lines = futures[k].result()
+            for line in lines:
+                notice(line)
+    return [out[k] for k in range(len(jobs))]
+
+
 def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c", integrator: str | None = None,
              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, dt_out: float = DEFAULT_DT_OUT,
              t_end: float | None = None, energy: bool = False, specialize: bool | str = "auto", form: str = "auto",

@@ -60,6 +60,8 @@ class Reporter:
 
 
 _current: Reporter | None = None
+#: Per thread: the list its notices go to instead of the stream, inside :func:`held_notices`
+_held = threading.local()
 
 
 def _isatty(stream) -> bool:
@@ -88,11 +90,27 @@ def current() -> Reporter | None:
 def notice(text: str) -> None:
     """One line before a slow step ("building kernel ... (about 30 s)"): shown unless quiet (on stderr where
     no reporter is set)."""
+    held = getattr(_held, "lines", None)
+    if held is not None:
+        held.append(text)
+        return
     reporter = _current
     if reporter is None:
         print(text, file=sys.stderr, flush=True)
     elif not reporter.quiet:
         reporter.write(text)
+
+
+@contextmanager
+def held_notices() -> Iterator[list[str]]:
+    """Inside the block, this thread's notices go to the list it yields instead of the stream: a pool of builds
+    prints them in the order of its jobs (``pipeline.kernels_for_runs``), not in the order its threads ran."""
+    previous = getattr(_held, "lines", None)
+    _held.lines = lines = []
+    try:
+        yield lines
+    finally:
+        _held.lines = previous
 
 
 def build_notice(what: str, seconds: float) -> None:

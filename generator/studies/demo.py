@@ -89,17 +89,20 @@ class MethodRun:
 
 # ------------------------------------------------------------------------------------------------ runs
 def run_scene(scene, backend: str = "c", rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
-              dt_out: float = 0.01, methods=METHODS, t_end: float | None = None) -> dict[str, MethodRun]:
-    """Run ``scene`` with each method at the scene's counts; the kernel load is timed apart from the integration."""
+              dt_out: float = 0.01, methods=METHODS, t_end: float | None = None,
+              kernels: dict | None = None) -> dict[str, MethodRun]:
+    """Run ``scene`` with each method at the scene's counts; the kernel load is timed apart from the integration.
+    ``kernels`` ({method: (kernel, seconds to load it)}, from ``pipeline.kernels_for_runs``) are used where given."""
     from ..pipeline import kernel_for_run, simulate
 
     runs: dict[str, MethodRun] = {}
     for method in methods:
         start = time.perf_counter()
-        kernel = kernel_for_run(scene, method, backend=backend)
-        load = time.perf_counter() - start
+        kernel, load = (kernel_for_run(scene, method, backend=backend), None) if kernels is None else kernels[method]
+        load = time.perf_counter() - start if load is None else load
+        begin = time.perf_counter()
         result = simulate(scene, method=method, rtol=rtol, atol=atol, dt_out=dt_out, t_end=t_end, kernel=kernel)
-        runs[method] = MethodRun(method, result, load, time.perf_counter() - start)
+        runs[method] = MethodRun(method, result, load, load + time.perf_counter() - begin)
     return runs
 
 
@@ -332,14 +335,19 @@ def demo(out: Path, backend: str = "c", rtol: float = DEFAULT_RTOL, atol: float 
 
     from ..model.scene import builtin
 
+    from ..pipeline import kernels_for_runs
+
     formats = check_formats(formats)
     out.mkdir(parents=True, exist_ok=True)
     results = {}
     figures = []
+    jobs = [(builtin(name), method) for name in SCENES for method in METHODS]
+    built = iter(kernels_for_runs(jobs, backend=backend))  # the ten kernels at once, on all cores
+    kernels = {name: {method: next(built) for method in METHODS} for name in SCENES}
     for name, (fig_name, _) in SCENES.items():
         scene = builtin(name)
         log(f"{name}: running {', '.join(METHODS)} ...")
-        runs = run_scene(scene, backend, rtol, atol)
+        runs = run_scene(scene, backend, rtol, atol, kernels=kernels[name])
         for r in runs.values():
             log(f"  {r.method:5s} ok={r.result.ok} integration {r.result.wall_s:.3f} s, total {r.total_s:.2f} s")
         reference = reference_of(scene)

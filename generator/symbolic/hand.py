@@ -33,6 +33,9 @@ def hand_equations(method: str, counts, printed: tuple[str, ...] = (), rotary: b
     from . import integrals as ig
     from .symbols import coordinates, omega as w, omega_dot as wd, v1, v2, v1_dot as v1d, v2_dot as v2d
 
+    def add(terms):  # a sum of SymPy terms as one Add: Python's sum() rebuilds the Add at every term, O(n^2)
+        return sp.Add(*terms)
+
     mu1, mu2, nu1, nu2 = counts
     c = coordinates(mu1, mu2)
     q1, q2, qd1, qd2 = c.q1, c.q2, c.qd1, c.qd2
@@ -65,16 +68,16 @@ def hand_equations(method: str, counts, printed: tuple[str, ...] = (), rotary: b
         K1, K2 = range(1, min(mu1, nu1) + 1), range(1, min(mu2, nu2) + 1)
     f1 = [
         -(v1d - w * v2) * R(1, i) + w**2 * S(1, i)
-        + w27 * sum(m(1, 2, i, j) * q2[j - 1] for j in I2)  # Eq. 27: omega3 -> omega3_dot (misprint)
-        + 2 * w * sum(m(1, 2, i, j) * qd2[j - 1] for j in I2)
-        + w**2 * sum(m(1, 1, i, j) * q1[j - 1] for j in I1)
+        + w27 * add(m(1, 2, i, j) * q2[j - 1] for j in I2)  # Eq. 27: omega3 -> omega3_dot (misprint)
+        + 2 * w * add(m(1, 2, i, j) * qd2[j - 1] for j in I2)
+        + w**2 * add(m(1, 1, i, j) * q1[j - 1] for j in I1)
         for i in I1
     ]
     f2 = [
         -(v2d + w * v1) * R(2, i) - s28 * wd * S(2, i)  # Eq. 28: sign of the omega3_dot terms (misprint)
-        - s28 * wd * sum(m(1, 2, j, i) * q1[j - 1] for j in I1)
-        - 2 * w * sum(m(1, 2, j, i) * qd1[j - 1] for j in I1)
-        + w**2 * sum(m(2, 2, i, j) * q2[j - 1] for j in lim28)  # upper limit mu2, not mu1 (misprint)
+        - s28 * wd * add(m(1, 2, j, i) * q1[j - 1] for j in I1)
+        - 2 * w * add(m(1, 2, j, i) * qd1[j - 1] for j in I1)
+        + w**2 * add(m(2, 2, i, j) * q2[j - 1] for j in lim28)  # upper limit mu2, not mu1 (misprint)
         for i in I2
     ]
     if rotary:
@@ -83,35 +86,35 @@ def hand_equations(method: str, counts, printed: tuple[str, ...] = (), rotary: b
         GS = lambda a, b: sp.Symbol(f"GS_{min(a, b)}_{max(a, b)}", real=True)
         GB = lambda a, b: sp.Symbol(f"GB_{min(a, b)}_{max(a, b)}", real=True)
         # e_k of Eq. 25 (index order A122_kjm: misprint A_jkm in Eq. 28), b_k of Eq. 26.
-        e = [sum(A11(k, j) * q1[j - 1] for j in I1) + sp.Rational(1, 2) * sum(A122(k, j, l) * q2[j - 1] * q2[l - 1] for j in I2 for l in I2) for k in K1]
-        b = [sum(A22(k, j) * q2[j - 1] for j in I2) for k in K2]
-        C11 = lambda k, i: sum(GS(k, j) * A11(j, i) for j in K1)  # Eq. 36 solved: C11 = (K^S)^-1 A11
-        C22 = lambda k, i: sum(GB(k, j) * A22(j, i) for j in K2)  # Eq. 39 solved: C22 = (K^B)^-1 A22
-        C12 = lambda k, i: sum(GS(k, j) * sum(A122(j, l, i) * q2[l - 1] for l in I2) for j in K1)  # Eq. 37
+        e = [add(A11(k, j) * q1[j - 1] for j in I1) + sp.Rational(1, 2) * add(A122(k, j, l) * q2[j - 1] * q2[l - 1] for j in I2 for l in I2) for k in K1]
+        b = [add(A22(k, j) * q2[j - 1] for j in I2) for k in K2]
+        C11 = lambda k, i: add(GS(k, j) * A11(j, i) for j in K1)  # Eq. 36 solved: C11 = (K^S)^-1 A11
+        C22 = lambda k, i: add(GB(k, j) * A22(j, i) for j in K2)  # Eq. 39 solved: C22 = (K^B)^-1 A22
+        C12 = lambda k, i: add(GS(k, j) * add(A122(j, l, i) * q2[l - 1] for l in I2) for j in K1)  # Eq. 37
         # Eq. 35 corrected: C^ab_ki = dp_ak/dq_bi; k-sums run to nu1 / nu2 (misprints mu1 and "mu3").
-        f1 = [f1[i - 1] - sum(e[k - 1] * C11(k, i) for k in K1) for i in I1]
+        f1 = [f1[i - 1] - add(e[k - 1] * C11(k, i) for k in K1) for i in I1]
         e28 = e
         if "eq28-A122" in printed:  # A_jkm: the strain index and the first bending index exchanged
-            e28 = [sum(A11(k, j) * q1[j - 1] for j in I1) + sp.Rational(1, 2) * sum(A122(j, k, l) * q2[j - 1] * q2[l - 1] for j in I2 for l in I2) for k in K1]
-        f2 = [f2[i - 1] - sum(b[k - 1] * C22(k, i) for k in K2) - sum(e28[k - 1] * C12(k, i) for k in K1) for i in I2]
+            e28 = [add(A11(k, j) * q1[j - 1] for j in I1) + sp.Rational(1, 2) * add(A122(j, k, l) * q2[j - 1] * q2[l - 1] for j in I2 for l in I2) for k in K1]
+        f2 = [f2[i - 1] - add(b[k - 1] * C22(k, i) for k in K2) - add(e28[k - 1] * C12(k, i) for k in K1) for i in I2]
     elif method == "nnc":
-        f1 = [f1[i - 1] - sum(K11(i, j) * q1[j - 1] for j in I1) - sp.Rational(1, 2) * sum(D122(i, j, k) * q2[j - 1] * q2[k - 1] for j in I2 for k in I2) for i in I1]
+        f1 = [f1[i - 1] - add(K11(i, j) * q1[j - 1] for j in I1) - sp.Rational(1, 2) * add(D122(i, j, k) * q2[j - 1] * q2[k - 1] for j in I2 for k in I2) for i in I1]
         f2 = [
-            f2[i - 1] - sum(K22(i, j) * q2[j - 1] for j in I2)
-            - sum(D122(j, i, k) * q1[j - 1] * q2[k - 1] for j in I1 for k in I2)
-            - sp.Rational(1, 2) * sum(D2222(i, j, k, l) * q2[j - 1] * q2[k - 1] * q2[l - 1] for j in I2 for k in I2 for l in I2)
+            f2[i - 1] - add(K22(i, j) * q2[j - 1] for j in I2)
+            - add(D122(j, i, k) * q1[j - 1] * q2[k - 1] for j in I1 for k in I2)
+            - sp.Rational(1, 2) * add(D2222(i, j, k, l) * q2[j - 1] * q2[k - 1] * q2[l - 1] for j in I2 for k in I2 for l in I2)
             for i in I2
         ]
     elif method in ("cl", "hdv"):
-        f1 = [f1[i - 1] - sum(K11(i, j) * q1[j - 1] for j in I1) for i in I1]
-        f2 = [f2[i - 1] - sum(K22(i, j) * q2[j - 1] for j in I2) for i in I2]
+        f1 = [f1[i - 1] - add(K11(i, j) * q1[j - 1] for j in I1) for i in I1]
+        f2 = [f2[i - 1] - add(K22(i, j) * q2[j - 1] for j in I2) for i in I2]
         if method == "hdv":
             # Motion-induced stiffness of the foreshortening u1 = s - 1/2 int_0^x u2,xi^2 (Kane et al. 1987).
             f2 = [
                 f2[i - 1]
-                - (w**2 * sum(H(1, i, j) * q2[j - 1] for j in I2))
-                - w * v2 * sum(H(0, i, j) * q2[j - 1] for j in I2)
-                + v1d * sum(H(0, i, j) * q2[j - 1] for j in I2)
+                - (w**2 * add(H(1, i, j) * q2[j - 1] for j in I2))
+                - w * v2 * add(H(0, i, j) * q2[j - 1] for j in I2)
+                + v1d * add(H(0, i, j) * q2[j - 1] for j in I2)
                 for i in I2
             ]
     else:

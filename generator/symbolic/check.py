@@ -7,6 +7,9 @@
 """
 from __future__ import annotations
 
+import contextlib
+import functools
+import os
 import random
 
 import sympy as sp
@@ -80,11 +83,22 @@ def compare_lagranges_method(method: str, counts, rotary: bool = False) -> Check
     return CheckResult("LagrangesMethod", method, tuple(counts), ok, detail + (ROTARY_NOTE if rotary else ""))
 
 
-def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None, report=None) -> list[CheckResult]:
+def _run(job) -> CheckResult:
+    fn, args = job
+    return fn(*args)
+
+
+def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None, report=None,
+               workers: int | None = None) -> list[CheckResult]:
     """The checks of ``methods``: the paper's four against the hand form (three routes), and the pointwise
     strain energies of the quadrature form (``check_pointwise``; the exact method has only those).
     ``progress(done, total, what)`` is called before each check and once at the end, ``report(result)`` after
-    each."""
+    each, in the order of the checks.
+
+    The checks are independent, and SymPy holds the GIL: they run in ``workers`` processes (default one per core,
+    os.cpu_count(); 1 runs them in this process), taken in order as each process frees, and are reported in
+    their order, so the report is the same however they ran (the NNC and mixed numeric checks at n = 10 are
+    the longest, about 8 s of CPU each)."""
     from .check_pointwise import compare_partials, compare_quadrature_lagranges, compare_von_karman
 
     jobs = []
@@ -102,13 +116,23 @@ def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None,
         jobs += [(compare_lagranges_method, (method, cnt)) for cnt in LAGRANGE_COUNTS]
         jobs += [(compare_exact, (method, (2, 2, 2, 2), True)), (compare_lagranges_method, (method, (1, 1, 1, 1), True))]
         jobs += [(compare_partials, (method,)), (compare_quadrature_lagranges, (method,))]
+    workers = min(len(jobs), os.cpu_count() or 1) if workers is None else workers
     results = []
-    for k, (fn, args) in enumerate(jobs):
-        if progress is not None:
-            progress(k, len(jobs), f"{fn.__name__}{args}")
-        results.append(fn(*args))
-        if report is not None:
-            report(results[-1])
+    with contextlib.ExitStack() as stack:
+        if workers > 1:
+            from concurrent.futures import ProcessPoolExecutor
+
+            pool = stack.enter_context(ProcessPoolExecutor(max_workers=workers))
+            futures = [pool.submit(_run, job) for job in jobs]
+            outcome = (future.result for future in futures)
+        else:
+            outcome = (functools.partial(_run, job) for job in jobs)
+        for k, ((fn, args), get) in enumerate(zip(jobs, outcome, strict=True)):
+            if progress is not None:
+                progress(k, len(jobs), f"{fn.__name__}{args}")
+            results.append(get())
+            if report is not None:
+                report(results[-1])
     if progress is not None:
         progress(len(jobs), len(jobs), "")
     return results

@@ -130,21 +130,21 @@ def test_a_kernel_built_on_first_use_is_announced_with_its_duration(tmp_path, mo
     monkeypatch.setattr(pipeline, "_FRESH", {})
     # this kernel builds in about a second, below the notice's threshold: lower the threshold to see it
     monkeypatch.setattr(progress, "NOTICE_ABOVE_S", 0.5)
-    assert cli.main(["simulate", "cantilever", "--method", "cl", "--modes", "2,3,2,3", "--backend", "numpy",
-                     "--t-end", "0.05", "--integrator", "radau", "--out", str(tmp_path / "a.csv")]) == 0
+    run = ["simulate", "cantilever", "--method", "cl", "--backend", "numpy", "--t-end", "0.05", "--integrator",
+           "radau", "--kernel", "specialised"]
+    assert cli.main(run + ["--modes", "2,3,2,3", "--out", str(tmp_path / "a.csv")]) == 0
     err = capsys.readouterr().err.splitlines()
-    assert len(err) == 1 and err[0].startswith("building kernel cl_2_3__cantilever_")
+    assert len(err) == 2 and err[0].startswith("building kernel cl_2_3__cantilever_")
     assert "(first use: derive and generate, about 1 s; cached afterwards)" in err[0]
-    # the second run finds it in the cache: nothing to say
-    assert cli.main(["simulate", "cantilever", "--method", "cl", "--modes", "2,3,2,3", "--backend", "numpy",
-                     "--t-end", "0.05", "--integrator", "radau", "--out", str(tmp_path / "b.csv")]) == 0
-    assert capsys.readouterr().err == ""
+    assert err[1].startswith("kernel: cl_2_3__cantilever_") and err[1].endswith(" (specialised)")  # what ran
+    # the second run finds it in the cache: nothing to say but what ran
+    assert cli.main(run + ["--modes", "2,3,2,3", "--out", str(tmp_path / "b.csv")]) == 0
+    assert capsys.readouterr().err.splitlines() == [err[1]]
     # at the threshold of a real build (about 2 s) a one-second build says nothing
     monkeypatch.setattr(progress, "NOTICE_ABOVE_S", 2.0)
     monkeypatch.setattr(pipeline, "_FRESH", {})
-    assert cli.main(["simulate", "cantilever", "--method", "cl", "--modes", "3,2,3,2", "--backend", "numpy",
-                     "--t-end", "0.05", "--integrator", "radau", "--out", str(tmp_path / "c.csv")]) == 0
-    assert capsys.readouterr().err == ""
+    assert cli.main(run + ["--modes", "3,2,3,2", "--out", str(tmp_path / "c.csv")]) == 0
+    assert [line for line in capsys.readouterr().err.splitlines() if not line.startswith("kernel: ")] == []
 
 
 def test_quiet_silences_everything_progress_forces_bars_and_the_two_exclude_each_other(tmp_path, capsys):

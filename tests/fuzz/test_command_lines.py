@@ -221,14 +221,17 @@ def run_main(argv: list[str]) -> tuple[int, str, str]:
 
 
 def check_outcome(rc: int, err: str) -> None:
-    """Exit 0, 2 or 3; no traceback; on 2 and 3 one ``error:`` line, the last (warnings may precede it)."""
+    """Exit 0, 2 or 3; no traceback; on 2 and 3 one ``error:`` line, the last (warnings, and on 3 the lines that
+    say which kernel ran, may precede it)."""
     assert rc in (0, 2, 3), (rc, err[-2000:])
     assert "Traceback" not in err, err[-2000:]
     lines = err.splitlines()
     errors = [line for line in lines if line.startswith("error:")]
     if rc in (2, 3):
         assert len(errors) == 1 and lines[-1] == errors[0], lines
-        assert all(line.startswith(("warning:", "error:")) for line in lines), lines
+        # a run that failed has said which kernel it ran on (simulate's notices, not with --quiet)
+        assert all(line.startswith(("warning:", "error:", "running on the general kernel ", "kernel: "))
+                   for line in lines), lines
         shown = re.sub(r"\S*beamgen-fuzz-\w+/", "D/", errors[0])
         event(f"exit {rc}: " + " ".join(shown.split()[1:3])[:40])
     else:

@@ -75,8 +75,10 @@ def main(args) -> int:
     from ..runtime.simulate import check_run, write_csv
 
     if args.no_specialize and args.kernel == "specialised":
-        raise InputError("--no-specialize: it asks for the general kernel, but --kernel specialised for the specialised one")
-    specialize = {"auto": "auto", "general": False, "specialised": True}["general" if args.no_specialize else args.kernel]
+        raise InputError("--no-specialize: it asks for the general kernel, but --kernel specialised for the "
+                         "specialised one")
+    kind = "general" if args.no_specialize else args.kernel
+    specialize = {"auto": "auto", "general": False, "specialised": True}[kind]
     scene = scene_with_counts(args)
     t_end = check_run(scene, args.t_end, args.dt_out, args.rtol, args.atol, args.integrator, args.max_deflection,
                       RUN_FLAGS)

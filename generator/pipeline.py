@@ -296,11 +296,8 @@ def simulate(scene, *, method: str | None = None, counts=None, backend: str = "c
         kernel = kernel_for_run(scene, method, backend=backend, specialize=specialize, form=form,
                                 on_generate=on_generate)
     check_fits(kernel.meta, scene)  # specialised to this scene (if at all), and derived with what it needs
-    result = run(kernel, scene, integrator=integrator, rtol=rtol, atol=atol, dt_out=dt_out, t_end=t_end,
-                 energy=energy, progress=progress, max_deflection=max_deflection)
-    result.stats.update(kernel=kernel.name,
-                        kernel_kind="general" if kernel.meta.get("scene") is None else "specialised")
-    return result
+    return run(kernel, scene, integrator=integrator, rtol=rtol, atol=atol, dt_out=dt_out, t_end=t_end,
+               energy=energy, progress=progress, max_deflection=max_deflection)
 
 
 def frequencies(scene, *, omega, method: str = "mixed", counts=None, count: int | None = None,

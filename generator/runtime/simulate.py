@@ -71,7 +71,8 @@ class Integration:
 @dataclass
 class SimResult:
     """A sampled run: ``t``, the output ``columns`` by name (``result["u2"]``, or ``result.u2``), the states,
-    the integrator's stats, and ``ok``/``message`` (with ``t_failed``, the time it stopped, on a failure)."""
+    the integrator's stats (with ``kernel``, the name of the kernel that ran, and ``kernel_kind``, "specialised" or
+    "general"), and ``ok``/``message`` (with ``t_failed``, the time it stopped, on a failure)."""
 
     t: np.ndarray
     states: np.ndarray  # (rows, states): y = (q, qdot)
@@ -311,7 +312,9 @@ def run(kernel: RuntimeKernel, scene, *, integrator: str | None = None, rtol: fl
         ok = False
         message = slope_message(kernel.meta, slope, steep is not None)
         t, rows, table = t[:k], rows[:k], table[:k]
-    return SimResult(t, rows, columns, table, ok, message, t_failed, wall, res.stats, kernel.backend, integrator)
+    stats = dict(res.stats, kernel=kernel.name,  # which kernel ran: the one specialised to the scene, or the general
+                 kernel_kind="general" if kernel.meta.get("scene") is None else "specialised")
+    return SimResult(t, rows, columns, table, ok, message, t_failed, wall, stats, kernel.backend, integrator)
 
 
 def write_csv(result: SimResult, target: str | Path | TextIO) -> None:

@@ -83,6 +83,11 @@ def compare_lagranges_method(method: str, counts, rotary: bool = False) -> Check
     return CheckResult("LagrangesMethod", method, tuple(counts), ok, detail + (ROTARY_NOTE if rotary else ""))
 
 
+def _long(job) -> bool:
+    fn, args = job
+    return fn is compare_numeric and max(args[1]) >= 10
+
+
 def _run(job) -> CheckResult:
     fn, args = job
     return fn(*args)
@@ -96,9 +101,8 @@ def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None,
     each, in the order of the checks.
 
     The checks are independent, and SymPy holds the GIL: they run in ``workers`` processes (default one per core,
-    os.cpu_count(); 1 runs them in this process), taken in order as each process frees, and are reported in
-    their order, so the report is the same however they ran (the NNC and mixed numeric checks at n = 10 are
-    the longest, about 8 s of CPU each)."""
+    os.cpu_count(); 1 runs them in this process), the longest first, and are reported in their order, so the
+    report is the same however they ran."""
     from .check_pointwise import compare_partials, compare_quadrature_lagranges, compare_von_karman
 
     jobs = []
@@ -123,8 +127,11 @@ def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None,
             from concurrent.futures import ProcessPoolExecutor
 
             pool = stack.enter_context(ProcessPoolExecutor(max_workers=workers))
-            futures = [pool.submit(_run, job) for job in jobs]
-            outcome = (future.result for future in futures)
+            # the longest first (the numeric comparisons at n = 10: 8-9 s of CPU each, a quarter of the whole),
+            # so that they run side by side and the short ones fill in after them
+            first = sorted(range(len(jobs)), key=lambda k: not _long(jobs[k]))
+            futures = {k: pool.submit(_run, jobs[k]) for k in first}  # submitted in that order
+            outcome = (futures[k].result for k in range(len(jobs)))
         else:
             outcome = (functools.partial(_run, job) for job in jobs)
         for k, ((fn, args), get) in enumerate(zip(jobs, outcome, strict=True)):

@@ -72,7 +72,8 @@ class Integration:
 class SimResult:
     """A sampled run: ``t``, the output ``columns`` by name (``result["u2"]``, or ``result.u2``), the states,
     the integrator's stats, and ``ok``/``message`` (with ``t_failed``, the time it stopped, on a failure; ``"ok"``
-    otherwise, and ``stats["message"]`` is the same words). It records what ran: ``method``, ``counts`` (the
+    otherwise, and ``stats["message"]`` is the same words; ``stats["kernel"]`` names the kernel that ran and
+    ``stats["kernel_kind"]`` says "specialised" or "general"). It records what ran: ``method``, ``counts`` (the
     kernel's mu1, mu2, nu1, nu2), ``scene`` (its name), ``backend`` and ``integrator``; :meth:`summary` says how
     it went in a few lines."""
 
@@ -346,7 +347,9 @@ def run(kernel: RuntimeKernel, scene, *, integrator: str | None = None, rtol: fl
         ok = False
         message = slope_message(kernel.meta, slope, steep is not None)
         t, rows, table = t[:k], rows[:k], table[:k]
-    stats = dict(res.stats, message=message)  # the run's words, as result.message: "ok", or why it stopped
+    stats = dict(res.stats, message=message,  # the run's words, as result.message: "ok", or why it stopped
+                 kernel=kernel.name,  # which kernel ran: the one specialised to the scene, or the general one
+                 kernel_kind="general" if kernel.meta.get("scene") is None else "specialised")
     return SimResult(t, rows, columns, table, ok, message, t_failed, wall, stats, kernel.backend, integrator,
                      kernel.meta["method"], tuple(kernel.meta["counts"]), scene.name)
 

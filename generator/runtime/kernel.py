@@ -68,13 +68,13 @@ class RuntimeKernel:
 
     def bind(self, scene) -> BoundKernel:
         """The kernel's functions as ``f(t, y)`` for ``scene``: its parameter array
-        (``params.parameter_values``) and its motion's inputs u(t) bound, so nobody builds ``par`` by hand.
+        (``params.kernel_parameters``) and its motion's inputs u(t) bound, so nobody builds ``par`` by hand.
         InputError where the kernel cannot run the scene (``contract.check_fits``: specialised to another
         scene, or derived without a feature the scene needs)."""
-        from .params import parameter_values
+        from .params import kernel_parameters
 
         check_fits(self.meta, scene)
-        par = parameter_values(self.meta, scene)
+        par = kernel_parameters(self.meta, scene)
         par.flags.writeable = False
         inputs, n = scene.motion.inputs, self.states
         rhs, jac, out, energy = self.rhs, self.jac, self.out, self.energy

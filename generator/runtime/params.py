@@ -15,9 +15,14 @@ the nodes, (K^S)^-1, M^-1; generator/model/nodes.py).
 """
 from __future__ import annotations
 
+import hashlib
+import io
+import json
+import warnings
+
 import numpy as np
 
-from ..contract import general_cannot_run
+from ..contract import array_sizes, general_cannot_run, scene_tag
 from ..errors import InputError
 from ..model.modal import ModalEvaluator, gram_key, stable_inverse
 from ..model.nodes import block_values
@@ -112,6 +117,48 @@ def parameter_values(meta: dict, scene) -> np.ndarray:
     if not np.all(np.isfinite(out)):
         raise InputError(f"beam: {_numbers(scene)} are beyond double precision's reach: the modal integrals overflow")
     return out
+
+
+#: The folder of the kernel cache that holds the parameter arrays of general kernels (:func:`kernel_parameters`)
+PARAMS_DIR = "params"
+
+
+def kernel_parameters(meta: dict, scene) -> np.ndarray:
+    """:func:`parameter_values`, kept on disk for a general kernel: a run of a new scene on the general kernel
+    computes the mode shapes and modal integrals that a specialised kernel folds in (0.5 s of CPU at 5,5,5,5 with
+    scipy's import), so its repeat runs read them instead. The key is what the values depend on: the code that
+    computes them (``cache.generator_fingerprint``), the kernel (its name and its sources' hashes) and what of the
+    scene a specialised kernel folds in (``contract.scene_tag``). A damaged entry is computed again; values whose
+    computation warned (a nearly dependent strain basis) are not kept, so that the warning comes on every run."""
+    if meta.get("scene") is not None:  # a specialised kernel folds the values in: its parameters are few
+        return parameter_values(meta, scene)
+    from .build import cache_dir
+    from .cache import generator_fingerprint
+    from ..files import write_atomic
+
+    key = json.dumps([generator_fingerprint(), meta["kernel"], meta.get("sha256"), scene_tag(scene)])
+    path = cache_dir() / PARAMS_DIR / f"{meta['kernel']}-{hashlib.sha256(key.encode()).hexdigest()[:32]}.npy"
+    size = array_sizes(meta).parameters
+    try:
+        kept = np.load(path, allow_pickle=False)
+        if kept.dtype == np.float64 and kept.shape == (size,) and np.all(np.isfinite(kept)):
+            return np.ascontiguousarray(kept)
+    except (OSError, ValueError, EOFError):
+        pass  # none yet, or damaged: computed again below
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        values = parameter_values(meta, scene)
+    for warning in caught:
+        warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
+    if not caught:
+        buffer = io.BytesIO()
+        np.save(buffer, values, allow_pickle=False)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_atomic(path, buffer.getvalue())
+        except OSError:
+            pass  # a cache that cannot be written costs the next run the computation, nothing else
+    return values
 
 
 def _numbers(scene) -> str:

@@ -25,7 +25,7 @@ from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_
 from .abi import ADDRESS, address, c_function
 from .integrators import LOOPS
 from .kernel import RuntimeKernel
-from .params import parameter_values
+from .params import kernel_parameters
 
 SCIPY_METHODS = {"radau": "Radau", "bdf": "BDF", "lsoda": "LSODA", "rk45": "RK45", "dop853": "DOP853"}
 
@@ -323,7 +323,7 @@ def run(kernel: RuntimeKernel, scene, *, integrator: str | None = None, rtol: fl
     t_end = check_run(scene, t_end, dt_out, rtol, atol, integrator, max_deflection)
     if integrator is None:
         integrator = "native" if kernel.backend == "c" else "radau"
-    par = parameter_values(kernel.meta, scene) if par is None else par
+    par = kernel_parameters(kernel.meta, scene) if par is None else par
     t_out = output_times(t_end, dt_out)
     start = time.perf_counter()
     res = integrate(kernel, scene, par, t_out, integrator, rtol, atol, progress, max_steps, y0)

@@ -88,7 +88,8 @@ def test_values_that_warned_are_not_kept_and_warn_every_time(cache, monkeypatch)
     computed = params.parameter_values
 
     def warning_values(meta, scene):
-        warnings.warn("K^S (Eq. 40) has condition number 1e13; the strain basis is nearly dependent", UserWarning)
+        warnings.warn("K^S (Eq. 40) has condition number 1e13; the strain basis is nearly dependent", UserWarning,
+                      stacklevel=2)
         return computed(meta, scene)
 
     monkeypatch.setattr(params, "parameter_values", warning_values)

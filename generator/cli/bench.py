@@ -73,7 +73,7 @@ def main(args) -> int:
     formats = figure_formats(args.formats)
     if args.repeats < 1:
         raise InputError(f"--repeats: must be at least 1, got {args.repeats}")
-    json_path = output_path("--json", args.json, directory=False) if args.json else None
+    json_path = output_path("--json", args.json, directory=False, made_with=args.out) if args.json else None
     if args.sweep:
         from ..studies.bench import sweep as sweep_bench
         from ..studies.sweep.distributed import dask_available
@@ -81,14 +81,14 @@ def main(args) -> int:
         result = sweep_bench.study(repeats=args.repeats, dask_workers=(1, 2) if dask_available() else ())
         print(sweep_bench.table(result))
         if json_path is not None:
-            write_json(json_path, result)
+            write_json(_made_parent(json_path), result)
         return 0
     if args.build_times:
         from ..studies.bench import build_times
 
         result = build_times.study(log=log)
         if json_path is not None:
-            write_json(json_path, result, sort_keys=True)
+            write_json(_made_parent(json_path), result, sort_keys=True)
         print(build_times.table(result))
         return 0
     if args.exact_cost:
@@ -101,7 +101,7 @@ def main(args) -> int:
 
         rows = loop_variants.study(max(args.repeats, 7), log=log)
         if json_path is not None:
-            write_json(json_path, rows)
+            write_json(_made_parent(json_path), rows)
         print(loop_variants.table(rows))
         return 0
     if args.derive:
@@ -131,7 +131,7 @@ def main(args) -> int:
         result = ex.study(repeats=max(args.repeats, 1), log=log)
         markdown = ex.report(result)
         path = json_path or out / "exudyn.json"
-        write_json(path, result, sort_keys=True)
+        write_json(_made_parent(path), result, sort_keys=True)
         write_atomic(out / "exudyn.md", markdown)
         print(markdown)
         log(f"wrote {path} and {out / 'exudyn.md'}")
@@ -168,7 +168,7 @@ def main(args) -> int:
                 case["summary"]["interpolated_at_1e-6_cpu"] = wp.interpolated(rows, key="cpu_s")
                 result["summary"][f"{case['scene']}@{','.join(map(str, case['modes']))}"] = case["summary"]
             if json_path is not None:
-                write_json(json_path, result, sort_keys=True)
+                write_json(_made_parent(json_path), result, sort_keys=True)
             write_atomic(out / "bench.md", tables(result))
             plot(result, out, formats)
         return 0
@@ -193,8 +193,14 @@ def main(args) -> int:
     return 0
 
 
+def _made_parent(path: Path) -> Path:
+    """``path``, its directory made: a --json inside --out (``output_path``'s ``made_with``)."""
+    made(path.parent)
+    return path
+
+
 def _write(out: Path, json_path, result: dict, markdown: str) -> None:
-    write_json(json_path, result, sort_keys=True)
+    write_json(_made_parent(json_path), result, sort_keys=True)
     write_atomic(out / ("kernels.md" if "per_call" in result else "bench.md"), markdown)
     print(markdown)
     log(f"wrote {json_path} and {out}")

@@ -234,12 +234,13 @@ def scene_with_counts(args):
     return scene
 
 
-def output_path(flag: str, text: str, directory: bool) -> Path:
+def output_path(flag: str, text: str, directory: bool, made_with: str | None = None) -> Path:
     """A path a command writes (its ``--out``, ``--json`` or DIR), checked before any work, the same way in every
     command: a directory (``directory``) may exist as one or be made with its missing parents, a file may exist
-    as one or be made in a directory that exists; either way the directory it lands in must be writable. Anything
-    else is one line naming ``flag``. Nothing is made here: a command makes its directory once its own checks
-    have passed (:func:`made`)."""
+    as one or be made in a directory that exists, or in ``made_with``, the directory the command makes (bench's
+    ``--json OUT/bench.json`` beside ``--out OUT``); either way the directory it lands in must be writable.
+    Anything else is one line naming ``flag``. Nothing is made here: a command makes its directory once its own
+    checks have passed (:func:`made`)."""
     path = Path(text)
     shown = repr(str(path))  # a repr escapes what would break the line
     if "\0" in str(path):  # no file system takes one (pathlib's tests answer False for it)
@@ -250,7 +251,8 @@ def output_path(flag: str, text: str, directory: bool) -> Path:
         if path.exists() and directory and not path.is_dir():
             raise InputError(f"{flag}: {shown} exists and is not a directory")
         parent = path.absolute().parent
-        if not directory and not parent.exists():
+        in_made = made_with is not None and parent == Path(made_with).absolute()
+        if not directory and not parent.exists() and not in_made:
             raise InputError(f"{flag}: directory {str(path.parent)!r} does not exist")
         existing = path.absolute() if directory else parent
         while not existing.exists():  # the nearest folder that is there: the new ones are made in it

@@ -17,6 +17,7 @@ import pytest
 from generator import api
 from generator.errors import BeamgenWarning
 from generator.runtime import build
+from generator.runtime.params import PARAMS_DIR
 from generator.runtime import cache as source_cache
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -125,8 +126,9 @@ def test_concurrent_builds_of_one_kernel_share_one_entry(tmp_path):
     results = [p.communicate(timeout=300) for p in procs]
     assert [p.returncode for p in procs] == [0, 0], [r[1] for r in results]
     assert results[0][0] == results[1][0] and len(results[0][0].splitlines()) == 102
-    dirs = [p for p in cache.iterdir() if p.is_dir() and p.name not in ("source", build.LOOPS_DIR)]
+    dirs = [p for p in cache.iterdir() if p.is_dir() and p.name not in ("source", build.LOOPS_DIR, PARAMS_DIR)]
     assert len(dirs) == 1 and build.entry_is_valid(dirs[0])
+    assert len(list((cache / PARAMS_DIR).iterdir())) == 1  # one parameter array for the kernel and the scene
     loops = sorted((cache / build.LOOPS_DIR).iterdir())  # and one entry for each loop object, valid
     assert len(loops) == len(build.LOOPS) and all(map(build.entry_is_valid, loops))
     assert not [p for p in cache.rglob(".*") if p.is_file() and p.name != ".lock"]  # no temporaries left
@@ -134,11 +136,14 @@ def test_concurrent_builds_of_one_kernel_share_one_entry(tmp_path):
 
 RACE_SCRIPT = """
 import sys
+import threading
 from generator import api
 from generator.runtime import build
 real_compile = build._compile
+lines = threading.Lock()  # the compiles run in threads: one print's words and newline are separate writes
 def reporting_compile(*args, **kwargs):
-    print("compiled", args[4].replace(" ", "_"), flush=True)
+    with lines:
+        print("compiled", args[4].replace(" ", "_"), flush=True)
     return real_compile(*args, **kwargs)
 build._compile = reporting_compile
 meta, sources, _ = api.kernel_sources(sys.argv[1], tuple(int(c) for c in sys.argv[2].split(",")))

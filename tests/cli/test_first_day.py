@@ -219,10 +219,10 @@ def test_the_readme_lists_every_exit_code_of_the_cli():
 
 
 def test_the_first_hours_python_step_builds_only_what_step_3_did_not():
-    """Step 3 (`simulate my-beam.toml`) builds the mixed kernel of my-beam, so step 5's first run of the same scene
-    loads it, and only its exact run builds a kernel."""
+    """Step 3 (`simulate my-beam.toml`) compiles the general mixed kernel that my-beam runs on, so step 5's first
+    run of the same scene loads it, and only its exact run compiles a kernel: the README says so."""
     readme = (ROOT / "README.md").read_text()
     steps = re.split(r"^\d\. ", readme.split("## Your first hour")[1].split("\n## ")[0], flags=re.M)
     assert "beamgen simulate my-beam.toml" in steps[3] and 'method="exact"' in steps[5]
-    building = re.search(r"the first time, building ([^;]*);", steps[5]).group(1)
-    assert "exact kernel" in building and "mixed" not in building.split(":")[0], building
+    building = re.search(r"the first time, (?:building|compiling) ([^;]*);", steps[5]).group(1)
+    assert "exact kernel" in building and "mixed" not in building, building

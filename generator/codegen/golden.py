@@ -1,6 +1,9 @@
 """The committed kernels of ``generated/``: what they are, and regenerating them byte for byte."""
 from __future__ import annotations
 
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from ..contract import kernel_name, scene_features, scene_tag, with_hashes
@@ -32,16 +35,36 @@ def _jobs(scene, methods=None, specialize: bool = True, form: str = "auto") -> d
     return jobs
 
 
-def _generate_jobs(jobs: dict[str, tuple], progress=None) -> dict[str, str]:
+def _generate_one(job: tuple) -> dict[str, str]:
     from .emit import generate
 
+    method, counts, sc, form, features = job
+    return with_hashes(generate(method, counts, scene=sc, form=form, features=features).files)
+
+
+def _generate_jobs(jobs: dict[str, tuple], progress=None) -> dict[str, str]:
+    """The files of each job, generated on one process per core where there are several jobs (the derivation and
+    CSE are SymPy, single-threaded); ``progress`` in the jobs' order, as each finishes after those before it. Each
+    kernel's text does not depend on the process that made it (the golden test runs under other hash seeds)."""
+    items = list(jobs.items())
+    workers = min(len(items), os.cpu_count() or 1)
     files: dict[str, str] = {}
-    for k, (name, (method, counts, sc, form, features)) in enumerate(jobs.items()):
-        if progress is not None:
-            progress(k, len(jobs), name)
-        files.update(with_hashes(generate(method, counts, scene=sc, form=form, features=features).files))
+    if workers < 2:
+        results = (_generate_one(job) for _, job in items)
+        pool = None
+    else:  # spawned, not forked: a fork of a process with threads (a test runner's, a progress bar's) can hang
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        results = (future.result() for future in [pool.submit(_generate_one, job) for _, job in items])
+    try:
+        for k, ((name, _), result) in enumerate(zip(items, results, strict=True)):
+            if progress is not None:
+                progress(k, len(items), name)
+            files.update(result)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
     if progress is not None:
-        progress(len(jobs), len(jobs), "")
+        progress(len(items), len(items), "")
     return files
 
 

@@ -138,6 +138,15 @@ def pair(field: str, value: object) -> tuple[float, float]:
     return (finite(f"{field}[0]", value[0]), finite(f"{field}[1]", value[1]))
 
 
+def field_vector(field: str, value: object) -> tuple[float, ...]:
+    """A uniform field [gx, gy] in the plane of rotation, or [gx, gy, gz] with gz along the spin axis (the 3-D
+    beam), as a tuple of floats; a zero gz is left out, so that a planar field keeps its form."""
+    if not isinstance(value, (list, tuple)) or len(value) not in (2, 3):
+        raise InputError(f"{field} must be [gx, gy] or [gx, gy, gz] (m/s^2), got {show(value)}")
+    out = tuple(finite(f"{field}[{k}]", v) for k, v in enumerate(value))
+    return out[:2] if len(out) == 3 and out[2] == 0.0 else out
+
+
 def choice(field: str, value: object, allowed: Sequence[str], kind: str | None = None) -> str:
     """``value`` if it is one of ``allowed``. The error of a file's field reads ``FIELD must be one of A, B, got
     VALUE``; with ``kind`` (an option or an API keyword: a method, a form, ...) ``FIELD: unknown KIND VALUE
@@ -154,6 +163,32 @@ def integer(field: str, value: object, low: int, high: int, note: str = "") -> i
     if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
         raise InputError(f"{field} must be an integer from {low} to {high}{note}, got {show(value)}")
     return int(value)
+
+
+#: The named mode counts (``--modes axial=5,lag=5,flap=5,twist=3``), in the order of a 3-D kernel's counts
+NAMED_COUNTS: tuple[str, ...] = ("axial", "lag", "stretch", "lag_strain", "flap", "twist", "flap_strain")
+
+
+def spatial_counts(field: str, values) -> tuple[int, int, int]:
+    """The 3-D beam's (flap, twist, flap_strain) counts: flap and its curvature basis in COUNT_RANGE, twist from 0."""
+    low, high = COUNT_RANGE
+    flap, twist, flap_strain = values
+    return (integer(f"{field} (flap)", flap, low, high), integer(f"{field} (twist)", twist, 0, high),
+            integer(f"{field} (flap_strain)", flap_strain, low, high))
+
+
+def named_counts(field: str, values: dict) -> tuple[int, ...]:
+    """Seven counts from named ones (:data:`NAMED_COUNTS`): axial and lag default to 5, stretch to axial,
+    lag_strain to lag, flap to lag, flap_strain to flap, twist to 0."""
+    unknown = [k for k in values if k not in NAMED_COUNTS]
+    if unknown:
+        raise InputError(f"{field}: unknown mode count {show(unknown[0], 40)} (known: {', '.join(NAMED_COUNTS)})")
+    low, high = COUNT_RANGE
+    got = {k: integer(f"{field} ({k})", v, 0 if k == "twist" else low, high) for k, v in values.items()}
+    axial, lag = got.get("axial", 5), got.get("lag", 5)
+    flap = got.get("flap", lag)
+    return (axial, lag, got.get("stretch", axial), got.get("lag_strain", lag), flap, got.get("twist", 0),
+            got.get("flap_strain", flap))
 
 
 def counts(field: str, values: object) -> tuple[int, int, int, int]:

@@ -18,8 +18,23 @@ from .errors import InputError
 from .names import FORMS
 
 #: Prescribed inputs u, in kernel order: omega3 and its rate, the root velocity v1, v2 (Eq. 2) in frame A and
-#: their rates.
-INPUT_NAMES: tuple[str, ...] = ("omega3", "omega3_dot", "v1", "v2", "v1_dot", "v2_dot")
+#: their rates; a 3-D kernel adds v3 along the spin axis and its rate (the motion programs give all eight).
+INPUT_NAMES: tuple[str, ...] = ("omega3", "omega3_dot", "v1", "v2", "v1_dot", "v2_dot", "v3", "v3_dot")
+PLANAR_INPUT_COUNT = 6
+#: What a kernel's out function writes: u1, u2 at the output point (components in frame A), or for a 3-D kernel
+#: u1, u2, u3 (components in frame B) and the twist phi
+OUTPUTS_PLANAR: tuple[str, ...] = ("u1", "u2")
+OUTPUTS_3D: tuple[str, ...] = ("u1", "u2", "u3", "phi")
+
+
+def is_spatial(counts) -> bool:
+    """Whether mode counts are a 3-D beam's: (mu1, mu2, nu1, nu2, mu3, mu4, nu3) with flap mu3 and twist mu4."""
+    return len(counts) == 7
+
+
+def output_names(meta: dict) -> tuple[str, ...]:
+    """The names of a kernel's out entries (:data:`OUTPUTS_PLANAR` or :data:`OUTPUTS_3D`)."""
+    return OUTPUTS_3D if is_spatial(meta["counts"]) else OUTPUTS_PLANAR
 
 #: The kernel functions and what each computes.
 FUNCTIONS: dict[str, str] = {
@@ -38,12 +53,13 @@ class ArraySizes:
     kernel: str
     states: int
     parameters: int
-    inputs: int = len(INPUT_NAMES)
+    inputs: int = PLANAR_INPUT_COUNT
+    outputs: int = len(OUTPUTS_PLANAR)
 
     def output(self, function: str) -> int:
-        """Entries of ``function``'s output array: ydot, the row-major Jacobian, (u1, u2), (T, V, h)."""
+        """Entries of ``function``'s output array: ydot, the row-major Jacobian, (u1, u2[, u3, phi]), (T, V, h)."""
         s = self.states
-        return {"rhs": s, "jac": s * s, "out": 2, "energy": 3}[function]
+        return {"rhs": s, "jac": s * s, "out": self.outputs, "energy": 3}[function]
 
 
 def array_sizes(meta: dict) -> ArraySizes:
@@ -52,7 +68,9 @@ def array_sizes(meta: dict) -> ArraySizes:
     prod(shape) entries, in order): the layout ``codegen.emit_quadrature.layout`` writes and
     ``runtime.params.parameter_values`` fills."""
     blocks = sum(math.prod(int(d) for d in b["shape"]) for b in meta.get("blocks", ()))
-    return ArraySizes(str(meta["kernel"]), int(meta["states"]), len(meta["parameters"]) + blocks)
+    spatial = is_spatial(meta["counts"])
+    return ArraySizes(str(meta["kernel"]), int(meta["states"]), len(meta["parameters"]) + blocks,
+                      len(INPUT_NAMES) if spatial else PLANAR_INPUT_COUNT, len(output_names(meta)))
 
 
 @dataclass(frozen=True)
@@ -101,6 +119,10 @@ def check_fits(meta: dict, scene) -> None:
     if meta.get("scene") not in (None, scene_tag(scene)):
         raise InputError(f"kernel: {meta['kernel']} is specialised to the scene {meta['scene']}, not to "
                          f"{scene_tag(scene)}; generate it for this scene, or use a general kernel")
+    if "counts" in meta and is_spatial(meta["counts"]) != bool(getattr(scene, "spatial", False)):
+        kind = "3-D" if is_spatial(meta["counts"]) else "planar"
+        raise InputError(f"kernel: {meta['kernel']} is a {kind} kernel, and the scene {scene.name} is "
+                         f"{'planar' if kind == '3-D' else '3-D'}; use a kernel at the scene's counts")
     missing = [name for name in FEATURES if name in scene_features(scene) - kernel_features(meta)]
     if missing:
         raise InputError(f"kernel: {meta['kernel']} was derived without {' and '.join(missing)}, which the scene "
@@ -220,7 +242,10 @@ def kernel_name(method: str, counts, scene: str | None = None, form: str = "auto
     specialised to a scene carries its tag (:func:`scene_tag`) after a double underscore.
     """
     counts = [int(c) for c in counts]
-    base = f"{method}_" + "_".join(str(c) for c in (counts if method in STRAIN_COUNT_METHODS else counts[:2]))
+    strain = method in STRAIN_COUNT_METHODS
+    base = f"{method}_" + "_".join(str(c) for c in (counts[:4] if strain else counts[:2]))
+    if is_spatial(counts):  # the 3-D beam: _3d_ flap, twist (and the flap curvature basis)
+        base += "_3d_" + "_".join(str(c) for c in (counts[4:] if strain else counts[4:6]))
     base += "".join(f.suffix for name, f in FEATURES.items() if name in features)
     base += FORM_SUFFIX[resolve_form(method, counts, form)]
     return base if scene is None else f"{base}__{scene.replace('-', '_').replace('.', '_')}"
@@ -239,6 +264,9 @@ def scene_tag(scene) -> str:
         extra += (("section",) + scene.section.key(),)
     if scene.axial_modes or scene.bending_modes:
         extra += (("modes", scene.axial_family, scene.bending_family),)
+    if getattr(scene, "spatial", False):  # the 3-D beam's data (a planar scene keeps its tag)
+        blade = scene.blade.key() if scene.blade is not None else ()
+        extra += (("3d", m.base.acceleration_z if m.base is not None else 0.0) + blade,)
     data = repr(fields + ((extra,) if extra else ()))
     return f"{scene.name[:24]}-{sha256_text(data)[:10]}"
 

@@ -39,6 +39,8 @@ def _counts(method: str, counts, field: str = "counts") -> tuple[int, int, int, 
 
     if method not in STRAIN_COUNT_METHODS and isinstance(counts, (list, tuple)) and len(counts) in (2, 4):
         counts = (counts[0], counts[1], counts[0], counts[1])
+    if method not in STRAIN_COUNT_METHODS and isinstance(counts, (list, tuple)) and len(counts) == 7:
+        counts = (counts[0], counts[1], counts[0], counts[1], counts[4], counts[5], counts[4])
     return counts_from(counts, field).as_tuple()
 
 

@@ -39,14 +39,22 @@ class Dynamics:
     kernel: object = None  # the RuntimeKernel, when built from one
     par: object = None  # its parameter array
     hub_radius: float = 0.0  # r (m): the root moves with v2 = Omega r
+    #: the 3-D beam's flap and twist coordinates after q1, q2 (mu3 + mu4), and its field along the spin axis
+    out_of_plane: int = 0
+    field_z: float = 0.0
 
     def inputs(self, Omega: float):
-        """The kernel inputs at the constant spin rate Omega (:func:`spin_inputs`)."""
-        return spin_inputs(Omega, self.hub_radius)
+        """The kernel inputs at the constant spin rate Omega (:func:`spin_inputs`; a 3-D kernel's eight)."""
+        u = spin_inputs(Omega, self.hub_radius)
+        if self.out_of_plane:
+            import numpy as np
+
+            u = np.concatenate([u, [0.0, -self.field_z if self.field_z else 0.0]])
+        return u
 
     @property
     def n(self) -> int:
-        return self.mu1 + self.mu2
+        return self.mu1 + self.mu2 + self.out_of_plane
 
     def full_state(self, q, qd=None):
         import numpy as np
@@ -87,10 +95,13 @@ def kernel_dynamics(kernel, scene) -> Dynamics:
         return kernel.jac(np.ascontiguousarray(y, dtype=float), u, par, np.empty(n2 * n2)).reshape(n2, n2).copy()
 
     def out(y, u):
-        return kernel.out(np.ascontiguousarray(y, dtype=float), u, par, np.empty(2)).copy()
+        return kernel.out(np.ascontiguousarray(y, dtype=float), u, par, np.empty(kernel.sizes.outputs)).copy()
 
+    extra = int(counts[4]) + int(counts[5]) if len(counts) == 7 else 0
+    base = scene.motion.base
     return Dynamics(counts[0], counts[1], rhs, jac, out, f"kernel ({kernel.backend})", kernel, par,
-                    hub_radius=scene.hub_radius)
+                    hub_radius=scene.hub_radius, out_of_plane=extra,
+                    field_z=base.acceleration_z if base is not None else 0.0)
 
 
 def hand_dynamics(scene, method: str, counts) -> Dynamics:

@@ -16,7 +16,7 @@ import sympy as sp
 from sympy.core.parameters import distribute
 
 from ..version import __version__
-from ..contract import (FUNCTIONS, NO_FEATURES, Features, as_features, check_fits, kernel_name, resolve_form,
+from ..contract import (FUNCTIONS, output_names, NO_FEATURES, Features, as_features, check_fits, kernel_name, resolve_form,
                         scene_features, scene_tag)
 from ..symbolic import integrals as ig
 from ..symbolic.derive import DerivedSystem, derive
@@ -103,7 +103,7 @@ def build_kernel(system: DerivedSystem, scene=None, form: str = "unrolled") -> K
 
         program = build_tables(system)
         params = program.parameters
-        used = set(params) | {s for s in INPUTS if _table_uses(program, s)}
+        used = set(params) | {s for s in system.inputs if _table_uses(program, s)}
         structure, ops = program.jac_structure, program.ops
     elif form == "quadrature":
         from .emit_quadrature import layout
@@ -136,7 +136,7 @@ def build_kernel(system: DerivedSystem, scene=None, form: str = "unrolled") -> K
         "n": system.n,
         "states": 2 * system.n,
         "scene": scene_name,
-        "inputs": [s.name for s in INPUTS if s in used],
+        "inputs": [s.name for s in system.inputs if s in used],
         "parameters": [[s.name, _spec(s, system)] for s in params],
         **({"blocks": blocks} if blocks else {}),
         **({"features": sorted(system.features)} if system.features else {}),
@@ -242,7 +242,7 @@ def render_c(kernel: Kernel, ysyms) -> str:
         header=_header(kernel), prefix=c_prefix(kernel), functions=functions,
         workspace_size=max(1, len(kernel.program.assignments)),
         stages=_function(kernel, "rhs", printer, C_CHUNK, workspace_printer, _vector_literal),
-        fixed_states=kernel.meta["states"],
+        fixed_states=kernel.meta["states"], outputs=len(output_names(kernel.meta)),
     )
 
 
@@ -275,7 +275,8 @@ def _lambdified(name: str, args: list[sp.Symbol], exprs: list[sp.Expr]) -> tuple
 def numpy_functions(kernel: Kernel, ysyms, names=None, docs=None) -> tuple[list[dict], set[str]]:
     """Per block of the kernel's program (or of ``names``): the ``sympy.lambdify`` source of its non-zero outputs,
     with what the template's wrapper needs (size, non-zero index, the call)."""
-    args = [*ysyms, *INPUTS, *(sp.Symbol(name, real=True) for name, _ in kernel.meta["parameters"])]
+    inputs = INPUTS if len(kernel.meta["counts"]) == 7 else INPUTS[:6]
+    args = [*ysyms, *inputs, *(sp.Symbol(name, real=True) for name, _ in kernel.meta["parameters"])]
     call = "*y.tolist(), *u.tolist()" + (", *par.tolist()" if kernel.meta["parameters"] else "")
     functions, imports = [], set()
     for name in names or kernel.program.blocks:
@@ -362,7 +363,7 @@ def generate_system(system: DerivedSystem, scene=None, form: str = "auto",
                           features=system.features)
     if scene is not None:  # refused before the work: specialised to a scene whose terms the system lacks
         check_fits({"kernel": kernel_name(system.method, system.counts, None, form, system.features),
-                    "features": sorted(system.features)}, scene)
+                    "features": sorted(system.features), "counts": list(system.counts)}, scene)
     kernel = build_kernel(system, scene, form)
     if form == "tables":
         from . import emit_tables

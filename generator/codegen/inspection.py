@@ -10,7 +10,6 @@ from dataclasses import dataclass
 from ..contract import resolve_form, scene_features
 from ..symbolic.derive import DerivedSystem, derive
 from ..symbolic.pointwise import PointwiseModel, pointwise_model
-from ..symbolic.symbols import INPUTS
 from .emit import build_kernel
 
 
@@ -66,7 +65,7 @@ def scene_trace(scene, system: DerivedSystem, meta: dict, specialised: bool) -> 
         zeros = tuple(k for k, v in values.items() if v == 0.0)
     kept = tuple(meta["inputs"])
     return SceneTrace(scene.name, specialised, scene_features_in_force(scene, system.features), kept,
-                      tuple(s.name for s in INPUTS if s.name not in kept), numbers, zeros, len(meta["parameters"]))
+                      tuple(s.name for s in system.inputs if s.name not in kept), numbers, zeros, len(meta["parameters"]))
 
 
 def scene_features_in_force(scene, features=frozenset()) -> tuple[tuple[str, str], ...]:

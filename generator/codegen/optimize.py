@@ -113,9 +113,10 @@ def first_order_program(system: DerivedSystem, jacobian: bool = True) -> Program
                 jac[n + i][col] = sp.Add(*terms)
         blocks["jac"] = [e for row in jac for e in row]
         structure = [(r, c) for r in range(2 * n) for c in range(2 * n) if jac[r][c] != 0]
-    blocks["out"] = [system.outputs["u1"], system.outputs["u2"]]
-    h = system.T2 - system.T0 + system.V
-    blocks["energy"] = [system.T, system.V, h]
+    blocks["out"] = system.output_exprs()
+    V = system.V + system.field_V
+    h = system.T2 - system.T0 + V
+    blocks["energy"] = [system.T, V, h]
     defs = [(s, d.to_expr(group_by=inputs)) for s, d in poly_defs] + (grad_defs if jacobian else [])
     return Program(*_cse(defs, blocks), jac_structure=structure)
 

@@ -22,9 +22,9 @@ import sympy as sp
 
 from ..symbolic import integrals as ig
 from ..symbolic.derive import DerivedSystem
-from ..model.modal import ModalEvaluator, stable_inverse
+from ..model.modal import INVERSES, ModalEvaluator, stable_inverse
 from ..symbolic.spoly import register
-from ..symbolic.symbols import INPUTS, omega_dot, v1, v1_dot, v2, v2_dot
+from ..symbolic.symbols import omega_dot, v1, v1_dot, v2, v2_dot, v3, v3_dot
 
 EPS_FACTOR = 64
 
@@ -93,18 +93,17 @@ class _Values:
             self.values[s.name] = v
 
     def _inverses(self, system: DerivedSystem) -> None:
-        for name, field in (("GS", "psi1"), ("GB", "psi2")):
+        for name, (field, weight, label) in INVERSES.items():
             entries = {s: idx for s, idx in system.derived.items() if idx[0] == name}
             if not entries:
                 continue
             size = max(i for _, i, _ in entries.values())
-            weight = "EA" if field == "psi1" else "EI"
             K = np.zeros((size, size))
             for i in range(size):
                 for j in range(size):
                     key = ig.canonical_key(weight, 0, [(field, 0, i + 1), (field, 0, j + 1)])
                     K[i, j] = self._integral(ig.coefficient(key))
-            inv = _block_inverse(K, "K^S (Eq. 40)" if name == "GS" else "K^B (Eq. 41)")
+            inv = _block_inverse(K, label)
             for s, (_, i, j) in entries.items():
                 self.values[s.name] = float(inv[i - 1, j - 1])
 
@@ -119,9 +118,9 @@ def specialize(system: DerivedSystem, scene) -> tuple[DerivedSystem, list[str]]:
     vals = _Values(system, scene)
     values = dict(vals.values)
     nonzero = scene.motion.nonzero_inputs
-    absent = [s for s in (omega_dot, v1, v2, v1_dot, v2_dot) if s.name not in nonzero]
+    absent = [s for s in (omega_dot, v1, v2, v1_dot, v2_dot, v3, v3_dot) if s.name not in nonzero]
     values.update({register(s): 0.0 for s in absent})
-    keep_inputs = [register(s) for s in INPUTS if s not in absent]
+    keep_inputs = [register(s) for s in system.inputs if s not in absent]
     f_poly = [f.bind(values) for f in system.f_poly]
     aux_poly = [(s, a.bind(values)) for s, a in system.aux_poly]
     sym_values = {sp.Symbol(k, real=True): sp.Float(repr(float(v)), 17) if v else sp.S.Zero for k, v in values.items()}
@@ -135,6 +134,7 @@ def specialize(system: DerivedSystem, scene) -> tuple[DerivedSystem, list[str]]:
         aux=[(s, a.to_expr(group_by=keep_inputs)) for s, a in aux_poly],
         T=system.T.xreplace(sym_values),
         V=system.V.xreplace(sym_values),
+        field_V=system.field_V.xreplace(sym_values),
         T2=system.T2.xreplace(sym_values),
         T0=system.T0.xreplace(sym_values),
         outputs={k: e.xreplace(sym_values) for k, e in system.outputs.items()},

@@ -27,7 +27,7 @@ import sympy as sp
 from ..symbolic.derive import DerivedSystem
 from .optimize import minv_symbols
 from ..symbolic.spoly import SPoly, register
-from ..symbolic.symbols import INPUTS
+from ..contract import OUTPUTS_3D, OUTPUTS_PLANAR
 
 
 @dataclass
@@ -117,7 +117,7 @@ def build_tables(system: DerivedSystem) -> TablesProgram:
     ny = 2 * n
     general = system.minv_values is None
     y_names = [register(s) for s in system.coords.y]
-    u_names = [register(s) for s in INPUTS]
+    u_names = [register(s) for s in system.inputs]
     layout = y_names + u_names + ["1"]
     one = len(layout) - 1
     aux_defs = [(register(s), p) for s, p in system.aux_poly]
@@ -174,8 +174,8 @@ def build_tables(system: DerivedSystem) -> TablesProgram:
     dyn = table(dyn_defs, [slot_of[name] for name, _ in dyn_defs])
 
     # Outputs and energies, in their own workspace slots after the dynamics.
-    out_defs = [("u1", spoly_from_expr(system.outputs["u1"])), ("u2", spoly_from_expr(system.outputs["u2"]))]
-    T, V = spoly_from_expr(system.T), spoly_from_expr(system.V)
+    out_defs = [(k, spoly_from_expr(system.outputs[k])) for k in (OUTPUTS_3D if system.spatial else OUTPUTS_PLANAR)]
+    T, V = spoly_from_expr(system.T), spoly_from_expr(system.V + system.field_V)
     h = spoly_from_expr(system.T2) - spoly_from_expr(system.T0) + V
     energy_defs = [("T", T), ("V", V), ("h", h)]
     extra_slots = {}

@@ -12,6 +12,7 @@ gives int_0^L (L^(p+1) - x^(p+1))/(p+1) phi2j,x phi2k,x dx, a plain integral aga
 from __future__ import annotations
 
 import math
+import re
 import warnings
 from functools import lru_cache
 from itertools import pairwise
@@ -19,10 +20,11 @@ from itertools import pairwise
 import numpy as np
 
 from ..errors import BeamgenWarning, InputError
+from .blade import WEIGHTS as BLADE_WEIGHTS
 from .modes import ModeFamily, family
 
 #: The order of the fields in a canonical integral key (symbolic/integrals.py makes the keys).
-FIELD_ORDER = {"phi1": 0, "phi2": 1, "psi1": 2, "psi2": 3, "H2": 4}
+FIELD_ORDER = {"phi1": 0, "phi2": 1, "psi1": 2, "psi2": 3, "H2": 4, "phi3": 5, "phi4": 6, "psi3": 7, "H3": 8}
 
 
 def factor_sort_key(factor: tuple) -> tuple:
@@ -43,18 +45,65 @@ def field_family_name(scene, field: str) -> str:
         "phi2": scene.bending_family,
         "psi1": scene.strain_basis1,
         "psi2": scene.strain_basis2,
+        "phi3": scene.bending_family,  # the 3-D beam: flap as lag,
+        "psi3": scene.strain_basis2,
+        "phi4": scene.twist_family,  # twist as a rod
     }[field]
 
 
+_TRIG = re.compile(r"(.+?)(?:cb(\d+))?(?:sb(\d+))?")
+
+
+def split_weight(weight: str) -> tuple[str, int, int]:
+    """(base weight, a, b) of a weight times cos(beta)^a sin(beta)^b (generator/symbolic/blade.py writes them)."""
+    m = _TRIG.fullmatch(weight)
+    return m.group(1), int(m.group(2) or 0), int(m.group(3) or 0)
+
+
+def precone_factor(scene, cos_power: int, sin_power: int) -> float:
+    if not cos_power and not sin_power:
+        return 1.0
+    beta = math.radians(scene.blade.precone if scene.blade is not None else 0.0)
+    return math.cos(beta) ** cos_power * math.sin(beta) ** sin_power
+
+
 def weight_value(scene, weight: str) -> float:
-    """The uniform beam's value of a weight: rho, EA, EI, or J (the distributed rotary inertia: none)."""
+    """The uniform beam's value of a weight: rho, EA, EI, or J (the distributed rotary inertia: none), or one of
+    the 3-D beam's (generator/model/blade.py) at mid-span where it is uniform."""
     b = scene.beam
+    if weight in BLADE_WEIGHTS:
+        EI = np.array([b.E * b.I])
+        if scene.blade is None:
+            return {"EI22": b.E * b.I, "EI33": b.E * b.I}.get(weight, 0.0)
+        return float(scene.blade.weight(weight, np.array([0.5]), EI)[0])
     return {"rho": b.rho, "EA": b.E * b.A, "EI": b.E * b.I, "J": 0.0}[weight]
+
+
+class BladeProfile:
+    """A 3-D weight along the beam (callable on xi = x/L), where it varies or the section sets EI."""
+
+    def __init__(self, scene, weight: str):
+        self.scene, self.weight = scene, weight
+        L = scene.beam.L
+        self.EI = scene.section.profile("EI", L) if scene.section is not None else None
+
+    def __call__(self, xi):
+        xi = np.asarray(xi, dtype=np.float64)
+        b = self.scene.beam
+        EI = self.EI(xi) if self.EI is not None else np.full(xi.shape, b.E * b.I)
+        if self.scene.blade is None:
+            return {"EI22": EI, "EI33": EI}.get(self.weight, np.zeros_like(xi))
+        return self.scene.blade.weight(self.weight, xi, EI)
 
 
 def weight_profile(scene, weight: str):
     """The section's profile of a weight (generator/model/section.py: a Piecewise polynomial in x/L), or None
     where the weight is the beam's uniform value."""
+    if weight in BLADE_WEIGHTS:
+        sectioned = scene.section is not None and scene.section.profile("EI", scene.beam.L) is not None
+        if sectioned or (scene.blade is not None and scene.blade.varies()):
+            return BladeProfile(scene, weight)
+        return None
     if scene.section is None or weight not in ("rho", "EA", "EI"):
         return None
     return scene.section.profile(weight, scene.beam.L)
@@ -138,6 +187,8 @@ class ModalEvaluator:
         self._rules: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._profiles: dict[str, object] = {}
         self._section_degree = scene.section.degree(self.L) if scene.section is not None else 0
+        if scene.blade is not None and scene.blade.varies():  # a pre-twist: smooth, not polynomial
+            self._section_degree += 4
 
     def _profile(self, weight: str):
         """weight_profile, built once per weight (a table's pieces are made from its rows)."""
@@ -152,8 +203,9 @@ class ModalEvaluator:
 
     def _wavenumber(self, factor) -> float:
         field, _, index = factor
-        if field == "H2":
-            return self._family("phi2").wavenumber(index[0]) + self._family("phi2").wavenumber(index[1])
+        if field in ("H2", "H3"):
+            slope = self._family("phi2" if field == "H2" else "phi3")
+            return slope.wavenumber(index[0]) + slope.wavenumber(index[1])
         return self._family(field).wavenumber(index)
 
     def _panels(self, factors) -> int:
@@ -185,15 +237,18 @@ class ModalEvaluator:
         """(value, rounding bound): the bound is 64 eps * sum |w f|, the size of the quadrature sum's own
         rounding error. A computed value inside it is indistinguishable from zero."""
         weight, xpow, factors = key
-        scale = weight_value(self.scene, weight)
+        weight, cos_power, sin_power = split_weight(weight)
+        trig = precone_factor(self.scene, cos_power, sin_power)
+        scale = weight_value(self.scene, weight) * trig
         profile = self._profile(weight)
         factors = [tuple(f) for f in factors]
-        h_factors = [f for f in factors if f[0] == "H2"]
+        h_factors = [f for f in factors if f[0] in ("H2", "H3")]
         if h_factors:
             if len(factors) != 1:
                 raise ValueError(f"HDV integral with more than H_jk: {key}")
             j, k = h_factors[0][2]
-            factors = [("phi2", 1, j), ("phi2", 1, k)]
+            slope = "phi2" if h_factors[0][0] == "H2" else "phi3"
+            factors = [(slope, 1, j), (slope, 1, k)]
             panels = self._panels(factors)
             nodes, w = self._rule(panels)
             p1 = xpow + 1
@@ -201,7 +256,7 @@ class ModalEvaluator:
                 kernel = (self.L**p1 - nodes**p1) / p1
             else:  # int_x^L rho(s) s^p ds, exactly from the section's pieces
                 kernel = self.L**p1 * profile.moment_tail(xpow, nodes / self.L)
-                scale, profile = 1.0, None
+                scale, profile = trig, None
         else:
             panels = self._panels(factors)
             nodes, w = self._rule(panels)
@@ -209,16 +264,17 @@ class ModalEvaluator:
         integrand = w * kernel
         if profile is not None:  # a section: the weight's value at each node
             integrand = integrand * profile(nodes / self.L)
-            scale = 1.0
+            scale = trig
         for field, deriv, index in factors:
             integrand = integrand * self._values(panels, field, deriv, tuple(index) if isinstance(index, list) else index)
         value, bound = scale * float(np.sum(integrand)), scale * 64 * np.finfo(float).eps * float(np.sum(np.abs(integrand)))
         point = point_weight(self.scene, weight)
         if point is not None:  # a tip body: amount * delta(x - x_t) in the weight
             amount, xt = point
+            amount *= trig
             if h_factors:
                 j, k = h_factors[0][2]
-                term = xt**xpow * self.point("H2", 0, (j, k), xt)
+                term = xt**xpow * self.point(h_factors[0][0], 0, (j, k), xt)
             else:
                 term = xt**xpow
                 for field, deriv, index in factors:
@@ -229,9 +285,9 @@ class ModalEvaluator:
 
     def point(self, field: str, deriv: int, index, x0: float) -> float:
         """A shape function (or H_jk) at x0."""
-        if field == "H2":
+        if field in ("H2", "H3"):
             j, k = index
-            fam = self._family("phi2")
+            fam = self._family("phi2" if field == "H2" else "phi3")
             panels = self._panels([("phi2", 1, j), ("phi2", 1, k)])
             nodes, w = composite_rule(0.0, x0, panels)
             return float(np.sum(w * fam(j, nodes, 1) * fam(k, nodes, 1)))
@@ -267,9 +323,19 @@ def quadrature_error(keys, scene) -> float:
 CONDITION_WARNING = 1e10
 
 
-def gram_key(field: str, i: int, j: int) -> tuple:
-    """The integral key of the Gram matrix entry K^S_ij (psi1, Eq. 40) or K^B_ij (psi2, Eq. 41)."""
-    weight = "EA" if field == "psi1" else "EI"
+#: The inverse Gram matrices of the strain bases by name: (basis field, Galerkin weight, label). GS, GB are the
+#: paper's (Eqs. 40-41); the 3-D beam's lag and flap curvature bases GL, GF are weighted by the bending
+#: stiffnesses EI22, EI33 (generator/symbolic/blade.py).
+INVERSES: dict[str, tuple[str, str, str]] = {
+    "GS": ("psi1", "EA", "K^S (Eq. 40)"), "GB": ("psi2", "EI", "K^B (Eq. 41)"),
+    "GL": ("psi2", "EI22", "K^B of the lag curvature"), "GF": ("psi3", "EI33", "K^B of the flap curvature"),
+}
+
+
+def gram_key(field: str, i: int, j: int, weight: str | None = None) -> tuple:
+    """The integral key of the Gram matrix entry K^S_ij (psi1, Eq. 40) or K^B_ij (psi2, Eq. 41), or of another
+    ``weight``."""
+    weight = weight or ("EA" if field == "psi1" else "EI")
     return (weight, 0, ((field, 0, i), (field, 0, j)))
 
 

@@ -24,15 +24,15 @@ from functools import cached_property
 
 import numpy as np
 
-from ..checks import choice, finite, non_negative, number, pair, show
+from ..checks import choice, field_vector, finite, non_negative, number, pair, show
 from ..errors import InputError
 
 PROFILES: tuple[str, ...] = ("spin-up", "constant", "spin-down", "harmonic", "table")
 """Known motion profiles."""
 
-N_INPUTS = 6
+N_INPUTS = 8
 #: The program format (beamgen_motion.h: BEAMGEN_MOTION_FORMAT) and its limits per segment.
-FORMAT = 2
+FORMAT = 3
 MAX_POLY, MAX_TRIG = 8, 4
 
 
@@ -89,10 +89,11 @@ def _channel(segments: tuple[Segment, ...]) -> tuple[list, list]:
 
 
 def compile_program(theta: tuple[Segment, ...], X: tuple[Segment, ...] = (), Y: tuple[Segment, ...] = (),
-                    field: tuple[float, float] = (0.0, 0.0), hub_radius: float = 0.0) -> np.ndarray:
+                    field: tuple[float, ...] = (0.0, 0.0), hub_radius: float = 0.0) -> np.ndarray:
     """The motion program of the channels (X and Y may be empty: the root does not translate). ``hub_radius`` r
     puts the root at r a1 from the spin axis: it adds omega3 r to v2 (the root's velocity omega3 x r a1)."""
-    out = [float(FORMAT), 0.0, float(field[0]), float(field[1]), 0.0, 0.0, 0.0, float(hub_radius)]
+    gz = float(field[2]) if len(field) > 2 else 0.0
+    out = [float(FORMAT), 0.0, float(field[0]), float(field[1]), 0.0, 0.0, 0.0, float(hub_radius), gz]
     for slot, segments in ((4, theta), (5, X), (6, Y)):
         if not segments:
             continue
@@ -115,6 +116,7 @@ class ProgramEvaluator:
         mp = [float(v) for v in program]
         self.field = (mp[2], mp[3])
         self.hub = mp[7]
+        self.gz = mp[8]
         self.channels = [self._read(mp, int(mp[k])) if mp[k] else None for k in (4, 5, 6)]
         self.base = (self.channels[1] is not None or self.channels[2] is not None or self.field != (0.0, 0.0)
                      or self.hub != 0.0)
@@ -201,13 +203,14 @@ class ProgramEvaluator:
         """u (and du/dt with ``rates``) at t, as beamgen_motion_at."""
         nd = 3 if rates else 2
         base = self.base
+        a3 = -self.gz if self.gz else 0.0  # v3_dot: the field along a3 as the opposite acceleration of the root (v3 = 0)
         if not base and not rates:
             w, wd = self.spin(t)
-            return [w, wd, 0.0, 0.0, 0.0, 0.0]
+            return [w, wd, 0.0, 0.0, 0.0, 0.0, 0.0, a3]
         th = self._eval(self._segment(0, t), t, base, nd)
         if not base:
-            u = [th[1], th[2], 0.0, 0.0, 0.0, 0.0]
-            return u, [th[2], th[3], 0.0, 0.0, 0.0, 0.0]
+            u = [th[1], th[2], 0.0, 0.0, 0.0, 0.0, 0.0, a3]
+            return u, [th[2], th[3], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
         chx, chy = self.channels[1], self.channels[2]
         gx, gy = self.field
         X = self.channel(1, t, False, nd) if chx is not None else (0.0, 0.0, 0.0, 0.0)
@@ -216,13 +219,13 @@ class ProgramEvaluator:
         v1, v2 = c * X[1] + s * Y[1], c * Y[1] - s * X[1]
         ax, ay = X[2] - gx, Y[2] - gy
         a1, a2 = c * ax + s * ay, c * ay - s * ax
-        u = [th[1], th[2], v1, v2 + r * w, a1 + w * v2, (a2 - w * v1) + r * wd]
+        u = [th[1], th[2], v1, v2 + r * w, a1 + w * v2, (a2 - w * v1) + r * wd, 0.0, a3]
         if not rates:
             return u
         j1, j2 = c * X[3] + s * Y[3], c * Y[3] - s * X[3]
         v1d, v2d = (c * X[2] + s * Y[2]) + w * v2, (c * Y[2] - s * X[2]) - w * v1  # no field in v's rates
         ud = [th[2], th[3], v1d, v2d + r * wd, (j1 + w * a2) + wd * v2 + w * v2d,
-              ((j2 - w * a1) - wd * v1 - w * v1d) + r * th[3]]
+              ((j2 - w * a1) - wd * v1 - w * v1d) + r * th[3], 0.0, 0.0]
         return u, ud
 
 
@@ -309,7 +312,7 @@ class Base:
     None (the root stays at the spin axis), ``"harmonic"`` (X, Y = amplitude sin(2 pi frequency t)) or ``"table"``
     (``table`` rows t, X, Y; :func:`clamped_spline`). ``file`` is where the table came from, for messages."""
 
-    acceleration: tuple[float, float] = (0.0, 0.0)
+    acceleration: tuple[float, ...] = (0.0, 0.0)
     profile: str | None = None
     amplitude: tuple[float, float] = (0.0, 0.0)
     frequency: float = 0.0
@@ -317,7 +320,7 @@ class Base:
     file: str = ""
 
     def __post_init__(self) -> None:  # the pairs are stored as validated tuples of floats (a scene file has lists)
-        object.__setattr__(self, "acceleration", pair("base.acceleration", self.acceleration))
+        object.__setattr__(self, "acceleration", field_vector("base.acceleration", self.acceleration))
         object.__setattr__(self, "amplitude", pair("base.amplitude", self.amplitude))
         if self.profile is None:
             return
@@ -330,6 +333,11 @@ class Base:
             numbers = f"file {self.file}"
         for channel in self.channels():
             _check_finite("base", self.profile, channel, numbers)
+
+    @property
+    def acceleration_z(self) -> float:
+        """The field's component along the spin axis a3 (m/s^2): a 3-D scene's third component, else 0."""
+        return float(self.acceleration[2]) if len(self.acceleration) > 2 else 0.0
 
     @property
     def translates(self) -> bool:
@@ -407,8 +415,10 @@ class Motion:
         used = {"omega3"} | ({"omega3_dot"} if self.uses_omega_dot else set())
         if self.hub_radius:
             used |= {"v2"} | ({"v2_dot"} if self.uses_omega_dot else set())
-        if self.base is not None and self.base.acceleration != (0.0, 0.0):
+        if self.base is not None and tuple(self.base.acceleration[:2]) != (0.0, 0.0):
             used |= {"v1_dot", "v2_dot"}
+        if self.base is not None and self.base.acceleration_z:
+            used |= {"v3_dot"}
         if self.base is not None and self.base.translates:
             used |= {"v1", "v2", "v1_dot", "v2_dot"}
         return frozenset(used)
@@ -460,7 +470,8 @@ class Motion:
         return ProgramEvaluator(self.program())
 
     def inputs(self, t: float) -> np.ndarray:
-        """Inputs ``[omega3, omega3_dot, v1, v2, v1_dot, v2_dot]`` at time ``t`` (float64, length 6), evaluated
+        """Inputs ``[omega3, omega3_dot, v1, v2, v1_dot, v2_dot, v3, v3_dot]`` at time ``t`` (float64, length 8:
+        a planar kernel takes the first six), evaluated
         from the motion program with the operations of the compiled loops (scalar arithmetic: scipy's
         integrators call this once per right-hand side)."""
         ev = self._evaluator
@@ -468,6 +479,7 @@ class Motion:
             return np.array(ev.inputs(float(t)))
         out = np.zeros(N_INPUTS)
         out[0], out[1] = ev.spin(float(t))
+        out[7] = -ev.gz if ev.gz else 0.0
         return out
 
     def inputs_many(self, t: np.ndarray) -> np.ndarray:

@@ -27,7 +27,8 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..checks import (MAX_MAGNITUDE, MAX_T_END, MAX_TABLE_ROWS, MIN_TABLE_STEP, choice, counts as check_counts,
+from .blade import SECTION_KEYS as BLADE_KEYS, Blade, blade_from
+from ..checks import (NAMED_COUNTS, named_counts, spatial_counts as check_spatial_counts, MAX_MAGNITUDE, MAX_T_END, MAX_TABLE_ROWS, MIN_TABLE_STEP, choice, counts as check_counts,
                       finite, non_negative, printable, positive, read_text, read_toml, show, type_name)
 from ..errors import InputError
 from .modes import (
@@ -46,7 +47,7 @@ NAME_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}")
 
 SCHEMA: dict[str, tuple[str, ...] | None] = {
     "name": None,
-    "beam": ("rho", "E", "A", "I", "L", "hub_radius"),
+    "beam": ("rho", "E", "A", "I", "L", "hub_radius", "precone", "pitch"),
     "supports": ("kind",),
     "motion": ("profile", "Omega_s", "T_s", "Omega_0", "amplitude", "frequency", "file"),
     "base": ("acceleration", "profile", "amplitude", "frequency", "file"),
@@ -54,7 +55,7 @@ SCHEMA: dict[str, tuple[str, ...] | None] = {
     "output": ("x",),
     "run": ("t_end",),
     "tip": ("mass", "inertia", "x"),
-    "section": ("rho", "EA", "EI", "file"),
+    "section": ("rho", "EA", "EI", "file") + tuple(BLADE_KEYS),
 }
 """Top-level keys of a scene file; a tuple lists the keys of a table, None marks a plain value."""
 
@@ -105,28 +106,49 @@ class Tip:
             finite("tip.x", self.x)
 
 
+#: Twist modes of a 3-D scene that sets GJ and gives planar counts
+DEFAULT_TWIST_MODES = 3
+
+
 @dataclass(frozen=True)
 class Counts:
-    """Mode counts: mu1 axial, mu2 bending (Eqs. 11-12); nu1 axial strain, nu2 curvature (Eqs. 13-14)."""
+    """Mode counts: mu1 axial, mu2 bending (Eqs. 11-12); nu1 axial strain, nu2 curvature (Eqs. 13-14). A 3-D
+    beam's (``spatial``) add mu3 flap, mu4 twist and nu3 flap curvature."""
 
     mu1: int
     mu2: int
     nu1: int
     nu2: int
+    mu3: int = 0
+    mu4: int = 0
+    nu3: int = 0
+    spatial: bool = False
 
     def __post_init__(self) -> None:
-        check_counts("modes.counts", list(self.as_tuple()))
+        check_counts("modes.counts", list(self.as_tuple()[:4]))
+        if self.spatial:
+            check_spatial_counts("modes.counts", (self.mu3, self.mu4, self.nu3))
 
-    def as_tuple(self) -> tuple[int, int, int, int]:
-        return (self.mu1, self.mu2, self.nu1, self.nu2)
+    def as_tuple(self) -> tuple[int, ...]:
+        planar = (self.mu1, self.mu2, self.nu1, self.nu2)
+        return planar + (self.mu3, self.mu4, self.nu3) if self.spatial else planar
 
     @property
     def n(self) -> int:
-        """Number of generalised coordinates q = (q1, q2)."""
-        return self.mu1 + self.mu2
+        """Number of generalised coordinates q = (q1, q2[, q3, q4])."""
+        return self.mu1 + self.mu2 + self.mu3 + self.mu4
 
     def __str__(self) -> str:
+        if self.spatial:
+            return ",".join(f"{k}={v}" for k, v in zip(NAMED_COUNTS, self.as_tuple(), strict=True))
         return ",".join(str(c) for c in self.as_tuple())
+
+    def spatial_counts(self, twist: int = 0) -> Counts:
+        """These counts for a 3-D scene: as they are if they are a 3-D beam's, else flap = lag and its
+        curvature basis as the lag's, ``twist`` twist modes (the positional form keeps its planar meaning)."""
+        if self.spatial:
+            return self
+        return Counts(self.mu1, self.mu2, self.nu1, self.nu2, self.mu2, twist, self.nu2, True)
 
 
 def default_output_x(supports: str, L: float) -> float:
@@ -154,9 +176,16 @@ class Scene:
     bending_modes: str | None = None
     #: rho(x), EA(x), EI(x) where the scene sets them (``[section]``); the beam's values are the defaults
     section: Section | None = None
+    #: the 3-D beam's precone, pitch and out-of-plane section (generator/model/blade.py); None: planar data
+    blade: Blade | None = None
 
     def __post_init__(self) -> None:
         _check_name(self.name)
+        if self.blade is not None and not isinstance(self.blade, Blade):
+            raise InputError(f"blade must be a Blade, got {type_name(self.blade)}")
+        if self.spatial and isinstance(self.counts, Counts) and not self.counts.spatial:
+            twist = DEFAULT_TWIST_MODES if self.blade is not None and self.blade.GJ is not None else 0
+            object.__setattr__(self, "counts", self.counts.spatial_counts(twist))
         for field, cls in (("beam", Beam), ("motion", Motion), ("counts", Counts)):
             if not isinstance(getattr(self, field), cls):
                 raise InputError(f"{field} must be a {cls.__name__}, got {type_name(getattr(self, field))}")
@@ -217,6 +246,19 @@ class Scene:
     def hub_radius(self) -> float:
         """r (m): the root's distance from the spin axis, along the undeformed beam (``[beam] hub_radius``)."""
         return float(self.motion.hub_radius)
+
+    @property
+    def spatial(self) -> bool:
+        """A 3-D scene: it sets an out-of-plane key (``[beam] precone, pitch``, the out-of-plane ``[section]``
+        keys, a field along the spin axis) or asks for flap or twist modes."""
+        base = self.motion.base
+        return (self.blade is not None or bool(base is not None and base.acceleration_z)
+                or (isinstance(self.counts, Counts) and self.counts.spatial))
+
+    @property
+    def twist_family(self) -> str:
+        """The twist modes' family: a rod fixed at a clamped root (free at a free end, fixed at a support)."""
+        return "fixed-free-rod" if self.supports == "cantilever" else "fixed-fixed-rod"
 
     @property
     def bending_family(self) -> str:
@@ -298,18 +340,37 @@ def _count_item(text: str) -> int | float | str:
 
 
 def parse_counts(text: str, field: str = "--modes") -> Counts:
-    """``"MU1,MU2,NU1,NU2"`` (a command-line option) as validated Counts."""
+    """``"MU1,MU2,NU1,NU2"`` (a command-line option) as validated Counts, or the named form of the 3-D beam,
+    ``"axial=5,lag=5,flap=5,twist=3"`` (checks.NAMED_COUNTS)."""
+    if isinstance(text, str) and "=" in text:
+        named = {}
+        for part in text.split(","):
+            name, sep, value = part.partition("=")
+            if not sep:
+                raise InputError(f"{field}: give every count as NAME=N in the named form, got {show(part, 40)}")
+            named[name.strip()] = _count_item(value)
+        return named_counts_of(named, field)
     items = [_count_item(p) for p in text.split(",")] if isinstance(text, str) else text
     return Counts(*check_counts(field, items))
 
 
+def named_counts_of(values: dict, field: str) -> Counts:
+    """Counts from named counts (checks.named_counts): always a 3-D beam's."""
+    return Counts(*named_counts(field, values), spatial=True)
+
+
 def counts_from(value, field: str = "counts") -> Counts:
-    """Mode counts from a Counts, a sequence of four integers or a ``"MU1,MU2,NU1,NU2"`` string (validated;
-    an InputError names ``field``)."""
+    """Mode counts from a Counts, a sequence of four (or seven: a 3-D beam's) integers, named counts (a dict, or
+    the ``"axial=5,lag=5,flap=5"`` string), or a ``"MU1,MU2,NU1,NU2"`` string (validated; an InputError names
+    ``field``)."""
     if isinstance(value, Counts):
         return value
     if isinstance(value, str):
         return parse_counts(value, field)
+    if isinstance(value, dict):
+        return named_counts_of(value, field)
+    if isinstance(value, (list, tuple)) and len(value) == 7:
+        return named_counts_of(dict(zip(NAMED_COUNTS, value, strict=True)), field)
     return Counts(*check_counts(field, list(value) if isinstance(value, (list, tuple)) else value))
 
 
@@ -445,13 +506,19 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     beam = Beam(**{k: positive(f"beam.{k}", beam_t.get(k, getattr(base.beam, k))) for k in Beam.FIELDS})
     hub_radius = non_negative("beam.hub_radius", beam_t.get("hub_radius", 0.0))
     motion = _motion(motion_t, base, hub_radius, _base(_table(data, "base"), base_dir), base_dir)
-    counts = Counts(*check_counts("modes.counts", modes_t.get("counts", list(base.counts.as_tuple()))))
+    counts_v = modes_t.get("counts", list(base.counts.as_tuple()))
+    named = isinstance(counts_v, dict) or (isinstance(counts_v, str) and "=" in counts_v)
+    counts = (counts_from(counts_v, "modes.counts") if named else Counts(*check_counts("modes.counts", counts_v)))
     output_x = _table(data, "output").get("x", default_output_x(supports, beam.L))
     tip = _tip(_table(data, "tip"))
     section_t = _table(data, "section")
-    section = section_from(section_t, beam.L, lambda: read_table(_file("section", section_t, base_dir),
-                                                                 ("x", "rho", "EA", "EI"), "section.file")
-                           ) if section_t else None
+    planar_section = {k: v for k, v in section_t.items() if k not in BLADE_KEYS}
+    section = section_from(planar_section, beam.L, lambda: read_table(_file("section", section_t, base_dir),
+                                                                      ("x", "rho", "EA", "EI"), "section.file")
+                           ) if planar_section else None
+    blade = blade_from(beam_t, section_t)
+    if blade is not None and tip is not None and tip.inertia:
+        raise InputError("tip.inertia: a 3-D scene takes a tip mass only (the tip body's rotary inertia is planar)")
     axial = modes_t.get("axial")
     bending = modes_t.get("bending")
     if axial is not None:
@@ -473,6 +540,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         axial_modes=axial,
         bending_modes=bending,
         section=section,
+        blade=blade,
     )
 
 

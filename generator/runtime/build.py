@@ -122,7 +122,7 @@ ISA_FLAGS: dict[str, tuple[str, ...]] = {"avx2": ("-DBEAMGEN_AVX2_ONLY",), "base
 #: source defining another (RADAU5_SCIPY_CONTROLLER, ...) before the include is compiled all in one, as written;
 #: flags (-D...) reach the loop objects too.
 LINKABLE_MACROS = frozenset({"BEAMGEN_PREFIX", "BEAMGEN_FIXED_STATES", "BEAMGEN_NO_AVX2", "BEAMGEN_HAVE_RHS_STAGES",
-                             "BEAMGEN_RHS_STAGES_WORK"})
+                             "BEAMGEN_RHS_STAGES_WORK", "BEAMGEN_OUTPUTS"})
 _INTEGRATORS_RE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"beamgen_integrators\.h"', re.MULTILINE)
 _LOOP_MACRO_RE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+((?:BEAMGEN|RADAU5|RODAS5P)_\w+)", re.MULTILINE)
 _STATES_RE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+BEAMGEN_FIXED_STATES[ \t]+(\d+)\b", re.MULTILINE)

@@ -17,7 +17,7 @@ from typing import Callable, Iterator
 import numpy as np
 
 from ..errors import InputError
-from ..contract import ArraySizes
+from ..contract import INPUT_NAMES, ArraySizes
 from ..model.motion import FORMAT as MOTION_FORMAT, MAX_POLY, MAX_TRIG
 from .abi import ADDRESS, address, c_function
 
@@ -78,7 +78,7 @@ def _callback(progress: Callable[[float], object], stop: list):
 
 
 #: BEAMGEN_MOTION_HEADER of beamgen_motion.h: the doubles before a program's channels
-MOTION_HEADER = 8
+MOTION_HEADER = 9
 #: a parameter array for a kernel that has none: the loops read par through a valid pointer
 _NO_PARAMETERS = np.zeros(1)
 _NO_PARAMETERS.flags.writeable = False
@@ -97,7 +97,7 @@ def program_valid(mp: np.ndarray) -> bool:
     """Whether ``mp`` is a well-formed motion program of exactly its size: the checks of
     ``beamgen_motion_valid`` (beamgen_motion.h), one for one, for the entry points that make none."""
     v, n = mp.tolist(), int(mp.size)
-    if n < MOTION_HEADER or v[0] != MOTION_FORMAT or v[1] != n or not all(math.isfinite(v[i]) for i in (2, 3, 7)):
+    if n < MOTION_HEADER or v[0] != MOTION_FORMAT or v[1] != n or not all(math.isfinite(v[i]) for i in (2, 3, 7, 8)):
         return False
     return all(_channel_valid(v, n, v[c]) for c in (4, 5, 6) if c == 4 or v[c] != 0.0)
 
@@ -149,15 +149,16 @@ class NativeRadau:
         self._motion = c_function(lib, f"{prefix}_motion", [ctypes.c_double, ADDRESS, ADDRESS])
 
     def motion(self, t: float, program) -> np.ndarray:
-        """Native inputs u(t) = [omega3, omega3_dot, v1, v2, v1_dot, v2_dot] of a motion program (InputError
+        """Native inputs u(t) = [omega3, omega3_dot, v1, v2, v1_dot, v2_dot, v3, v3_dot] of a motion program (InputError
         for a malformed one: ``<prefix>_motion`` checks nothing, so :func:`program_valid` does it here)."""
         owner = f"{self.prefix}_motion"
         mp = motion_program(program, owner)
         if not program_valid(mp):
             raise InputError(f"motion program: {owner} takes a well-formed motion program (beamgen_motion.h) "
                              f"of mp[1] = {mp.size} doubles; this one is not")
-        u = np.zeros(6)
-        self._motion(float(t), address(mp, "motion program", (None,), owner), address(u, "u", (6,), owner, True))
+        u = np.zeros(len(INPUT_NAMES))
+        self._motion(float(t), address(mp, "motion program", (None,), owner),
+                     address(u, "u", (len(INPUT_NAMES),), owner, True))
         return u
 
     def integrate(self, y0, t_out, rtol, atol, program, par, first_step=0.0, max_step=0.0, max_steps=10**7,

@@ -12,12 +12,20 @@ from typing import Callable
 
 import numpy as np
 
-from ..contract import FUNCTIONS, ArraySizes, array_sizes, build_seconds, check_fits
+from ..contract import FUNCTIONS, INPUT_NAMES, PLANAR_INPUT_COUNT, ArraySizes, array_sizes, build_seconds, check_fits
 from . import build
 from .abi import ADDRESS, address, c_function, check
 
 FUNCTION_NAMES = ("rhs", "jac", "out", "energy")
 
+
+
+def kernel_inputs(motion, count: int):
+    """u(t) of ``motion`` as a kernel of ``count`` inputs takes it: the motion programs give all eight inputs, a
+    planar kernel takes the first six (contract.INPUT_NAMES)."""
+    if count == PLANAR_INPUT_COUNT:
+        return lambda t: motion.inputs(t)[:PLANAR_INPUT_COUNT]
+    return motion.inputs
 
 @dataclass(frozen=True)
 class BoundKernel:
@@ -76,7 +84,7 @@ class RuntimeKernel:
         check_fits(self.meta, scene)
         par = kernel_parameters(self.meta, scene)
         par.flags.writeable = False
-        inputs, n = scene.motion.inputs, self.states
+        inputs, n = kernel_inputs(scene.motion, self.sizes.inputs), self.states
         rhs, jac, out, energy = self.rhs, self.jac, self.out, self.energy
 
         def bound_rhs(t: float, y: np.ndarray) -> np.ndarray:
@@ -100,10 +108,18 @@ def _checked(sizes: ArraySizes, fname: str, f: Callable, c: bool) -> Callable:
     owner = f"{sizes.kernel}.{fname}"
     size = sizes.output(fname)
     ys, us, ps, outs = (sizes.states,), (sizes.inputs,), (sizes.parameters,), (size,)
+    planar = sizes.inputs == PLANAR_INPUT_COUNT
+    motion_shape = (len(INPUT_NAMES),)
+
+    def planar_u(u):
+        # a planar kernel takes the motion's eight inputs as well: it reads the first six (a view, no copy)
+        return u[:PLANAR_INPUT_COUNT] if planar and type(u) is np.ndarray and u.shape == motion_shape else u
+
     if c:
         def call(y, u, par, out=None):
             if out is None:
                 out = np.empty(size)
+            u = planar_u(u)
             f(address(y, "y", ys, owner), address(u, "u", us, owner), address(par, "par", ps, owner),
               address(out, "out", outs, owner, writable=True))
             return out
@@ -111,6 +127,7 @@ def _checked(sizes: ArraySizes, fname: str, f: Callable, c: bool) -> Callable:
         call.raw = f
     else:
         def call(y, u, par, out=None):
+            u = planar_u(u)
             check(y, "y", ys, owner)
             check(u, "u", us, owner)
             check(par, "par", ps, owner)

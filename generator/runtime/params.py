@@ -24,7 +24,7 @@ import numpy as np
 
 from ..contract import array_sizes, general_cannot_run, scene_tag
 from ..errors import InputError
-from ..model.modal import ModalEvaluator, gram_key, stable_inverse
+from ..model.modal import INVERSES, ModalEvaluator, gram_key, stable_inverse
 from ..model.nodes import block_values
 
 
@@ -38,7 +38,8 @@ class Binder:
 
     def __init__(self, scene, counts):
         self.scene = scene
-        self.mu1, self.mu2, self.nu1, self.nu2 = counts
+        self.mu1, self.mu2, self.nu1, self.nu2 = counts[:4]
+        self.nu3 = counts[6] if len(counts) == 7 else 0
         self.modal = ModalEvaluator(scene)
         self._integrals: dict[tuple, float] = {}
         self._inverses: dict[str, np.ndarray] = {}
@@ -51,9 +52,10 @@ class Binder:
 
     def inverse(self, name: str) -> np.ndarray:
         if name not in self._inverses:
-            field, size = ("psi1", self.nu1) if name == "GS" else ("psi2", self.nu2)
-            K = np.array([[self.integral(gram_key(field, i, j)) for j in range(1, size + 1)] for i in range(1, size + 1)])
-            label = "K^S (Eq. 40)" if name == "GS" else "K^B (Eq. 41)"
+            field, weight, label = INVERSES[name]
+            size = {"psi1": self.nu1, "psi2": self.nu2, "psi3": self.nu3}[field]
+            K = np.array([[self.integral(gram_key(field, i, j, weight)) for j in range(1, size + 1)]
+                          for i in range(1, size + 1)])
             self._inverses[name], self.conditions[name] = stable_inverse(K, label)
         return self._inverses[name]
 

@@ -22,9 +22,10 @@ import numpy as np
 from ..checks import MAX_ATOL, MAX_ROWS, MAX_T_END, option_at_most, option_number
 from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS, check_choice
+from ..contract import output_names
 from .abi import ADDRESS, address, c_function
 from .integrators import LOOPS
-from .kernel import RuntimeKernel
+from .kernel import RuntimeKernel, kernel_inputs
 from .params import kernel_parameters
 
 SCIPY_METHODS = {"radau": "Radau", "bdf": "BDF", "lsoda": "LSODA", "rk45": "RK45", "dop853": "DOP853"}
@@ -186,7 +187,7 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
     from scipy.integrate import solve_ivp
 
     rhs, jac = kernel.rhs, kernel.jac
-    inputs = motion.inputs
+    inputs = kernel_inputs(motion, kernel.sizes.inputs)
     ydot = np.empty(n)
     J = np.empty(n * n)
     counts = {"nfev": 0, "njev": 0}
@@ -224,7 +225,12 @@ def sample(kernel: RuntimeKernel, scene, par: np.ndarray, t: np.ndarray, rows: n
            energy: bool = False) -> tuple[list[str], np.ndarray]:
     """The output columns (t, u1, u2 [, T, V, h]) of the state rows (rows x states) at the times ``t``.
     InputError where the rows, times or parameters do not fit the kernel (checked once, for the whole run)."""
-    columns = ["t", "u1", "u2"] + (["T", "V", "h"] if energy else [])
+    names = output_names(kernel.meta)
+    k_out = len(names)
+    if k_out == 4 and int(kernel.meta["counts"][5]) == 0:
+        names = names[:3]  # no twist modes: phi is zero, and not a column
+    columns = ["t", *names] + (["T", "V", "h"] if energy else [])
+    nc = len(names)
     owner = f"{kernel.name} sample"
     y = np.ascontiguousarray(rows, dtype=np.float64)  # the integrators' rows are already; once per run
     t = np.ascontiguousarray(t, dtype=np.float64)
@@ -237,22 +243,22 @@ def sample(kernel: RuntimeKernel, scene, par: np.ndarray, t: np.ndarray, rows: n
         sample_rows = _bound(kernel, "sample", lambda: c_function(kernel.library, f"{kernel.prefix}_sample",
                                                                   [ctypes.c_int, ctypes.c_int] + [ADDRESS] * 6))
         mp = scene.motion.program()  # compiled by model.motion (compile_program), well-formed
-        out = np.empty((len(rows), 2))
+        out = np.empty((len(rows), k_out))
         en = np.empty((len(rows), 3)) if energy else None
         sample_rows(y.shape[1], len(rows), t.ctypes.data, y.ctypes.data, mp.ctypes.data, par.ctypes.data,
                     out.ctypes.data, en.ctypes.data if energy else None)
-        table[:, 0], table[:, 1:3] = t, out
+        table[:, 0], table[:, 1:1 + nc] = t, out[:, :nc]
         if energy:
-            table[:, 3:6] = en
+            table[:, 1 + nc:4 + nc] = en
         return columns, table
-    out2, e3 = np.empty(2), np.empty(3)
-    inputs = scene.motion.inputs
+    out2, e3 = np.empty(k_out), np.empty(3)
+    inputs, n_u = scene.motion.inputs, kernel.sizes.inputs
     for k, (tk, yk) in enumerate(zip(t, y, strict=True)):  # rows of a C-contiguous array: each one contiguous
-        u = inputs(tk)
+        u = inputs(tk)[:n_u]
         table[k, 0] = tk
-        table[k, 1:3] = kernel.out(yk, u, par, out2)
+        table[k, 1:1 + nc] = kernel.out(yk, u, par, out2)[:nc]
         if energy:
-            table[k, 3:6] = kernel.energy(yk, u, par, e3)
+            table[k, 1 + nc:4 + nc] = kernel.energy(yk, u, par, e3)
     return columns, table
 
 

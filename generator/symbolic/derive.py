@@ -28,15 +28,21 @@ from . import integrals as ig
 from .spoly import SPoly, register, symbol
 from ..contract import NO_FEATURES, Features, as_features
 from ..names import METHODS
-from .symbols import INPUT_RATES, INPUTS, Coordinates, coordinates, omega, strain_coordinates, v1, v2
+from ..contract import OUTPUTS_3D, OUTPUTS_PLANAR
+from .symbols import INPUT_RATES, INPUTS, PLANAR_INPUTS, Coordinates, coordinates, omega, strain_coordinates, v1, v2
 
 
-def as_counts(counts) -> tuple[int, int, int, int]:
-    """(mu1, mu2, nu1, nu2) from a tuple or any object with those attributes."""
-    if hasattr(counts, "mu1"):
+def as_counts(counts) -> tuple[int, ...]:
+    """(mu1, mu2, nu1, nu2) from a tuple or any object with those attributes; a 3-D beam's counts add
+    (mu3, mu4, nu3): flap, twist and flap curvature (seven in all)."""
+    if hasattr(counts, "as_tuple"):
+        counts = counts.as_tuple()
+    elif hasattr(counts, "mu1"):
         return (counts.mu1, counts.mu2, counts.nu1, counts.nu2)
-    mu1, mu2, nu1, nu2 = (int(c) for c in counts)
-    return (mu1, mu2, nu1, nu2)
+    values = tuple(int(c) for c in counts)
+    if len(values) not in (4, 7):
+        raise ValueError(f"mode counts: 4 (planar) or 7 (3-D) numbers, got {len(values)}")
+    return values
 
 
 @dataclass
@@ -67,10 +73,27 @@ class DerivedSystem:
     #: The derivation features it holds (contract.FEATURES), e.g. a tip body's rotary inertia in T (the "J"
     #: integrals): every form emitted from it carries them
     features: Features = NO_FEATURES
+    #: The potential of a uniform field along the spin axis (the 3-D beam, generator/symbolic/blade.py): part of
+    #: the energy output's V, not of the equations (they get the field through v3_dot)
+    field_V: sp.Expr = sp.Integer(0)
+
+    @property
+    def spatial(self) -> bool:
+        """A 3-D beam's system (flap, twist; seven counts)."""
+        return len(self.counts) == 7
 
     @property
     def n(self) -> int:
         return len(self.coords.q)
+
+    @property
+    def inputs(self) -> tuple[sp.Symbol, ...]:
+        """The prescribed inputs of its kernel, in order (a planar kernel's six, a 3-D kernel's eight)."""
+        return INPUTS if self.spatial else PLANAR_INPUTS
+
+    def output_exprs(self) -> list[sp.Expr]:
+        """The out function's entries: u1, u2 (and u3, phi for the 3-D beam) at the output point."""
+        return [self.outputs[k] for k in (OUTPUTS_3D if self.spatial else OUTPUTS_PLANAR)]
 
     def substituted_f(self) -> list[sp.Expr]:
         """f with the auxiliary definitions substituted (for checks; not for code emission)."""
@@ -199,17 +222,36 @@ def _mixed_strain_energy(c: Coordinates, nu1: int, nu2: int) -> StrainEnergy:
     half = Fraction(1, 2)
     eps_geometric = _field("phi1", c.q1, 1) + _field("phi2", c.q2, 1) * _field("phi2", c.q2, 1) * half  # Eq. 17
     kappa_geometric = _field("phi2", c.q2, 2)  # Eq. 18
-    psi1_p, psi2_p = _field("psi1", p1), _field("psi2", p2)
-    V_p = ig.integrate_poly(psi1_p * psi1_p * half, "EA") + ig.integrate_poly(psi2_p * psi2_p * half, "EI")  # Eq. 16
+    return mixed_strain_energy(c, [StrainField(p1, "psi1", "EA", eps_geometric, "e1", "GS"),
+                                   StrainField(p2, "psi2", "EI", kappa_geometric, "e2", "GB")])
+
+
+@dataclass(frozen=True)
+class StrainField:
+    """One strain measure of the mixed method: its coordinates p (Eqs. 13-14), basis psi, Galerkin weight, the
+    geometric relation it is projected on (Eqs. 17-18), and the names of its projections e_k and of its inverse
+    Gram matrix's entries."""
+
+    p: tuple
+    psi: str
+    weight: str
+    geometric: SPoly
+    projection: str
+    inverse: str
+
+
+def mixed_strain_energy(c: Coordinates, fields: list[StrainField]) -> StrainEnergy:
+    """V(p) (Eq. 16) of the strain fields, their Galerkin constraints (Eqs. 23-24) and the chain rule (Eqs. 19-20)."""
+    half = Fraction(1, 2)
+    V_p = SPoly.total(ig.integrate_poly(_field(sf.psi, sf.p) * _field(sf.psi, sf.p) * half, sf.weight)
+                      for sf in fields)  # Eq. 16
     q_names = _names(c.q)
     aux: list[tuple[sp.Symbol, SPoly]] = []
     derived: dict[sp.Symbol, tuple] = {}
     Q = [SPoly() for _ in c.q]
     V_terms = []
-    for p, psi, weight, geometric, proj, inv in (
-        (p1, "psi1", "EA", eps_geometric, "e1", "GS"),
-        (p2, "psi2", "EI", kappa_geometric, "e2", "GB"),
-    ):
+    for sf in fields:
+        p, psi, weight, geometric, proj, inv = sf.p, sf.psi, sf.weight, sf.geometric, sf.projection, sf.inverse
         p_names = _names(p)
         lhs, rhs = _galerkin(psi, weight, p, geometric)  # Eqs. 23-24
         # Strain projections e_k: the right side of Eq. 23/24, which is dV/dp_k by Eqs. 21-22 and 25-26.
@@ -247,6 +289,21 @@ def _mixed_strain_energy(c: Coordinates, nu1: int, nu2: int) -> StrainEnergy:
             if groups:
                 raise AssertionError("chain-rule terms free of the strain coordinates remain")
     return StrainEnergy(SPoly.total(V_terms), Q, aux, derived)
+
+
+def _spatial_strain_energy(method: str, c: Coordinates, nu1: int, nu2: int, nu3: int) -> StrainEnergy:
+    """The 3-D beam's strain energy and elastic forces (generator/symbolic/blade.py): the mixed method's strain
+    fields through Eqs. 19-26, the rest straight from V."""
+    from . import blade
+
+    q_names = _names(c.q)
+    if method != "mixed":
+        return _elastic_direct(blade.elastic_energy(method, c), c)
+    mixed = mixed_strain_energy(c, [StrainField(*f) for f in blade.strain_fields(method, c, nu1, nu2, nu3)])
+    direct = blade.direct_strain_energy(method, c, diagonal_bending=False)
+    grad = direct.gradient(q_names)
+    Q = [qi + grad[n] for qi, n in zip(mixed.Q, q_names, strict=True)]
+    return StrainEnergy(mixed.V + direct, Q, mixed.aux, mixed.derived)
 
 
 # ---------------------------------------------------------------------------------------------- Lagrange
@@ -302,12 +359,25 @@ def derive(method: str, counts, kinetic_only: bool = False, features: Features =
     if method == "exact" and not kinetic_only:
         raise ValueError("the exact method's strain energy is not a polynomial: derive it with kinetic_only=True "
                          "and the pointwise functions of generator.symbolic.pointwise (the quadrature form)")
-    mu1, mu2, nu1, nu2 = as_counts(counts)
+    all_counts = as_counts(counts)
+    mu1, mu2, nu1, nu2 = all_counts[:4]
+    spatial = len(all_counts) == 7
     start = time.perf_counter()
-    c = coordinates(mu1, mu2)
     features = as_features(features)
-    T = kinetic_energy(method, c, "tip_inertia" in features)
-    se = StrainEnergy(SPoly(), [SPoly() for _ in c.q], [], {}) if kinetic_only else strain_energy(method, c, nu1, nu2)
+    if spatial:
+        from . import blade
+
+        mu3, mu4, nu3 = all_counts[4:]
+        if "tip_inertia" in features:
+            raise ValueError("the 3-D beam has no tip body rotary inertia term")
+        c = coordinates(mu1, mu2, mu3, mu4)
+        T = blade.kinetic_energy(method, c)
+        se = (StrainEnergy(SPoly(), [SPoly() for _ in c.q], [], {}) if kinetic_only
+              else _spatial_strain_energy(method, c, nu1, nu2, nu3))
+    else:
+        c = coordinates(mu1, mu2)
+        T = kinetic_energy(method, c, "tip_inertia" in features)
+        se = StrainEnergy(SPoly(), [SPoly() for _ in c.q], [], {}) if kinetic_only else strain_energy(method, c, nu1, nu2)
     M, f_poly = _lagrange(T, se.Q, c)
     inputs = _names(INPUTS)
     f = [fi.to_expr(group_by=inputs) for fi in f_poly]
@@ -316,9 +386,16 @@ def derive(method: str, counts, kinetic_only: bool = False, features: Features =
     T0 = parts.get(0, SPoly()).to_expr(group_by=inputs)
     if method not in ("mixed", "exact"):
         nu1, nu2 = 0, 0
+    final_counts = (mu1, mu2, nu1, nu2)
+    outputs = _outputs(method, c)
+    field_V = sp.Integer(0)
+    if spatial:
+        final_counts += (mu3, mu4, nu3 if method in ("mixed", "exact") else 0)
+        outputs = blade.outputs(method, c)
+        field_V = blade.field_potential(method, c).to_expr()
     return DerivedSystem(
         method=method,
-        counts=(mu1, mu2, nu1, nu2),
+        counts=final_counts,
         coords=c,
         M=M,
         f=f,
@@ -327,7 +404,8 @@ def derive(method: str, counts, kinetic_only: bool = False, features: Features =
         V=se.V.to_expr(),
         T2=T2,
         T0=T0,
-        outputs=_outputs(method, c),
+        outputs=outputs,
+        field_V=field_V,
         derived=se.derived,
         f_poly=f_poly,
         aux_poly=se.aux,

@@ -18,7 +18,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from generator.model.motion import Motion, ProgramEvaluator, Segment, compile_program, spin_up_theta
+from generator.model.motion import N_INPUTS, Motion, ProgramEvaluator, Segment, compile_program, spin_up_theta
 from generator.paths import runtime_headers
 
 C_EVAL = r"""
@@ -45,7 +45,7 @@ def c_motion(tmp_path_factory):
     lib.mt_valid.restype = ctypes.c_int
 
     def evaluate(t, program):
-        u, ud = np.zeros(6), np.zeros(6)
+        u, ud = np.zeros(N_INPUTS), np.zeros(N_INPUTS)
         lib.mt_eval(float(t), program.ctypes.data, u.ctypes.data, ud.ctypes.data)
         return u, ud
 
@@ -58,7 +58,7 @@ def everything_program() -> np.ndarray:
     theta = spin_up_theta(4.0, 3.0)[:2] + (Segment(3.0, 3.0, (6.0, 4.0, 0.01), ((0.2, -0.1, 1.7),)),)
     X = (Segment(-math.inf, 0.0, (0.0, 0.3, -0.05, 0.004)), Segment(2.0, 2.0, (0.3, 0.1), ((0.02, 0.0, 5.0),)))
     Y = (Segment(-math.inf, 0.0, (0.0,), ((0.01, 0.0, 2.0 * math.pi * 2.0),)),)
-    return compile_program(theta, X, Y, field=(0.0, -9.81), hub_radius=0.75)
+    return compile_program(theta, X, Y, field=(0.0, -9.81, -3.5), hub_radius=0.75)
 
 
 TIMES = np.concatenate([np.linspace(-1.0, 8.0, 181), [0.0, 2.0, 3.0, 1e-9, 3.0 - 1e-12]])
@@ -114,7 +114,8 @@ def test_root_velocity_and_acceleration_are_the_frame_components():
         R = np.array([[c, -s], [s, c]])  # frame A -> inertial
         P1 = np.array([x[1], y[1]]) + r * w * np.array([-s, c])
         P2 = np.array([x[2], y[2]]) + r * (wd * np.array([-s, c]) - w * w * np.array([c, s]))
-        w_, _, v1, v2, v1d, v2d = ev.inputs(t)
+        w_, _, v1, v2, v1d, v2d, v3, v3d = ev.inputs(t)
+        assert (v3, v3d) == (0.0, 3.5)  # no translation along a3; the field along it as the opposite acceleration
         assert w_ == w
         np.testing.assert_allclose([v1, v2], R.T @ P1, rtol=1e-14, atol=1e-14)
         np.testing.assert_allclose([v1d - w * v2, v2d + w * v1], R.T @ (P2 - [0.0, -9.81]), rtol=1e-13, atol=1e-13)

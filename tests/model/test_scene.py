@@ -250,14 +250,14 @@ def test_spin_up_follows_eq_42() -> None:
     """Eq. 42: omega(0) = 0, omega(T_s/2) = Omega_s/2, omega(T_s) = Omega_s, constant after; omega_dot peaks at
     2 Omega_s/T_s at T_s/2 and vanishes at 0 and from T_s on; translation slots stay zero."""
     m = Motion("spin-up", 6.0, 15.0)
-    np.testing.assert_allclose(m.inputs(0.0), np.zeros(6), atol=1e-15)
-    np.testing.assert_allclose(m.inputs(7.5), [3.0, 0.8, 0, 0, 0, 0], rtol=1e-14, atol=1e-15)
-    np.testing.assert_allclose(m.inputs(15.0), [6.0, 0, 0, 0, 0, 0], atol=1e-14)
-    np.testing.assert_array_equal(m.inputs(20.0), [6.0, 0, 0, 0, 0, 0])
+    np.testing.assert_allclose(m.inputs(0.0), np.zeros(8), atol=1e-15)
+    np.testing.assert_allclose(m.inputs(7.5), [3.0, 0.8, 0, 0, 0, 0, 0, 0], rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(m.inputs(15.0), [6.0, 0, 0, 0, 0, 0, 0, 0], atol=1e-14)
+    np.testing.assert_array_equal(m.inputs(20.0), [6.0, 0, 0, 0, 0, 0, 0, 0])
     t = 3.0
     expected = 6.0 / 15.0 * (t - 15.0 / (2 * np.pi) * np.sin(2 * np.pi * t / 15.0))
     assert m.inputs(t)[0] == pytest.approx(expected, rel=1e-15)
-    assert m.inputs(t).dtype == np.float64 and m.inputs(t).shape == (6,)
+    assert m.inputs(t).dtype == np.float64 and m.inputs(t).shape == (8,)
 
 
 def test_spin_up_rate_is_derivative_of_omega() -> None:
@@ -274,14 +274,14 @@ def test_inputs_many_matches_inputs() -> None:
     m = Motion("spin-up", 2.0, 5.0)
     t = np.array([-1.0, 0.0, 1.3, 2.5, 5.0, 9.0])
     many = m.inputs_many(t)
-    assert many.shape == (6, 6)
+    assert many.shape == (6, 8)
     np.testing.assert_array_equal(many, np.stack([m.inputs(v) for v in t]))
 
 
 def test_constant_profile_and_flags() -> None:
     """'constant' spins at Omega_s from t = 0 with omega_dot = 0; only the spin-up uses omega3_dot."""
     c = Motion("constant", 4.0, 15.0)
-    np.testing.assert_array_equal(c.inputs_many(np.array([0.0, 3.0, 100.0])), [[4.0, 0, 0, 0, 0, 0]] * 3)
+    np.testing.assert_array_equal(c.inputs_many(np.array([0.0, 3.0, 100.0])), [[4.0, 0, 0, 0, 0, 0, 0, 0]] * 3)
     assert (c.uses_omega_dot, c.uses_translation) == (False, False)
     s = Motion("spin-up", 4.0, 15.0)
     assert (s.uses_omega_dot, s.uses_translation) == (True, False)

@@ -244,7 +244,7 @@ def test_native_motion_matches_eq42_and_generator_motion(lin):
         ref = Motion("spin-up", Om, Ts).inputs(t)
         assert np.allclose(u, ref, rtol=1e-14, atol=1e-14), (t, u, ref)
         assert u[0] == pytest.approx(spin_up_omega(t, Om, Ts), rel=1e-14, abs=1e-14)
-        assert np.array_equal(lin.motion(t, constant(Om)), [Om, 0, 0, 0, 0, 0])
+        assert np.array_equal(lin.motion(t, constant(Om)), [Om, 0, 0, 0, 0, 0, 0, 0])
 
 
 def test_native_sample_evaluates_outputs_and_energies_row_by_row(lib, lin):

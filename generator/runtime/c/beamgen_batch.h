@@ -94,7 +94,7 @@ BEAMGEN_INLINE int beamgen_argmax_abs(const double *x, int stride, int m)
     return at;
 }
 
-/* Steps 2-5 of the contract above for one run's n_done rows y (t at tt); s is the point's summary. uv: 2 n_done. */
+/* Steps 2-5 of the contract above for one run's n_done rows y (t at tt); s is the point's summary. uv: BEAMGEN_OUTPUTS n_done. */
 BEAMGEN_NOINLINE void BG(summarise)(int n, int code, int n_done, const double *tt, const double *y,
                                     const double *motion, const double *par, double bound, const double *D,
                                     int n_nodes, int mu1, int mu2, double slope_limit, double *uv, double *s)
@@ -104,9 +104,9 @@ BEAMGEN_NOINLINE void BG(summarise)(int n, int code, int n_done, const double *t
     double t_failed = ok ? NAN : s[BEAMGEN_S_STATS + 5];
     if (m > 0) BG(sample)(n, m, tt, y, motion, par, uv, (double *)0);
     for (int k = 0; ok && k < m; ++k)
-        if (!isfinite(uv[2 * k]) || !isfinite(uv[2 * k + 1])) { ok = 0; verdict = 2; t_failed = tt[k]; }
+        if (!isfinite(uv[BEAMGEN_OUTPUTS * k]) || !isfinite(uv[BEAMGEN_OUTPUTS * k + 1])) { ok = 0; verdict = 2; t_failed = tt[k]; }
     for (int k = 0; k < m; ++k) {
-        const double a = fabs(uv[2 * k]), b = fabs(uv[2 * k + 1]);
+        const double a = fabs(uv[BEAMGEN_OUTPUTS * k]), b = fabs(uv[BEAMGEN_OUTPUTS * k + 1]);
         if (!isnan(a) && !isnan(b) && (a > bound || b > bound)) {
             ok = 0; verdict = 3; t_failed = tt[k]; m = k;
             break;
@@ -146,11 +146,11 @@ BEAMGEN_NOINLINE void BG(summarise)(int n, int code, int n_done, const double *t
     s[BEAMGEN_S_SLOPE] = slope;
     s[BEAMGEN_S_STEEP] = steep >= 0;
     if (m > 0) {
-        const int k = beamgen_argmax_abs(uv + 1, 2, m);
-        s[BEAMGEN_S_PEAK] = uv[2 * k + 1];
+        const int k = beamgen_argmax_abs(uv + 1, BEAMGEN_OUTPUTS, m);
+        s[BEAMGEN_S_PEAK] = uv[BEAMGEN_OUTPUTS * k + 1];
         s[BEAMGEN_S_T_PEAK] = tt[k];
-        s[BEAMGEN_S_U2_END] = uv[2 * (m - 1) + 1];
-        s[BEAMGEN_S_MAX_U1] = beamgen_max_abs(uv, 2, m);
+        s[BEAMGEN_S_U2_END] = uv[BEAMGEN_OUTPUTS * (m - 1) + 1];
+        s[BEAMGEN_S_MAX_U1] = beamgen_max_abs(uv, BEAMGEN_OUTPUTS, m);
     } else {
         s[BEAMGEN_S_PEAK] = s[BEAMGEN_S_T_PEAK] = s[BEAMGEN_S_U2_END] = s[BEAMGEN_S_MAX_U1] = NAN;
     }
@@ -170,7 +170,7 @@ int BG(batch)(int n, int loop, int n_points, double rtol, double atol, long max_
     }
     if (slopes && (n_nodes < 1 || mu2 < 1 || mu1 < 0 || mu1 + mu2 > n)) return RADAU5_BAD_INPUT;
     /* one block for every point: y0 = 0, the rows and their outputs */
-    double *block = malloc(((size_t)n + (size_t)rows * n + 2 * (size_t)rows) * sizeof(double));
+    double *block = malloc(((size_t)n + (size_t)rows * n + BEAMGEN_OUTPUTS * (size_t)rows) * sizeof(double));
     if (!block) return RADAU5_NO_MEMORY;
     double *y0 = block, *y = block + n, *uv = y + (size_t)rows * n;
     for (int i = 0; i < n; ++i) y0[i] = 0.0;

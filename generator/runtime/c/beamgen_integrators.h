@@ -44,7 +44,12 @@ BEAMGEN_EXTERN_ENTRY(rodas5p_run, rodas_integrate)
 #include "beamgen_rodas5p.h"
 #endif
 
-/* The inputs u = [omega3, omega3_dot, v1, v2, v1_dot, v2_dot] at t (for callers outside the loops) */
+/* The entries of a kernel's out: u1, u2 (a 3-D kernel defines 4: u1, u2, u3, phi) */
+#ifndef BEAMGEN_OUTPUTS
+#define BEAMGEN_OUTPUTS 2
+#endif
+
+/* The inputs u = [omega3, omega3_dot, v1, v2, v1_dot, v2_dot, v3, v3_dot] at t (for callers outside the loops) */
 void BG(motion)(double t, const double *motion, double *u)
 {
     beamgen_motion_eval(t, motion, u, (double *)0);
@@ -57,12 +62,12 @@ void BG(sample)(int n, int n_rows, const double *t, const double *y_rows, const 
                 double *out_rows, double *energy_rows)
 {
     beamgen_motion mo;
-    double u[6];
+    double u[BEAMGEN_INPUTS];
     beamgen_motion_init(&mo, motion);
     for (int k = 0; k < n_rows; ++k) {
         const double *y = y_rows + (size_t)k * (size_t)n;
         beamgen_motion_at(&mo, t[k], u, (double *)0);
-        BG(out)(y, u, par, out_rows + 2 * (size_t)k);
+        BG(out)(y, u, par, out_rows + BEAMGEN_OUTPUTS * (size_t)k);
         if (energy_rows) BG(energy)(y, u, par, energy_rows + 3 * (size_t)k);
     }
 }

@@ -60,7 +60,7 @@ BEAMGEN_INLINE int beamgen_check_arguments(int n, const double *y0, const double
    kernel's state count there: small); the output range. Declares n_acc, n_rej, nfev, njev, nlu, k_out, code, t,
    mo, t0, t_bound and nn = n^2. */
 #ifdef BEAMGEN_HAVE_RHS_STAGES
-#define BEAMGEN_STAGE_LANES beamgen_v4d y_lanes[n], f_lanes[n], u_lanes[6];
+#define BEAMGEN_STAGE_LANES beamgen_v4d y_lanes[n], f_lanes[n], u_lanes[BEAMGEN_INPUTS];
 #else
 #define BEAMGEN_STAGE_LANES
 #endif
@@ -233,14 +233,14 @@ BEAMGEN_INLINE void beamgen_loop_finish(double *stats, long n_acc, long n_rej, l
 /* f = rhs(t, y) and J = jac(t, y) with the inputs u = motion(t) (the loop's motion, with its segment cache) */
 BEAMGEN_INLINE void BG(fun)(double t, const double *y, beamgen_motion *mo, const double *par, double *f)
 {
-    double u[6];
+    double u[BEAMGEN_INPUTS];
     beamgen_motion_at(mo, t, u, NULL);
     BG(rhs)(y, u, par, f);
 }
 
 BEAMGEN_INLINE void BG(jacobian)(double t, const double *y, beamgen_motion *mo, const double *par, double *J)
 {
-    double u[6];
+    double u[BEAMGEN_INPUTS];
     beamgen_motion_at(mo, t, u, NULL);
     BG(jac)(y, u, par, J);
 }

@@ -9,6 +9,7 @@
  *   mp[4]  offset of the channel theta (the angle of frame A, rad); mp[5], mp[6]: offsets of the channels
  *          X, Y (the root's position in the inertial frame, m), 0 where the root does not translate
  *   mp[7]  the hub radius r (m): the root sits at r a1 from the spin axis
+ *   mp[8]  gz: the field's component along the spin axis a3 (the 3-D beam's inputs v3 = 0, v3_dot = -gz)
  *   channel at o:  mp[o] = S segments; mp[o+1 .. o+S] their start times (non-decreasing; before the first
  *          start the first segment applies); mp[o+S+1 .. o+2S] the offsets of their records
  *   record at r:   mp[r] origin t0, mp[r+1] P polynomial coefficients (1..8), mp[r+2] K sinusoids (0..4),
@@ -27,8 +28,10 @@
 #include <math.h>
 #include <stddef.h>
 
-#define BEAMGEN_MOTION_FORMAT 2
-#define BEAMGEN_MOTION_HEADER 8
+#define BEAMGEN_MOTION_FORMAT 3
+#define BEAMGEN_MOTION_HEADER 9
+/* the inputs u of every kernel: a planar kernel reads the first six (docs/architecture.md) */
+#define BEAMGEN_INPUTS 8
 #define BEAMGEN_MOTION_MAX_POLY 8
 #define BEAMGEN_MOTION_MAX_TRIG 4
 
@@ -110,7 +113,7 @@ typedef struct {
     const double *mp;
     beamgen_segment theta, X, Y;
     int o_theta, ox, oy, base; /* base: the root translates or sits off the axis, or a field acts */
-    double gx, gy, hub;
+    double gx, gy, gz, hub;
 } beamgen_motion;
 
 BEAMGEN_INLINE void beamgen_motion_init(beamgen_motion *m, const double *mp)
@@ -122,6 +125,7 @@ BEAMGEN_INLINE void beamgen_motion_init(beamgen_motion *m, const double *mp)
     m->gx = mp[2];
     m->gy = mp[3];
     m->hub = mp[7];
+    m->gz = mp[8];
     m->base = m->ox != 0 || m->oy != 0 || m->gx != 0.0 || m->gy != 0.0 || m->hub != 0.0;
     const beamgen_segment none = {NAN, NAN, NULL, 0.0, 0, 0}; /* an empty range: found on first use */
     m->theta = m->X = m->Y = none;
@@ -134,7 +138,7 @@ BEAMGEN_INLINE void beamgen_channel_at(const double *mp, int o, beamgen_segment 
     beamgen_channel_eval(seg, t, need0, nd, d);
 }
 
-/* u = [omega3, omega3_dot, v1, v2, v1_dot, v2_dot] at t, and, unless udot is NULL, du/dt */
+/* u = [omega3, omega3_dot, v1, v2, v1_dot, v2_dot, v3, v3_dot] at t, and, unless udot is NULL, du/dt */
 BEAMGEN_INLINE void beamgen_motion_at(beamgen_motion *m, double t, double *u, double *udot)
 {
     double th[4];
@@ -142,11 +146,12 @@ BEAMGEN_INLINE void beamgen_motion_at(beamgen_motion *m, double t, double *u, do
     beamgen_channel_at(m->mp, m->o_theta, &m->theta, t, m->base, nd, th); /* theta itself: to rotate the root's */
     u[0] = th[1];
     u[1] = th[2];
-    u[2] = u[3] = u[4] = u[5] = 0.0;
+    u[2] = u[3] = u[4] = u[5] = u[6] = 0.0;
+    u[7] = m->gz != 0.0 ? -m->gz : 0.0; /* the field along a3 acts as the opposite acceleration of the root (a3 does not turn) */
     if (udot) {
         udot[0] = th[2];
         udot[1] = th[3];
-        udot[2] = udot[3] = udot[4] = udot[5] = 0.0;
+        udot[2] = udot[3] = udot[4] = udot[5] = udot[6] = udot[7] = 0.0;
     }
     if (!m->base) return;
     double X[4] = {0.0, 0.0, 0.0, 0.0}, Y[4] = {0.0, 0.0, 0.0, 0.0};
@@ -209,7 +214,7 @@ BEAMGEN_NOINLINE int beamgen_motion_valid(const double *mp)
     if (!mp || mp[0] != BEAMGEN_MOTION_FORMAT || !(mp[1] >= BEAMGEN_MOTION_HEADER && mp[1] <= 1e8)
         || mp[1] != (int)mp[1]) return 0;
     const int len = (int)mp[1];
-    if (!isfinite(mp[2]) || !isfinite(mp[3]) || !isfinite(mp[7])) return 0;
+    if (!isfinite(mp[2]) || !isfinite(mp[3]) || !isfinite(mp[7]) || !isfinite(mp[8])) return 0;
     for (int c = 4; c <= 6; ++c) { /* theta always; X and Y where present (offset 0: absent) */
         const double o = mp[c];
         if (c > 4 && o == 0.0) continue;

@@ -247,12 +247,12 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
                     newton_nonfinite = 0;
                     int k;
                     /* the inputs at the stage times, once per Newton solve */
-                    double u_stage[3][6];
+                    double u_stage[3][BEAMGEN_INPUTS];
                     for (int s = 0; s < 3; ++s)
                         beamgen_motion_at(&mo, t + h * radau5_C[s], u_stage[s], NULL);
 #ifdef BEAMGEN_HAVE_RHS_STAGES
                     if (BEAMGEN_USE_STAGES(avx2_build))
-                        for (int j = 0; j < 6; ++j)
+                        for (int j = 0; j < BEAMGEN_INPUTS; ++j)
                             u_lanes[j] = (beamgen_v4d){u_stage[0][j], u_stage[1][j], u_stage[2][j], u_stage[2][j]};
 #endif
                     for (k = 0; k < RADAU5_NEWTON_MAXITER; ++k) {

@@ -135,23 +135,23 @@ BEAMGEN_INLINE int BG(rodas5p_run)(int n, int avx2_build, const double *y0, cons
         const double min_step = 10.0 * fabs(nextafter(t, INFINITY) - t);
 
         /* J, f and df/dt at (t, y): once per step, for every attempt */
-        double u0[6], udot[6];
+        double u0[BEAMGEN_INPUTS], udot[BEAMGEN_INPUTS];
         beamgen_motion_at(&mo, t, u0, udot);
         BG(jac)(y, u0, par, J);
         fac.reduced = radau5_second_order(n, J); /* checked per Jacobian, as in the Radau loop */
         ++njev;
         int moving = 0;
-        for (int j = 0; j < 6; ++j) moving |= udot[j] != 0.0;
+        for (int j = 0; j < BEAMGEN_INPUTS; ++j) moving |= udot[j] != 0.0;
         if (moving) {
             /* central difference along du/dt: exact (to rounding) where the rhs is at most quadratic in u */
             const double delta = 6.0554544523933395e-06 * fmax(1.0, fabs(t)); /* cbrt(DBL_EPSILON) */
-            double up[6], um[6];
-            for (int j = 0; j < 6; ++j) { up[j] = u0[j] + delta * udot[j]; um[j] = u0[j] - delta * udot[j]; }
+            double up[BEAMGEN_INPUTS], um[BEAMGEN_INPUTS];
+            for (int j = 0; j < BEAMGEN_INPUTS; ++j) { up[j] = u0[j] + delta * udot[j]; um[j] = u0[j] - delta * udot[j]; }
 #ifdef BEAMGEN_HAVE_RHS_STAGES
             /* f(u0), f(u+), f(u-) in one call; lane s is bitwise the scalar call */
             if (BEAMGEN_USE_STAGES(avx2_build)) {
                 for (int i = 0; i < n; ++i) y_lanes[i] = (beamgen_v4d){y[i], y[i], y[i], y[i]};
-                for (int j = 0; j < 6; ++j) u_lanes[j] = (beamgen_v4d){u0[j], up[j], um[j], um[j]};
+                for (int j = 0; j < BEAMGEN_INPUTS; ++j) u_lanes[j] = (beamgen_v4d){u0[j], up[j], um[j], um[j]};
                 BEAMGEN_RHS_STAGES(y_lanes, u_lanes, par, f_lanes, stage_work);
                 for (int i = 0; i < n; ++i) {
                     f0[i] = f_lanes[i][0];
@@ -194,7 +194,7 @@ BEAMGEN_INLINE int BG(rodas5p_run)(int n, int avx2_build, const double *y0, cons
             if (rc != 0) { code = rc < 0 ? RADAU5_NONFINITE : RADAU5_SINGULAR; goto done; }
 
             /* the inputs at the stage times (the last three stages share t + h) */
-            double us[6][6];
+            double us[6][BEAMGEN_INPUTS];
             for (int s = 1; s < 6; ++s) beamgen_motion_at(&mo, t + rodas5p_c[s] * h, us[s], NULL);
             const double hinv = 1.0 / h;
             for (int s = 0; s < 8; ++s) {

@@ -18,13 +18,16 @@ def epilog() -> str:
         ("t", "time in s: 0, S, 2S, ... up to --t-end, S = --dt-out"),
         ("u1", "axial displacement in m of the scene's output point, along a1"),
         ("u2", "transverse (lateral) displacement in m of the output point, along a2"),
+        ("u3, phi", "a 3-D scene's flap displacement in m along b3 and, with twist modes, its twist in rad"),
         ("T, V, h", "with --energy: the kinetic and strain energy and the Jacobi integral, in J")), 9)
     return "\n\n".join((
         "output: CSV with one header row, then one row per output time\n" + columns + "\n" + paragraph(
             "u1 and u2 are components in the rotating frame A: a1 along the undeformed beam, a2 normal to it in "
             "the plane of rotation (docs/physics.md §1); they are the Cartesian displacements for every method. "
             "The output point is the tip x=L of a cantilever and mid-span x=L/2 of a simply supported beam, "
-            "unless the scene file sets [output] x."),
+            "unless the scene file sets [output] x. A 3-D scene's u1, u2, u3 are components in frame B: b1 along "
+            "the undeformed beam (tilted by the precone), b2 = a2 in the plane of rotation, b3 = b1 x b2 "
+            "(docs/physics.md §11)."),
         "integrators (--integrator)\n" + listing({**COMPILED_INTEGRATORS, **SCIPY_INTEGRATORS}.items(), 9) + "\n"
         + paragraph(f"{' and '.join(COMPILED_INTEGRATORS)} are compiled into the C kernel; "
                     f"{', '.join(SCIPY_INTEGRATORS)} are scipy.integrate.solve_ivp's methods (slower; the "

@@ -16,11 +16,11 @@ import sympy as sp
 from sympy.core.parameters import distribute
 
 from ..version import __version__
-from ..contract import (FUNCTIONS, output_names, NO_FEATURES, Features, as_features, check_fits, kernel_name, resolve_form,
+from ..contract import (FUNCTIONS, is_spatial, output_names, NO_FEATURES, Features, as_features, check_fits, kernel_name, resolve_form,
                         scene_features, scene_tag)
 from ..symbolic import integrals as ig
 from ..symbolic.derive import DerivedSystem, derive
-from ..symbolic.symbols import INPUTS, omega
+from ..symbolic.symbols import INPUTS, PLANAR_INPUTS, omega
 from .optimize import Program, first_order_program, needed_assignments as _needed, operation_counts
 from .printing import KernelCPrinter, KernelNumpyPrinter, lambdify_cse
 from .templating import environment
@@ -275,7 +275,7 @@ def _lambdified(name: str, args: list[sp.Symbol], exprs: list[sp.Expr]) -> tuple
 def numpy_functions(kernel: Kernel, ysyms, names=None, docs=None) -> tuple[list[dict], set[str]]:
     """Per block of the kernel's program (or of ``names``): the ``sympy.lambdify`` source of its non-zero outputs,
     with what the template's wrapper needs (size, non-zero index, the call)."""
-    inputs = INPUTS if len(kernel.meta["counts"]) == 7 else INPUTS[:6]
+    inputs = INPUTS if is_spatial(kernel.meta["counts"]) else PLANAR_INPUTS
     args = [*ysyms, *inputs, *(sp.Symbol(name, real=True) for name, _ in kernel.meta["parameters"])]
     call = "*y.tolist(), *u.tolist()" + (", *par.tolist()" if kernel.meta["parameters"] else "")
     functions, imports = [], set()

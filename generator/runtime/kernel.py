@@ -19,14 +19,6 @@ from .abi import ADDRESS, address, c_function, check
 FUNCTION_NAMES = ("rhs", "jac", "out", "energy")
 
 
-
-def kernel_inputs(motion, count: int):
-    """u(t) of ``motion`` as a kernel of ``count`` inputs takes it: the motion programs give all eight inputs, a
-    planar kernel takes the first six (contract.INPUT_NAMES)."""
-    if count == PLANAR_INPUT_COUNT:
-        return lambda t: motion.inputs(t)[:PLANAR_INPUT_COUNT]
-    return motion.inputs
-
 @dataclass(frozen=True)
 class BoundKernel:
     """A kernel's functions with one scene's parameter array and motion inputs u(t) bound
@@ -84,7 +76,7 @@ class RuntimeKernel:
         check_fits(self.meta, scene)
         par = kernel_parameters(self.meta, scene)
         par.flags.writeable = False
-        inputs, n = kernel_inputs(scene.motion, self.sizes.inputs), self.states
+        inputs, n = scene.motion.inputs, self.states
         rhs, jac, out, energy = self.rhs, self.jac, self.out, self.energy
 
         def bound_rhs(t: float, y: np.ndarray) -> np.ndarray:

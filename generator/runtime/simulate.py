@@ -25,7 +25,7 @@ from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_
 from ..contract import output_names
 from .abi import ADDRESS, address, c_function
 from .integrators import LOOPS
-from .kernel import RuntimeKernel, kernel_inputs
+from .kernel import RuntimeKernel
 from .params import kernel_parameters
 
 SCIPY_METHODS = {"radau": "Radau", "bdf": "BDF", "lsoda": "LSODA", "rk45": "RK45", "dop853": "DOP853"}
@@ -187,7 +187,7 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
     from scipy.integrate import solve_ivp
 
     rhs, jac = kernel.rhs, kernel.jac
-    inputs = kernel_inputs(motion, kernel.sizes.inputs)
+    inputs = motion.inputs
     ydot = np.empty(n)
     J = np.empty(n * n)
     counts = {"nfev": 0, "njev": 0}

@@ -35,7 +35,7 @@ CB, SB = register(cos_beta), register(sin_beta)
 
 
 def field(name: str, coords, deriv: int = 0) -> SPoly:
-    """sum_i phi_{name,i}^{(deriv)} c_i: a modal expansion."""
+    """sum_i phi_{name,i}^{(deriv)} c_i: a modal expansion (Eqs. 11-14)."""
     return SPoly.total(SPoly.of(ig.shape(name, i, deriv)) * SPoly.of(c) for i, c in enumerate(coords, start=1))
 
 
@@ -52,8 +52,9 @@ def integrate(integrand: SPoly, weight: str) -> SPoly:
     return SPoly.total(parts)
 
 
-def foreshortening(slope_field: str, h_field: str, q, rates=None) -> SPoly:
-    """1/2 int_0^x (u,xi)^2 dxi = 1/2 sum_jk H_jk(x) q_j q_k (or its rate), for HDV's u1 (lag H2, flap H3)."""
+def foreshortening(h_field: str, q, rates=None) -> SPoly:
+    """1/2 int_0^x (u,xi)^2 dxi = 1/2 sum_jk H_jk(x) q_j q_k (or its time derivative when ``rates`` given), for
+    HDV's u1: H2 of the lag slopes, H3 of the flap slopes."""
     terms = []
     for j, qj in enumerate(q, start=1):
         for k, qk in enumerate(q, start=1):
@@ -69,9 +70,8 @@ def axial(method: str, c: Coordinates) -> tuple[SPoly, SPoly]:
     """u1 and its rate: the Cartesian coordinates, or HDV's stretch less the foreshortening of both planes."""
     u1, u1_dot = field("phi1", c.q1), field("phi1", c.qd1)
     if method == "hdv":
-        u1 = u1 - foreshortening("phi2", "H2", c.q2) - foreshortening("phi3", "H3", c.q3)
-        u1_dot = (u1_dot - foreshortening("phi2", "H2", c.q2, rates=c.qd2)
-                  - foreshortening("phi3", "H3", c.q3, rates=c.qd3))
+        u1 = u1 - foreshortening("H2", c.q2) - foreshortening("H3", c.q3)
+        u1_dot = u1_dot - foreshortening("H2", c.q2, rates=c.qd2) - foreshortening("H3", c.q3, rates=c.qd3)
     return u1, u1_dot
 
 

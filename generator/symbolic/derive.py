@@ -29,6 +29,8 @@ from .spoly import SPoly, register, symbol
 from ..contract import NO_FEATURES, Features, as_features
 from ..names import METHODS
 from ..contract import OUTPUTS_3D, OUTPUTS_PLANAR
+from . import blade
+from .blade import field as _field, foreshortening
 from .symbols import INPUT_RATES, INPUTS, PLANAR_INPUTS, Coordinates, coordinates, omega, strain_coordinates, v1, v2
 
 
@@ -120,24 +122,6 @@ def substitute_aux(expr: sp.Expr, aux: list[tuple[sp.Symbol, sp.Expr]]) -> sp.Ex
 
 
 # ---------------------------------------------------------------------------------------------- fields
-def _field(field_name: str, coords, deriv: int = 0) -> SPoly:
-    """sum_i phi_{field,i}^{(deriv)} c_i: a modal expansion (Eqs. 11-14)."""
-    return SPoly.total(SPoly.of(ig.shape(field_name, i, deriv)) * SPoly.of(c) for i, c in enumerate(coords, start=1))
-
-
-def _hdv_foreshortening(q2, rates=None) -> SPoly:
-    """1/2 int_0^x (u2,xi)^2 dxi = 1/2 sum_jk H_jk(x) q2j q2k (or its time derivative when ``rates`` given)."""
-    terms = []
-    for j, qj in enumerate(q2, start=1):
-        for k, qk in enumerate(q2, start=1):
-            h = SPoly.of(ig.shape("H2", (min(j, k), max(j, k))))
-            if rates is None:
-                terms.append(h * SPoly.of(qj) * SPoly.of(qk))
-            else:
-                terms.append(h * (SPoly.of(rates[j - 1]) * SPoly.of(qk) + SPoly.of(qj) * SPoly.of(rates[k - 1])))
-    return SPoly.total(terms) * Fraction(1, 2)
-
-
 def _names(syms) -> list[str]:
     return [register(s) for s in syms]
 
@@ -153,8 +137,8 @@ def kinetic_energy(method: str, c: Coordinates, rotary: bool = False) -> SPoly:
     u2 = _field("phi2", c.q2)
     u2_dot = _field("phi2", c.qd2)
     if method == "hdv":
-        u1 = _field("phi1", c.q1) - _hdv_foreshortening(c.q2)
-        u1_dot = _field("phi1", c.qd1) - _hdv_foreshortening(c.q2, rates=c.qd2)
+        u1 = _field("phi1", c.q1) - foreshortening("H2", c.q2)
+        u1_dot = _field("phi1", c.qd1) - foreshortening("H2", c.q2, rates=c.qd2)
     else:
         u1 = _field("phi1", c.q1)
         u1_dot = _field("phi1", c.qd1)
@@ -294,8 +278,6 @@ def mixed_strain_energy(c: Coordinates, fields: list[StrainField]) -> StrainEner
 def _spatial_strain_energy(method: str, c: Coordinates, nu1: int, nu2: int, nu3: int) -> StrainEnergy:
     """The 3-D beam's strain energy and elastic forces (generator/symbolic/blade.py): the mixed method's strain
     fields through Eqs. 19-26, the rest straight from V."""
-    from . import blade
-
     q_names = _names(c.q)
     if method != "mixed":
         return _elastic_direct(blade.elastic_energy(method, c), c)
@@ -365,8 +347,6 @@ def derive(method: str, counts, kinetic_only: bool = False, features: Features =
     start = time.perf_counter()
     features = as_features(features)
     if spatial:
-        from . import blade
-
         mu3, mu4, nu3 = all_counts[4:]
         if "tip_inertia" in features:
             raise ValueError("the 3-D beam has no tip body rotary inertia term")

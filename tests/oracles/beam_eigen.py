@@ -129,6 +129,23 @@ def _normalised(coeffs, name):
     return c
 
 
+def refine_bracket(det, a: float, b: float) -> float:
+    """The root of ``det`` in [a, b] by brentq, each value computed once; a bracket that a coarse scan misplaced
+    next to a root (no sign change) is widened once by its own width."""
+    memo = {}
+
+    def f(lam):
+        if lam not in memo:
+            memo[lam] = det(lam)
+        return memo[lam]
+
+    if f(a) * f(b) > 0.0:
+        a, b = max(a - (b - a), 1e-12), b + (b - a)
+        if f(a) * f(b) > 0.0:
+            raise RuntimeError(f"lost the bracket [{a}, {b}]")
+    return float(brentq(f, a, b, xtol=1e-14 * b, rtol=4 * np.finfo(float).eps, maxiter=200))
+
+
 class _Cantilever:
     """The dimensionless eigenproblem of the module docstring, with its shooting determinant."""
 
@@ -225,18 +242,7 @@ class _Cantilever:
         return roots
 
     def _refine(self, a, b):
-        memo = {}
-
-        def f(lam):
-            if lam not in memo:
-                memo[lam] = self.det(lam)
-            return memo[lam]
-
-        if f(a) * f(b) > 0.0:        # the coarse scan misplaced a sign change next to a root: widen a little
-            a, b = max(a - (b - a), 1e-12), b + (b - a)
-            if f(a) * f(b) > 0.0:
-                raise RuntimeError(f"lost the bracket [{a}, {b}]")
-        return float(brentq(f, a, b, xtol=1e-14 * b, rtol=4 * np.finfo(float).eps, maxiter=200))
+        return refine_bracket(self.det, a, b)
 
 
 def rotating_cantilever_general(gamma=0.0, delta=0.0, rho_coeffs=(1.0,), EI_coeffs=(1.0,), count=3,

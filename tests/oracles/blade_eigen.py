@@ -105,6 +105,7 @@ from itertools import combinations
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
+from .beam_eigen import refine_bracket
 
 __all__ = [
     "coupled_flap_lag",
@@ -371,18 +372,7 @@ class _FlapLag:
         return out
 
     def _refine(self, a, b):
-        memo = {}
-
-        def f(lam):
-            if lam not in memo:
-                memo[lam] = self.det(lam)
-            return memo[lam]
-
-        if f(a) * f(b) > 0.0:
-            a, b = max(a - (b - a), 1e-12), b + (b - a)
-            if f(a) * f(b) > 0.0:
-                raise RuntimeError(f"lost the bracket [{a}, {b}]")
-        return float(brentq(f, a, b, xtol=1e-14 * b, rtol=4 * np.finfo(float).eps, maxiter=200))
+        return refine_bracket(self.det, a, b)
 
 
 def coupled_flap_lag(gamma: float, ei_ratio: float, pitch_deg: float, count: int = 3,

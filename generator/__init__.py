@@ -16,6 +16,7 @@ Import it as ``beamgen`` (``import beamgen as bg``: the same module as ``generat
     write_csv(result, path_or_stream) the run as the CSV that ``simulate`` writes
     frequencies(scene, omega=...)     natural frequencies about the steady state
     bench(quick=True)                 the work-precision study
+    export_fmu(scene, "beam.fmu")     the beam as an FMU (FMI 2 or 3, fmi=3; model exchange and co-simulation)
     reporting(quiet=False, bars=None) a context: build notices (on by default) and progress bars
     InputError, BeamgenWarning        bad input (one line naming the field), and the notes given as warnings
     __version__                       the version of the package
@@ -27,7 +28,7 @@ The names load lazily: ``import generator`` imports neither numpy nor SymPy.
 from .version import __version__
 
 __all__ = ["load_scene", "derive", "generate", "load", "kernel", "simulate", "write_csv", "frequencies", "bench",
-           "reporting", "InputError", "BeamgenWarning", "__version__"]
+           "export_fmu", "reporting", "InputError", "BeamgenWarning", "__version__"]
 
 
 def __getattr__(name: str):

@@ -25,7 +25,7 @@ from .names import check_choice
 from .pipeline import _counts, frequencies, kernel, kernel_for_run, kernel_sources, mode_counts, simulate
 
 __all__ = ["load_scene", "derive", "generate", "load", "simulate", "write_csv", "frequencies", "bench", "kernel",
-           "kernel_sources", "kernel_for_run"]
+           "kernel_sources", "kernel_for_run", "export_fmu"]
 
 
 #: The mode counts (mu1, mu2, nu1, nu2) of :func:`derive` when none are given: the paper's.
@@ -93,3 +93,16 @@ def bench(*, quick: bool = True, repeats: int = 3, log: Callable[[str], None] | 
     from .studies.bench.work_precision import study
 
     return study(quick=quick, repeats=repeats, log=log)
+
+
+def export_fmu(scene, out: str | Path, *, fmi: int = 2, method: str = "mixed", modes=None, counts=None,
+               kernel: str = "auto", form: str = "auto", fields: dict | None = None) -> Path:
+    """Write ``scene``'s beam as an FMU to ``out`` (``NAME.fmu``; NAME is its model identifier) for FMI ``fmi``
+    (2 or 3), with model exchange and co-simulation in one file, and return its path. ``kernel`` is "auto"
+    (simulate's choice, but the general kernel for a constant spin), "specialised" or "general"; ``method``,
+    ``modes`` and ``form`` as in :func:`simulate`. A scene the FMU cannot carry raises InputError (one line).
+    docs/fmu.md: the inputs, outputs, parameters, frame and units."""
+    from .fmu.export import export_fmu as _export
+
+    return _export(scene, out, fmi=fmi, method=method, modes=modes, counts=counts, kernel=kernel, form=form,
+                   fields=fields)

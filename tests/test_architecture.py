@@ -34,9 +34,12 @@ ALLOWED: dict[str, set[str]] = {
     "validation": {"base", "model", "runtime", "analysis", "pipeline", "validation"},
     "pipeline": {"base", "model", "symbolic", "codegen", "runtime", "analysis", "pipeline"},
     "studies": {"base", "model", "symbolic", "codegen", "runtime", "analysis", "pipeline", "validation", "studies"},
-    "api": {"base", "model", "symbolic", "codegen", "runtime", "analysis", "pipeline", "validation", "studies", "api"},
-    "cli": {"base", "model", "symbolic", "codegen", "runtime", "analysis", "pipeline", "validation", "studies", "api",
-            "cli"},
+    # the FMU export (issue 29): renders with codegen's jinja2 environment, builds with the runtime's compiler
+    "fmu": {"base", "model", "codegen", "runtime", "pipeline", "fmu"},
+    "api": {"base", "model", "symbolic", "codegen", "runtime", "analysis", "pipeline", "validation", "studies", "fmu",
+            "api"},
+    "cli": {"base", "model", "symbolic", "codegen", "runtime", "analysis", "pipeline", "validation", "studies", "fmu",
+            "api", "cli"},
 }
 FORBIDDEN_PACKAGES: dict[str, set[str]] = {
     "base": {"numpy", "scipy", "sympy", "jinja2", "matplotlib", "mpmath"},

@@ -64,6 +64,8 @@ def fmi2(layout: Layout, *, model_name: str, identifier: str, guid: str, descrip
         real = []
         if v.unit:
             real.append(f'unit="{v.unit}"')
+        if v.nominal is not None:
+            real.append(f'nominal="{_number(v.nominal)}"')
         if v.start is not None:
             real.append(f'start="{_number(v.start)}"')
         if v.derivative_of is not None:
@@ -112,6 +114,8 @@ def fmi3(layout: Layout, *, model_name: str, identifier: str, guid: str, descrip
         extra = []
         if v.unit:
             extra.append(f'unit="{v.unit}"')
+        if v.nominal is not None:
+            extra.append(f'nominal="{_number(v.nominal)}"')
         if v.start is not None:
             extra.append(f'start="{_number(v.start)}"')
         if v.derivative_of is not None:

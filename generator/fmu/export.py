@@ -33,10 +33,14 @@ LICENSE_FILE = "LICENSE-FMI-headers.txt"
 _IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]{0,63}$")
 
 
-def check_fmi(value) -> int:
+#: The options' field names as the API spells them; the command line passes its flags instead (cli/export_fmu.py)
+API_FIELDS = {"out": "out", "fmi": "fmi", "kernel": "kernel"}
+
+
+def check_fmi(value, field: str = "fmi") -> int:
     """The FMI major version, 2 or 3 (the API's ``fmi=``, the command line's ``--fmi``)."""
     if isinstance(value, bool) or value not in FMI_VERSIONS:
-        raise InputError(f"fmi: 2 or 3, got {value!r}")
+        raise InputError(f"{field}: 2 or 3 (FMI 2.0 or 3.0), got {value!r}")
     return int(value)
 
 
@@ -76,13 +80,13 @@ def _max_segments(program) -> int:
     return max([3, *counts])
 
 
-def choose_kernel(scene, method: str, counts, form: str, kernel: str) -> bool:
+def choose_kernel(scene, method: str, counts, form: str, kernel: str, field: str = "kernel") -> bool:
     """Whether the FMU wraps the scene's specialised kernel (True) or the general one: as ``simulate --kernel``
     decides, except that auto passes over a specialised kernel without omega3_dot (a constant spin), which the
     FMU's input needs."""
     from ..pipeline import choose_specialize
 
-    check_choice("kernel", kernel)
+    check_choice("kernel", kernel, field)
     if kernel != "auto":
         return kernel == "specialised"
     if not scene.motion.uses_omega_dot:
@@ -91,28 +95,29 @@ def choose_kernel(scene, method: str, counts, form: str, kernel: str) -> bool:
 
 
 def render(scene, *, fmi: int = 2, method: str = "mixed", modes=None, counts=None, kernel: str = "auto",
-           form: str = "auto", identifier: str = "beam") -> dict:
+           form: str = "auto", identifier: str = "beam", fields: dict | None = None) -> dict:
     """The FMU's files as {path in the archive: text}, and its variables (key "layout"), without building it."""
     from ..codegen.templating import environment
     from ..contract import check_fits
     from ..pipeline import _counts, kernel_sources, mode_counts
     from ..runtime.params import kernel_parameters
 
-    fmi = check_fmi(fmi)
+    fields = {**API_FIELDS, **(fields or {})}
+    fmi = check_fmi(fmi, fields["fmi"])
     check_choice("method", method)
     check_choice("form", form)
     counts, _ = mode_counts(method, modes, counts)
     counts = _counts(method, scene.counts if counts is None else counts)
-    specialize = choose_kernel(scene, method, counts, form, kernel)
+    specialize = choose_kernel(scene, method, counts, form, kernel, fields["kernel"])
     meta, sources, _ = kernel_sources(method, counts=counts, scene=scene, specialize=specialize, form=form)
     check_fits(meta, scene)
-    layout = variables.layout(meta, scene, sources["c"])
+    layout = variables.layout(meta, scene, sources["c"], fields["kernel"])
     par = kernel_parameters(meta, scene)
     program = scene.motion.program()
     context = dict(model_identifier=identifier, kernel=meta["kernel"], scene=scene.name, version=__version__,
                    fmi=fmi, kernel_source=sources["c"], ny=layout.n_states, base=int(layout.base),
                    profile=layout.profile, np=len(layout.parameter_ids), npar=len(par),
-                   max_segs=_max_segments(program), rtol=repr(DEFAULT_RTOL), par=_doubles(par),
+                   max_segs=_max_segments(program), rtol=repr(DEFAULT_RTOL), nominal=repr(variables.NOMINAL), par=_doubles(par),
                    motion=_doubles(program), motion_len=len(program),
                    param_ids=", ".join(map(str, layout.parameter_ids)) or "0",
                    param_starts=", ".join(repr(float(v.start)) for v in layout.variables
@@ -185,17 +190,19 @@ def pack(files: dict, library: Path, identifier: str, fmi: int) -> bytes:
 
 
 def export_fmu(scene, out, *, fmi: int = 2, method: str = "mixed", modes=None, counts=None, kernel: str = "auto",
-               form: str = "auto", field: str = "out") -> Path:
-    """Write the FMU of ``scene`` to ``out`` (a .fmu path; its stem is the model identifier) and return the path."""
+               form: str = "auto", fields: dict | None = None) -> Path:
+    """Write the FMU of ``scene`` to ``out`` (a .fmu path; its stem is the model identifier) and return the path.
+    ``fields`` names the options in errors (the command line passes its flags)."""
     from ..files import write_atomic
     from ..pipeline import _scene
     from ..runtime.build import BuildError
 
-    fmi = check_fmi(fmi)
-    path = check_out(field, out)
+    fields = {**API_FIELDS, **(fields or {})}
+    fmi = check_fmi(fmi, fields["fmi"])
+    path = check_out(fields["out"], out)
     scene = _scene(scene)
     rendered = render(scene, fmi=fmi, method=method, modes=modes, counts=counts, kernel=kernel, form=form,
-                      identifier=path.stem)
+                      identifier=path.stem, fields=fields)
     try:
         library = build(rendered["c_source"], path.stem, fmi)
     except BuildError as exc:

@@ -18,7 +18,11 @@ import re
 from dataclasses import dataclass
 
 from ..errors import InputError
-from ..names import DEFAULT_ATOL
+from ..names import DEFAULT_ATOL, DEFAULT_RTOL
+
+#: The nominal value of the modal states (modelDescription and fmi2GetNominalsOfContinuousStates): a solver that
+#: sets atol = rtol * nominal, as FMPy's CVode does, then has simulate's ratio of the two tolerances
+NOMINAL = DEFAULT_ATOL / DEFAULT_RTOL
 
 #: The kernel inputs (u) and what each depends on among z = (theta, omega, Vx, Vy, omega_dot_in, ax, ay):
 #: beamfmu_model.h's bfm_inputs
@@ -48,6 +52,7 @@ class Variable:
     initial: str | None = None   # exact, calculated (None: not given)
     derivative_of: int | None = None  # the value reference of the state this is the derivative of
     key: str = ""        # what the variable is, for dependencies: q1_1, theta, omega, ax, ...
+    nominal: float | None = None
 
 
 @dataclass(frozen=True)
@@ -106,10 +111,10 @@ def has_base_inputs(meta: dict) -> bool:
     return all(name in meta["inputs"] for name in BASE_INPUTS)
 
 
-def check_representable(meta: dict, scene) -> None:
+def check_representable(meta: dict, scene, field: str = "kernel") -> None:
     """InputError, one line, where the FMU cannot carry the scene on this kernel."""
     if "omega3_dot" not in meta["inputs"]:
-        raise InputError(f"kernel: {meta['kernel']} is specialised to a constant spin (motion.profile = "
+        raise InputError(f"{field}: {meta['kernel']} is specialised to a constant spin (motion.profile = "
                          f"{scene.motion.profile}) and has no omega3_dot, which the FMU's input hub.omega_dot drives: "
                          "use --kernel general (kernel='general')")
 
@@ -147,9 +152,9 @@ def parameters(meta: dict, scene) -> list[tuple[str, str, float, bool, str, str]
     return out
 
 
-def layout(meta: dict, scene, c_source: str) -> Layout:
+def layout(meta: dict, scene, c_source: str, field: str = "kernel") -> Layout:
     """The variables of the FMU of a kernel (its metadata and C source) for ``scene``."""
-    check_representable(meta, scene)
+    check_representable(meta, scene, field)
     base = has_base_inputs(meta)
     ny = int(meta["states"])
     n = ny // 2
@@ -166,7 +171,8 @@ def layout(meta: dict, scene, c_source: str) -> Layout:
         if k < ny:
             unit = "m" if k < n else "m/s"
             what = f"modal coordinate {key}" if k < n else f"rate of modal coordinate {coords[k - n]}"
-            variables.append(Variable(key, k, "local", "continuous", what, unit, 0.0, "exact", key=key))
+            variables.append(Variable(key, k, "local", "continuous", what, unit, 0.0, "exact", key=key,
+                                      nominal=NOMINAL))
         else:
             name, unit, what = described[key]
             variables.append(Variable(name, k, "local", "continuous", what + " (from the scene's motion at the "

@@ -466,14 +466,14 @@ static void bfm_step_program(bfm_model *m, double t0, double t1)
     bfm_put_program(m, m->step_mp, ch, k0, k1);
 }
 
-/* One co-simulation step [t, t + h] with the kernel's compiled Radau IIA loop. 1 on success; else 0 with the
-   message set and the state unchanged. */
+/* One co-simulation step [t, t + h] with the kernel's compiled Radau IIA loop. 1 on success; else, with the message
+   set and the state unchanged, -1 for a bad step size (the instance goes on) or 0 for a failed integration. */
 static int bfm_do_step(bfm_model *m, double h)
 {
     const double t0 = m->t, t1 = m->t + h;
     if (!(h > 0.0) || !isfinite(t1)) {
         snprintf(m->message, sizeof m->message, "the communication step must be finite and > 0, got %g", h);
-        return 0;
+        return -1;
     }
     bfm_step_program(m, t0, t1);
     const double t_out[2] = {t0, t1};

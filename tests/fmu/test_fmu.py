@@ -1,0 +1,268 @@
+"""The beam as an FMU (issue 29), checked with a real client, FMPy: its validation, both interfaces against
+``simulate``, an input signal against the same profile in a scene file, two instances, reset and free, bad calls."""
+from __future__ import annotations
+
+import math
+import zipfile
+from ctypes import byref
+
+import numpy as np
+import pytest
+
+import generator as bg
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy.fmi2 import FMU2Model, FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2OK, fmi2Error  # noqa: E402
+from fmpy.fmi2 import defaultCallbacks  # noqa: E402
+from fmpy.model_description import read_model_description  # noqa: E402
+from fmpy.validation import validate_fmu  # noqa: E402
+
+SPIN_UP_SCENE = """name = "spin-up-file"
+[motion]
+profile = "spin-up"
+Omega_s = 6.0
+T_s = 15.0
+"""
+
+
+@pytest.mark.parametrize("which", ["cantilever_fmu2", "cantilever_fmu3", "rest_fmu"])
+def test_fmpy_validation_reports_no_problem(which, request):
+    assert validate_fmu(str(request.getfixturevalue(which))) == []
+
+
+def test_the_archive_holds_the_binary_the_sources_and_the_headers_licence(cantilever_fmu2, cantilever_fmu3):
+    for path, platform in ((cantilever_fmu2, "linux64"), (cantilever_fmu3, "x86_64-linux")):
+        names = set(zipfile.ZipFile(path).namelist())
+        stem = path.stem
+        assert {"modelDescription.xml", f"binaries/{platform}/{stem}.so", f"sources/{stem}.c",
+                "sources/beamfmu_model.h", "sources/beamgen_radau5.h", "sources/LICENSE-FMI-headers.txt"} <= names
+    md = read_model_description(str(cantilever_fmu2))
+    states = [v for v in md.modelVariables if v.derivative is not None]
+    assert len(states) == len(md.derivatives) == 22  # (q, qdot) of 5 + 5 modes, the hub's angle and rate
+    assert [v.name for v in md.modelVariables if v.causality == "input"] == ["hub.omega_dot"]
+    assert [v.name for v in md.modelVariables if v.causality == "output"] == ["u1", "u2", "hub.angle", "hub.rate"]
+    rest = read_model_description(str(cantilever_fmu2.parent / "rest.fmu")) if (cantilever_fmu2.parent / "rest.fmu").exists() else None
+    if rest is not None:
+        assert [v.name for v in rest.modelVariables if v.causality == "input"] == ["hub.omega_dot", "base.ax", "base.ay"]
+
+
+def test_the_same_scene_gives_the_same_fmu_bytes(cantilever_fmu2, tmp_path):
+    again = bg.export_fmu("cantilever", tmp_path / "beam.fmu")
+    assert again.read_bytes() == cantilever_fmu2.read_bytes()
+
+
+def _run(path, kind, t_end, **kw):
+    return fmpy.simulate_fmu(str(path), fmi_type=kind, stop_time=t_end, output_interval=0.01,
+                             output=["u1", "u2", "hub.angle", "hub.rate"], **kw)
+
+
+@pytest.mark.parametrize("which, t_end", [("cantilever_fmu2", 30.0), ("cantilever_fmu3", 8.0)])
+def test_co_simulation_reproduces_simulate_on_the_cantilever(which, t_end, request):
+    """The Radau IIA loop of simulate, restarted at every 10 ms communication point: within 1e-6 m of one run."""
+    res = bg.simulate("cantilever", t_end=t_end)
+    r = _run(request.getfixturevalue(which), "CoSimulation", t_end)
+    assert np.array_equal(r["time"], res.t)
+    assert np.max(np.abs(r["u2"] - res.u2)) < 1e-6 and np.max(np.abs(r["u1"] - res.u1)) < 1e-6
+    assert np.min(r["u2"]) < -0.5  # the peak lag is in the stretch compared (0.576 m at 6.8 s)
+    # the hub follows Eq. 42: omega3 = Omega_s/T_s (t - T_s/(2 pi) sin(2 pi t/T_s)) up to T_s = 15 s
+    t = r["time"]
+    rate = np.where(t < 15.0, 6.0 / 15.0 * (t - 15.0 / (2 * math.pi) * np.sin(2 * math.pi * t / 15.0)), 6.0)
+    assert np.max(np.abs(r["hub.rate"] - rate)) < 1e-12
+
+
+def test_model_exchange_with_cvode_reproduces_simulate(cantilever_fmu2):
+    """FMPy's CVode on the FMU's rhs, to the peak lag: within 1e-5 m."""
+    res = bg.simulate("cantilever", t_end=7.0)
+    r = _run(cantilever_fmu2, "ModelExchange", 7.0, relative_tolerance=1e-6)
+    assert np.max(np.abs(r["u2"] - res.u2)) < 1e-5
+    assert np.min(r["u2"]) < -0.5
+
+
+def _driven(path, t, column, h):
+    """u2 of the FMU at path driven through FMPy's table interpolation (Input.interpolate, linear, with the slope to
+    the right of each communication point) with FMI 2's input derivatives: FMPy's co-simulation loop, with the
+    derivatives set. (FMPy's simulate_fmu(set_input_derivatives=True) fails on an FMU with other than nine inputs:
+    a fixed buffer in fmpy/simulation.py, Input.apply.)"""
+    from fmpy.simulation import Input
+
+    messages: list = []
+    md, fmu = _slave(path, messages)
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    u2 = [fmu.getReal([vrs["u2"]])[0]]
+    for k in range(len(t) - 1):
+        value, slope = Input.interpolate(time=t[k], t=t, table=column, after_event=True)
+        fmu.setReal([vrs["hub.omega_dot"]], [float(value[0])])
+        fmu.setRealInputDerivatives([vrs["hub.omega_dot"]], [1], [float(slope[0])])
+        fmu.doStep(t[k], h)
+        u2.append(fmu.getReal([vrs["u2"]])[0])
+    fmu.terminate()
+    fmu.freeInstance()
+    assert messages == []
+    return np.array(u2)
+
+
+def test_an_omega_dot_table_through_fmpy_gives_the_scene_files_spin_up(rest_fmu, tmp_path):
+    """The FMU of a beam at rest, driven by Eq. 42's omega3_dot as a table sampled at every communication point,
+    against simulate of the same spin-up written in a scene file, on the same (general) kernel.
+
+    With the table's slopes as input derivatives the drive is Eq. 42's linear interpolation, off by O(h^2): the
+    response converges to the scene file's at second order (the gap falls by 4 when h halves; measured 4.5e-6 m at
+    10 ms, 1.13e-6 m at 5 ms, 2.8e-7 m at 2.5 ms, the same at rtol 1e-9: not the integrator's). Held constant over
+    each step (simulate_fmu as it is, without derivatives) the drive lags by half a step, first order, and the
+    response is over 100 times further off at 5 ms: the test sees the input's slope arrive."""
+    scene_file = tmp_path / "spin-up.toml"
+    scene_file.write_text(SPIN_UP_SCENE)
+    t_end, W, T = 8.0, 6.0, 15.0
+    gaps = {}
+    for h in (0.01, 0.005):
+        res = bg.simulate(str(scene_file), t_end=t_end, dt_out=h, specialize=False)
+        assert np.min(res.u2) < -0.5
+        t = np.arange(0.0, t_end + h / 2, h)
+        column = np.array([np.where(t < T, W / T * (1 - np.cos(2 * math.pi * t / T)), 0.0)])
+        gaps[h] = np.max(np.abs(_driven(rest_fmu, t, column, h) - res.u2))
+    assert gaps[0.005] < 1.5e-6
+    assert 3.5 < gaps[0.01] / gaps[0.005] < 4.5
+    table = np.zeros(len(t), dtype=[("time", float), ("hub.omega_dot", float)])
+    table["time"], table["hub.omega_dot"] = t, column[0]
+    held = fmpy.simulate_fmu(str(rest_fmu), fmi_type="CoSimulation", stop_time=t_end, output_interval=0.005,
+                             input=table, output=["u2"])
+    assert np.max(np.abs(held["u2"] - res.u2)) > 100 * gaps[0.005]
+
+
+def _callbacks(messages: list):
+    """FMI 2 callbacks whose logger keeps the messages (through FMPy's formatting proxy)."""
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, category, message: messages.append(message.decode()))
+    cb.allocateMemory = defaultCallbacks.allocateMemory
+    cb.freeMemory = defaultCallbacks.freeMemory
+    from fmpy.logging import addLoggerProxy
+
+    addLoggerProxy(byref(cb))
+    return cb
+
+
+def _slave(path, messages, name="a"):
+    md = read_model_description(str(path))
+    unzipped = fmpy.extract(str(path))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=name)
+    cb = _callbacks(messages)
+    fmu.instantiate(callbacks=cb)
+    fmu._keep = cb  # the callbacks must outlive the instance
+    return md, fmu
+
+
+def _steps(fmu, vr, n=300, drive=0.0, vr_in=None):
+    out = []
+    t = 0.0
+    for _ in range(n):
+        if vr_in is not None:
+            fmu.setReal([vr_in], [drive])
+        fmu.doStep(t, 0.01)
+        t += 0.01
+        out.append(fmu.getReal([vr])[0])
+    return np.array(out)
+
+
+def test_two_instances_in_one_process_reset_and_free(cantilever_fmu2):
+    """Two instances of one library interleaved, one driven, keep apart; reset gives the first run again."""
+    messages: list = []
+    md, a = _slave(cantilever_fmu2, messages, "a")
+    _, b = _slave(cantilever_fmu2, messages, "b")
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    for fmu in (a, b):
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+    alone = []
+    t = 0.0
+    for _ in range(200):
+        b.setReal([vrs["hub.omega_dot"]], [0.5])
+        a.doStep(t, 0.01)
+        b.doStep(t, 0.01)
+        t += 0.01
+        alone.append(a.getReal([vrs["u2"]])[0])
+    driven = b.getReal([vrs["hub.rate"]])[0]
+    res = bg.simulate("cantilever", t_end=2.0)
+    assert np.max(np.abs(np.array(alone) - res.u2[1:])) < 1e-6  # b's drive did not reach a
+    assert abs(driven - (float(np.interp(2.0, [0.0, 15.0], [0.0, 0.0])) + 0.5 * 2.0
+                         + 6.0 / 15.0 * (2.0 - 15.0 / (2 * math.pi) * math.sin(2 * math.pi * 2.0 / 15.0)))) < 1e-9
+    a.reset()
+    a.setupExperiment(startTime=0.0)
+    a.enterInitializationMode()
+    a.exitInitializationMode()
+    again = _steps(a, vrs["u2"], 200)
+    assert np.array_equal(again, np.array(alone))
+    for fmu in (a, b):
+        fmu.terminate()
+    a.fmi2FreeInstance(a.component)
+    b.freeInstance()
+    assert messages == []
+
+
+def test_bad_calls_return_fmi2error_with_a_message(cantilever_fmu2):
+    """A wrong value reference, a step before initialisation, a state set while running: fmi2Error and one log
+    message each, and the instance still works."""
+    messages: list = []
+    md, fmu = _slave(cantilever_fmu2, messages)
+    lib = fmu.dll
+    from ctypes import c_double, c_uint
+
+    def status(fn, *args):
+        return getattr(lib, fn)(fmu.component, *args)
+
+    assert status("fmi2DoStep", c_double(0.0), c_double(0.01), 1) == fmi2Error
+    assert "fmi2DoStep: not allowed in the instantiated state" in messages[-1]
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    vr, value = (c_uint * 1)(99999), (c_double * 1)()
+    assert status("fmi2GetReal", vr, 1, value) == fmi2Error
+    assert "value reference 99999 is not a variable of this FMU" in messages[-1]
+    assert status("fmi2SetReal", (c_uint * 1)(0), 1, (c_double * 1)(1.0)) == fmi2Error
+    assert "cannot be set after initialisation" in messages[-1]
+    assert status("fmi2DoStep", c_double(0.0), c_double(-1.0), 1) == fmi2Error
+    assert "communication step must be finite and > 0" in messages[-1]
+    assert status("fmi2DoStep", c_double(0.0), c_double(0.01), 1) == fmi2OK  # still works
+    assert len(messages) == 4
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_directional_derivatives_match_differences_of_the_derivatives(rest_fmu):
+    """Model exchange's J v (the kernel's analytic Jacobian and the inputs' chain rule) against central differences
+    of fmi2GetDerivatives, along a random seed over every state and input, at a moving state."""
+    md = read_model_description(str(rest_fmu))
+    unzipped = fmpy.extract(str(rest_fmu))
+    fmu = FMU2Model(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.modelExchange.modelIdentifier)
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.enterContinuousTimeMode()
+    nx = len(md.derivatives)
+    rng = np.random.default_rng(29)
+    x = np.concatenate([rng.normal(0, 1e-2, nx - 4), [0.3, 2.0, 0.1, -0.2]])
+    inputs = [v.valueReference for v in md.modelVariables if v.causality == "input"]
+    u = np.array([0.4, 1.0, -2.0])
+    states = list(range(nx))
+    ders = [d.variable.valueReference for d in md.derivatives]
+    outs = [o.variable.valueReference for o in md.outputs]
+    seed = rng.normal(size=nx + len(inputs))
+
+    def f(xx, uu):
+        fmu.setContinuousStates((fmpy.fmi2.fmi2Real * nx)(*xx), nx)
+        fmu.setReal(inputs, list(uu))
+        return np.array(fmu.getReal(ders + outs))
+
+    f(x, u)
+    jv = np.array(fmu.getDirectionalDerivative(ders + outs, states + inputs, list(seed)))
+    eps = 1e-6
+    fd = (f(x + eps * seed[:nx], u + eps * seed[nx:]) - f(x - eps * seed[:nx], u - eps * seed[nx:])) / (2 * eps)
+    scale = np.maximum(np.abs(fd), 1.0)
+    assert np.max(np.abs(jv - fd) / scale) < 1e-5
+    fmu.terminate()
+    fmu.freeInstance()

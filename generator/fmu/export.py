@@ -87,6 +87,11 @@ def choose_kernel(scene, method: str, counts, form: str, kernel: str, field: str
     from ..pipeline import choose_specialize
 
     check_choice("kernel", kernel, field)
+    if kernel == "specialised" and not scene.motion.uses_omega_dot:  # said before the kernel is built
+        from ..contract import kernel_name, resolve_form, scene_features, scene_tag
+
+        name = kernel_name(method, counts, scene_tag(scene), resolve_form(method, counts, form), scene_features(scene))
+        variables.check_representable({"kernel": name, "inputs": ["omega3"]}, scene, field)
     if kernel != "auto":
         return kernel == "specialised"
     if not scene.motion.uses_omega_dot:

@@ -205,7 +205,7 @@ def test_no_command_lists_the_commands_and_exits_2(capsys):
     out, err = capsys.readouterr()
     assert rc == 2 and out == "" and "Traceback" not in err
     for command in cli.COMMANDS:
-        name = command.__name__.rsplit(".", 1)[1]
+        name = command.__name__.rsplit(".", 1)[1].replace("_", "-")
         assert re.search(rf"^\s+{name}\b", err, re.M), f"{name} not listed"
 
 

@@ -66,7 +66,7 @@ def test_every_argument_has_help_with_its_default_and_values(name, action):
 def test_the_walk_sees_every_command_and_a_value_option_of_each_kind():
     # the walk above is only as good as what it visits: all ten commands, the options typed by names.choice
     # (no argparse choices) and plain argparse choices
-    assert set(commands()) == {c.__name__.rsplit(".", 1)[1] for c in cli.COMMANDS}
+    assert set(commands()) == {c.__name__.rsplit(".", 1)[1].replace("_", "-") for c in cli.COMMANDS}
     simulate = {a.dest: a for a in arguments(commands()["simulate"])}
     assert choices_of(simulate["integrator"]) == tuple(COMPILED_INTEGRATORS) + tuple(SCIPY_INTEGRATORS)
     assert choices_of(simulate["method"]) == ("mixed", "nnc", "hdv", "cl", "exact")
@@ -94,7 +94,7 @@ def _cli_md_sections() -> dict[str, str]:
     out = {}
     for part in parts:
         title, _, body = part.partition("\n")
-        for word in re.findall(r"[a-z]+", title):
+        for word in re.findall(r"[a-z]+(?:-[a-z]+)*", title):
             out[word] = out.get(word, "") + body
     return out
 

@@ -266,3 +266,28 @@ def test_directional_derivatives_match_differences_of_the_derivatives(rest_fmu):
     assert np.max(np.abs(jv - fd) / scale) < 1e-5
     fmu.terminate()
     fmu.freeInstance()
+
+
+@pytest.mark.parametrize("args, api, line", [
+    (["--out", "beam.zip"], dict(out="beam.zip"), "out: the FMU's file must end in .fmu, got 'beam.zip'"),
+    (["--out", "9beam.fmu"], dict(out="9beam.fmu"), "out: the file's name before .fmu is the FMU's model identifier"),
+    (["--out", "b.fmu", "--fmi", "4"], dict(out="b.fmu", fmi=4), "fmi: 2 or 3 (FMI 2.0 or 3.0), got "),
+    (["--out", "b.fmu", "--kernel", "specialised"], dict(out="b.fmu", kernel="specialised"),
+     "kernel: mixed_5_5_5_5__constant"),
+])
+def test_the_api_and_the_command_line_make_the_same_one_line_checks(args, api, line, tmp_path, capsys, monkeypatch):
+    """The same check and words, the field named as each spells it (out/--out); a constant spin's specialised
+    kernel has no omega3_dot, which the FMU's input drives: a scene the FMU cannot carry."""
+    from generator import cli
+
+    monkeypatch.chdir(tmp_path)
+    scene = tmp_path / "constant.toml"
+    scene.write_text('name = "constant"\n[motion]\nprofile = "constant"\nOmega_s = 2.0\n')
+    rc = cli.main(["export-fmu", str(scene), *args])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and err[0].startswith("error: --" + line), err
+    out = api.pop("out")
+    with pytest.raises(bg.InputError) as raised:
+        bg.export_fmu(str(scene), out, **api)
+    assert str(raised.value).startswith(line)
+    assert not list(tmp_path.glob("*.fmu"))

@@ -6,14 +6,6 @@ import pytest
 
 import generator as bg
 
-REST_SCENE = """name = "rest"
-[motion]
-profile = "constant"
-Omega_s = 0.0
-"""
-
-
-
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory):
     return tmp_path_factory.mktemp("fmu")
@@ -31,9 +23,7 @@ def cantilever_fmu3(fmu_dir):
 
 
 @pytest.fixture(scope="session")
-def rest_fmu(fmu_dir):
-    """A cantilever at rest (constant spin 0, so the general kernel, with the base inputs), FMI 2.0: driven by its
-    inputs alone."""
-    path = fmu_dir / "rest.toml"
-    path.write_text(REST_SCENE)
-    return bg.export_fmu(str(path), fmu_dir / "rest.fmu")
+def general_fmu(fmu_dir):
+    """The cantilever on the general kernel (the scene's numbers as its embedded parameter array), so with the base
+    inputs, FMI 2.0; with the start value motion.Omega_s = 0 it is a beam at rest, driven by its inputs alone."""
+    return bg.export_fmu("cantilever", fmu_dir / "general.fmu", kernel="general")

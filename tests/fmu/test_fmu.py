@@ -25,7 +25,7 @@ T_s = 15.0
 """
 
 
-@pytest.mark.parametrize("which", ["cantilever_fmu2", "cantilever_fmu3", "rest_fmu"])
+@pytest.mark.parametrize("which", ["cantilever_fmu2", "cantilever_fmu3", "general_fmu"])
 def test_fmpy_validation_reports_no_problem(which, request):
     assert validate_fmu(str(request.getfixturevalue(which))) == []
 
@@ -41,9 +41,17 @@ def test_the_archive_holds_the_binary_the_sources_and_the_headers_licence(cantil
     assert len(states) == len(md.derivatives) == 22  # (q, qdot) of 5 + 5 modes, the hub's angle and rate
     assert [v.name for v in md.modelVariables if v.causality == "input"] == ["hub.omega_dot"]
     assert [v.name for v in md.modelVariables if v.causality == "output"] == ["u1", "u2", "hub.angle", "hub.rate"]
-    rest = read_model_description(str(cantilever_fmu2.parent / "rest.fmu")) if (cantilever_fmu2.parent / "rest.fmu").exists() else None
-    if rest is not None:
-        assert [v.name for v in rest.modelVariables if v.causality == "input"] == ["hub.omega_dot", "base.ax", "base.ay"]
+    params = {v.name: v.variability for v in md.modelVariables if v.causality == "parameter"}
+    assert params == {"motion.Omega_s": "fixed", "motion.T_s": "fixed", "solver.atol": "fixed"}
+
+
+def test_the_general_kernels_fmu_has_the_base_inputs_and_the_fields_parameters(general_fmu):
+    md = read_model_description(str(general_fmu))
+    assert [v.name for v in md.modelVariables if v.causality == "input"] == ["hub.omega_dot", "base.ax", "base.ay"]
+    params = {v.name: v.variability for v in md.modelVariables if v.causality == "parameter"}
+    assert params == {"motion.Omega_s": "fixed", "motion.T_s": "fixed", "base.gx": "tunable", "base.gy": "tunable",
+                      "hub.radius": "fixed", "solver.atol": "fixed"}
+    assert len(md.derivatives) == 24  # and the root's velocity (Vx, Vy)
 
 
 def test_the_same_scene_gives_the_same_fmu_bytes(cantilever_fmu2, tmp_path):
@@ -89,6 +97,7 @@ def _driven(path, t, column, h):
     md, fmu = _slave(path, messages)
     vrs = {v.name: v.valueReference for v in md.modelVariables}
     fmu.setupExperiment(startTime=0.0)
+    fmu.setReal([vrs["motion.Omega_s"]], [0.0])  # the beam at rest: the input drives it all
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
     u2 = [fmu.getReal([vrs["u2"]])[0]]
@@ -104,8 +113,8 @@ def _driven(path, t, column, h):
     return np.array(u2)
 
 
-def test_an_omega_dot_table_through_fmpy_gives_the_scene_files_spin_up(rest_fmu, tmp_path):
-    """The FMU of a beam at rest, driven by Eq. 42's omega3_dot as a table sampled at every communication point,
+def test_an_omega_dot_table_through_fmpy_gives_the_scene_files_spin_up(general_fmu, tmp_path):
+    """The FMU of a beam at rest (the cantilever's with the parameter motion.Omega_s = 0), driven by Eq. 42's omega3_dot as a table sampled at every communication point,
     against simulate of the same spin-up written in a scene file, on the same (general) kernel.
 
     With the table's slopes as input derivatives the drive is Eq. 42's linear interpolation, off by O(h^2): the
@@ -122,13 +131,13 @@ def test_an_omega_dot_table_through_fmpy_gives_the_scene_files_spin_up(rest_fmu,
         assert np.min(res.u2) < -0.5
         t = np.arange(0.0, t_end + h / 2, h)
         column = np.array([np.where(t < T, W / T * (1 - np.cos(2 * math.pi * t / T)), 0.0)])
-        gaps[h] = np.max(np.abs(_driven(rest_fmu, t, column, h) - res.u2))
+        gaps[h] = np.max(np.abs(_driven(general_fmu, t, column, h) - res.u2))
     assert gaps[0.005] < 1.5e-6
     assert 3.5 < gaps[0.01] / gaps[0.005] < 4.5
     table = np.zeros(len(t), dtype=[("time", float), ("hub.omega_dot", float)])
     table["time"], table["hub.omega_dot"] = t, column[0]
-    held = fmpy.simulate_fmu(str(rest_fmu), fmi_type="CoSimulation", stop_time=t_end, output_interval=0.005,
-                             input=table, output=["u2"])
+    held = fmpy.simulate_fmu(str(general_fmu), fmi_type="CoSimulation", stop_time=t_end, output_interval=0.005,
+                             input=table, output=["u2"], start_values={"motion.Omega_s": 0.0})
     assert np.max(np.abs(held["u2"] - res.u2)) > 100 * gaps[0.005]
 
 
@@ -232,11 +241,11 @@ def test_bad_calls_return_fmi2error_with_a_message(cantilever_fmu2):
     fmu.freeInstance()
 
 
-def test_directional_derivatives_match_differences_of_the_derivatives(rest_fmu):
+def test_directional_derivatives_match_differences_of_the_derivatives(general_fmu):
     """Model exchange's J v (the kernel's analytic Jacobian and the inputs' chain rule) against central differences
     of fmi2GetDerivatives, along a random seed over every state and input, at a moving state."""
-    md = read_model_description(str(rest_fmu))
-    unzipped = fmpy.extract(str(rest_fmu))
+    md = read_model_description(str(general_fmu))
+    unzipped = fmpy.extract(str(general_fmu))
     fmu = FMU2Model(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.modelExchange.modelIdentifier)
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
@@ -291,3 +300,48 @@ def test_the_api_and_the_command_line_make_the_same_one_line_checks(args, api, l
         bg.export_fmu(str(scene), out, **api)
     assert str(raised.value).startswith(line)
     assert not list(tmp_path.glob("*.fmu"))
+
+
+def test_a_base_acceleration_input_is_the_opposite_field(general_fmu, tmp_path):
+    """The equivalence principle through the base inputs: the spinning cantilever whose root the input base.ay
+    accelerates upwards at 9.81 m/s^2 moves as the same cantilever under gravity (0, -9.81) held still
+    (beamgen_motion.h: a uniform field acts as the opposite acceleration of the root). The root's velocity grows to
+    78 m/s in 8 s and enters u as v1, v2: the equations must keep only the acceleration, and the FMU must rotate the
+    inertial input into frame A with the hub angle."""
+    scene = tmp_path / "gravity.toml"
+    scene.write_text('name = "gravity"\n[base]\nacceleration = [0.0, -9.81]\n')
+    res = bg.simulate(str(scene), t_end=8.0, specialize=False)
+    fmu = general_fmu
+    t = np.array([0.0, 8.0])
+    table = np.zeros(2, dtype=[("time", float), ("hub.omega_dot", float), ("base.ax", float), ("base.ay", float)])
+    table["time"], table["base.ay"] = t, 9.81
+    r = fmpy.simulate_fmu(str(fmu), fmi_type="CoSimulation", stop_time=8.0, output_interval=0.01, input=table,
+                          output=["u1", "u2", "base.vy"])
+    assert np.max(np.abs(res.u2 - np.asarray(bg.simulate("cantilever", t_end=8.0).u2))) > 1e-3  # gravity shows
+    assert np.max(np.abs(r["u2"] - res.u2)) < 1e-6 and np.max(np.abs(r["u1"] - res.u1)) < 1e-6
+    assert abs(r["base.vy"][-1] - 9.81 * 8.0) < 1e-9
+
+
+def test_co_simulation_of_a_moving_base_reproduces_simulate(fmu_dir, tmp_path):
+    """A scene's own base motion (harmonic X, Y) and hub radius travel in the FMU's motion program, re-expanded about
+    each step's start (beamfmu_model.h, bfm_step_program): the same response as simulate's one run."""
+    scene = tmp_path / "shaken.toml"
+    scene.write_text('name = "shaken"\n[beam]\nhub_radius = 0.5\n[base]\nprofile = "harmonic"\n'
+                     'amplitude = [0.01, 0.02]\nfrequency = 2.0\n')
+    res = bg.simulate(str(scene), t_end=8.0)
+    fmu = bg.export_fmu(str(scene), fmu_dir / "shaken.fmu")
+    names = [v.name for v in read_model_description(str(fmu)).modelVariables]
+    assert {"base.ax", "base.ay", "hub.radius"} <= set(names)
+    r = _run(fmu, "CoSimulation", 8.0)
+    assert np.max(np.abs(r["u2"] - res.u2)) < 1e-6 and np.max(np.abs(r["u1"] - res.u1)) < 1e-6
+
+
+def test_the_spin_profiles_parameters_set_before_initialisation(cantilever_fmu2):
+    """motion.Omega_s and motion.T_s rebuild Eq. 42 in the FMU: the cantilever spun up to 4 rad/s over 10 s is
+    simulate's (on the general kernel: another specialised kernel would be derived for these numbers)."""
+    scene = bg.load_scene("cantilever").replace({"motion.Omega_s": 4.0, "motion.T_s": 10.0})
+    res = bg.simulate(scene, t_end=8.0, specialize=False)
+    r = fmpy.simulate_fmu(str(cantilever_fmu2), fmi_type="CoSimulation", stop_time=8.0, output_interval=0.01,
+                          output=["u2", "hub.rate"], start_values={"motion.Omega_s": 4.0, "motion.T_s": 10.0})
+    assert np.max(np.abs(r["u2"] - res.u2)) < 1e-6
+    assert abs(r["hub.rate"][-1] - 4.0 / 10.0 * (8.0 - 10.0 / (2 * math.pi) * math.sin(2 * math.pi * 0.8))) < 1e-12

@@ -68,7 +68,8 @@ typedef struct {
     double x[BFM_NX];
     double in[BFM_NU], din[BFM_NU]; /* the inputs and (co-simulation) their first derivatives over the next step */
     double p[BFM_NP > 0 ? BFM_NP : 1];
-    double rtol, h_next;
+    double rtol;
+    beamgen_resume resume;          /* the Radau loop's state between communication points (beamgen_loop.h) */
     bfm_channel theta, X, Y;        /* the scene's channels, with the parameters applied */
     bfm_channel step[3];            /* a step's channels (bfm_step_program's scratch) */
     double scene_mp[BFM_PROGRAM_CAP];
@@ -253,6 +254,13 @@ static int bfm_scene_program(bfm_model *m)
     return 1;
 }
 
+/* Frees what the model holds (the loop's kept work arrays) */
+static void bfm_release(bfm_model *m)
+{
+    beamgen_resume_clear(&m->resume);
+}
+
+/* A new model: start values, no run (after bfm_release where the model held one) */
 static void bfm_defaults(bfm_model *m)
 {
     memset(m, 0, sizeof *m);
@@ -277,7 +285,7 @@ static int bfm_initialize(bfm_model *m, double t0)
     bfm_channel_value(&m->Y, t0, d);
     m->x[BFM_IVY] = d[1];
 #endif
-    m->h_next = 0.0;
+    beamgen_resume_clear(&m->resume); /* a new run: the loop starts afresh */
     m->steps = 0;
     return 1;
 }
@@ -466,8 +474,11 @@ static void bfm_step_program(bfm_model *m, double t0, double t1)
     bfm_put_program(m, m->step_mp, ch, k0, k1);
 }
 
-/* One co-simulation step [t, t + h] with the kernel's compiled Radau IIA loop. 1 on success; else, with the message
-   set and the state unchanged, -1 for a bad step size (the instance goes on) or 0 for a failed integration. */
+/* One co-simulation step [t, t + h] with the kernel's compiled Radau IIA loop, going on from the step before
+   (BG(integrate_resume)): the communication points are no events, so the loop keeps its step size, Jacobian,
+   factors and last collocation polynomial across them, and only clips a step to end on each. 1 on success; else,
+   with the message set and the state unchanged, -1 for a bad step size (the instance goes on) or 0 for a failed
+   integration. */
 static int bfm_do_step(bfm_model *m, double h)
 {
     const double t0 = m->t, t1 = m->t + h;
@@ -480,8 +491,8 @@ static int bfm_do_step(bfm_model *m, double h)
     double stats[6];
     int n_done = 0;
     const double atol = bfm_param(m, BFM_P_ATOL, 1e-9);
-    const int code = BG(integrate)(BFM_NY, m->x, t_out, 2, m->rtol, atol, m->h_next, 0.0, 10000000L, m->step_mp,
-                                   bfm_par, m->y_out, &n_done, stats, (beamgen_progress)0);
+    const int code = BG(integrate_resume)(BFM_NY, m->x, t_out, 2, m->rtol, atol, 0.0, 0.0, 10000000L, m->step_mp,
+                                          bfm_par, m->y_out, &n_done, stats, (beamgen_progress)0, &m->resume);
     if (code != 0 || n_done != 2) {
         static const char *why[] = {"ok", "step size too small", "non-finite state", "too many steps",
                                     "singular matrix", "invalid arguments", "allocation failure", "interrupted"};
@@ -503,7 +514,6 @@ static int bfm_do_step(bfm_model *m, double h)
     m->x[BFM_IVX] = X[1];
     m->x[BFM_IVY] = Y[1];
 #endif
-    m->h_next = stats[0] > 0.0 ? h / stats[0] : 0.0; /* the mean step of this stretch: the next one's first */
     m->steps += (long)stats[0];
     m->t = t1;
     return 1;

@@ -8,6 +8,7 @@
  *   void BG(sample)(n, n_rows, t, y_rows, motion, par, out_rows, energy_rows)
  *                                                               the output columns of a run's rows, in one call
  *   int  BG(integrate)(int n, BEAMGEN_LOOP_ARGS)                 Radau IIA (order 5), beamgen_radau5.h
+ *   int  BG(integrate_resume)(int n, BEAMGEN_LOOP_ARGS, beamgen_resume *)  the same, going on from the call before
  *   int  BG(rodas_integrate)(int n, BEAMGEN_LOOP_ARGS)           Rodas5P, beamgen_rodas5p.h
  *   int  BG(batch)(...)                                          many runs of either loop in one call, each
  *                                                               reduced to a sweep's row, beamgen_batch.h
@@ -38,6 +39,7 @@ BEAMGEN_HIDDEN const beamgen_stages BL(stages) = {BG(rhs_stages), BEAMGEN_RHS_ST
 BEAMGEN_HIDDEN const beamgen_stages BL(stages) = {0, 0};
 #endif
 BEAMGEN_EXTERN_ENTRY(radau5_run, integrate)
+BEAMGEN_RESUME_ENTRY(radau5_run, integrate_resume)
 BEAMGEN_EXTERN_ENTRY(rodas5p_run, rodas_integrate)
 #else
 #include "beamgen_radau5.h"

@@ -125,6 +125,26 @@ typedef struct {
 #define BEAMGEN_STAGE_WORK(avx2_build) ((size_t)0)
 #endif
 
+/* What the Radau loop keeps between the calls of a run that goes on (BG(integrate_resume)): its work arrays (the
+   state, the Jacobian and its factors, the last step's collocation polynomial) and the step control's numbers, so
+   that the next call continues the step sequence instead of starting afresh: no new first step, Jacobian or
+   factorisation, and the Newton iteration starts from the last step's polynomial. A co-simulation step is one such
+   call (generator/fmu). `active` is 0 before the first call (and after a failed one, or beamgen_resume_clear): the
+   call then starts as BG(integrate) does. The caller owns the struct and frees it with beamgen_resume_clear. */
+typedef struct {
+    int active, n;
+    void *block;
+    radau5_factors fac;
+    double h_abs, h_abs_old, error_norm_old, sol_t_old, sol_h;
+    int current_jac, lu_valid, have_sol, lu_of_jac;
+} beamgen_resume;
+
+BEAMGEN_INLINE void beamgen_resume_clear(beamgen_resume *r)
+{
+    free(r->block);
+    memset(r, 0, sizeof *r);
+}
+
 /* The end both loops share: the statistics and the rows written */
 BEAMGEN_INLINE void beamgen_loop_finish(double *stats, long n_acc, long n_rej, long nfev, long njev, long nlu,
                                         double t, int k_out, int *n_done)
@@ -191,12 +211,13 @@ BEAMGEN_INLINE void beamgen_loop_finish(double *stats, long n_acc, long n_rej, l
 #define BEAMGEN_CHECK_N
 #endif
 #define BEAMGEN_BUILD(attributes, linkage, loop, isa, avx2_build)                                              \
-    attributes linkage int BL(loop##_##isa)(BEAMGEN_BUILD_N BEAMGEN_LOOP_ARGS)                                 \
+    attributes linkage int BL(loop##_##isa)(BEAMGEN_BUILD_N BEAMGEN_LOOP_ARGS, beamgen_resume *resume)         \
     {                                                                                                          \
-        return BG(loop)(BEAMGEN_N_OF_BUILD, avx2_build, BEAMGEN_LOOP_CALL);                                    \
+        return BG(loop)(BEAMGEN_N_OF_BUILD, avx2_build, BEAMGEN_LOOP_CALL, resume);                            \
     }
-#define BEAMGEN_DECLARE_BUILD(loop, isa) BEAMGEN_HIDDEN int BL(loop##_##isa)(BEAMGEN_BUILD_N BEAMGEN_LOOP_ARGS);
-#define BEAMGEN_RUN_BUILD(loop, isa) return BL(loop##_##isa)(BEAMGEN_PASS_N BEAMGEN_LOOP_CALL);
+#define BEAMGEN_DECLARE_BUILD(loop, isa)                                                                       \
+    BEAMGEN_HIDDEN int BL(loop##_##isa)(BEAMGEN_BUILD_N BEAMGEN_LOOP_ARGS, beamgen_resume *resume);
+#define BEAMGEN_RUN_BUILD(loop, isa) return BL(loop##_##isa)(BEAMGEN_PASS_N BEAMGEN_LOOP_CALL, resume);
 #if defined(BEAMGEN_AVX2) && defined(BEAMGEN_AVX2_ONLY) /* a library for CPUs with AVX2 alone */
 #define BEAMGEN_BUILDS(linkage, loop) BEAMGEN_BUILD(BEAMGEN_AVX2 BEAMGEN_LOOP_OPT, linkage, loop, avx2, 1)
 #define BEAMGEN_DECLARE_BUILDS(loop) BEAMGEN_DECLARE_BUILD(loop, avx2)
@@ -217,6 +238,15 @@ BEAMGEN_INLINE void beamgen_loop_finish(double *stats, long n_acc, long n_rej, l
 #endif
 #define BEAMGEN_ENTRY(loop, entry)                                                                             \
     int BG(entry)(int n, BEAMGEN_LOOP_ARGS)                                                                    \
+    {                                                                                                          \
+        beamgen_resume *const resume = 0; /* a run of its own */                                               \
+        BEAMGEN_CHECK_N                                                                                        \
+        BEAMGEN_PICK_BUILD(loop)                                                                               \
+    }
+/* `BG(entry)(int n, BEAMGEN_LOOP_ARGS, beamgen_resume *resume)`: the same loop, going on from the call before
+   with the same resume state (the Radau loop's BG(integrate_resume)) */
+#define BEAMGEN_RESUME_ENTRY(loop, entry)                                                                      \
+    int BG(entry)(int n, BEAMGEN_LOOP_ARGS, beamgen_resume *resume)                                            \
     {                                                                                                          \
         BEAMGEN_CHECK_N                                                                                        \
         BEAMGEN_PICK_BUILD(loop)                                                                               \

@@ -104,7 +104,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
                                            double rtol, double atol, double first_step, double max_step,
                                            long max_steps, const double *motion,
                                            const double *par, double *y_out, int *n_done, double *stats,
-                                           beamgen_progress progress)
+                                           beamgen_progress progress, beamgen_resume *resume)
 {
     (void)avx2_build; /* 1 in the AVX2 build: vector stages and inverse solves */
     BEAMGEN_LOOP_BEGIN
@@ -120,7 +120,9 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
     const size_t bytes = nn * sizeof(double complex) + (size_t)n * sizeof(double complex)
                          + n_dbl * sizeof(double) + 2 * (size_t)n * sizeof(int)
                          + (n_vec ? n_vec * sizeof(beamgen_v4d) + 32 : 0); /* + 32: room to align them */
-    void *block = malloc(bytes);
+    const int resuming = resume && resume->active && resume->n == n; /* go on from the call before */
+    if (resume && resume->active && !resuming) beamgen_resume_clear(resume);
+    void *block = resuming ? resume->block : malloc(bytes);
     if (!block) return RADAU5_NO_MEMORY;
     double complex *LUc = (double complex *)block; /* complex first: strictest alignment */
     double complex *fc = LUc + nn;
@@ -148,6 +150,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
     beamgen_v4d *vectors = (beamgen_v4d *)(((uintptr_t)(piv + 2 * n) + 31) & ~(uintptr_t)31);
     radau5_factors fac;
     radau5_factors_init(&fac, nn, LUr, LUc, piv, piv + n, vectors, n_inv, RADAU5_VECTOR_ROWS(n), 1);
+    if (resuming) fac = resume->fac; /* the same block: the same pointers, and the factors of the last call */
 #ifdef BEAMGEN_HAVE_RHS_STAGES
     beamgen_v4d *stage_work = n_work ? vectors + n_inv : NULL;
 #endif
@@ -165,19 +168,31 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
     BG(fun)(t, y, &mo, par, f);
     ++nfev;
 
-    double h_abs = first_step > 0.0 ? (first_step < t_bound - t0 ? first_step : t_bound - t0) /* self.h_abs */
-                                    : BG(initial_step)(n, 3, t0, t_bound, y, f, rtol, atol, max_step, &mo, par, scale, tmp, f_new, &nfev);
-    double h_abs_old_s = -1.0;     /* self.h_abs_old (None) */
-    double error_norm_old_s = -1.0; /* self.error_norm_old (None) */
+    double h_abs = resuming ? resume->h_abs
+                   : first_step > 0.0 ? (first_step < t_bound - t0 ? first_step : t_bound - t0) /* self.h_abs */
+                                      : BG(initial_step)(n, 3, t0, t_bound, y, f, rtol, atol, max_step, &mo, par, scale, tmp, f_new, &nfev);
+    double h_abs_old_s = resuming ? resume->h_abs_old : -1.0;           /* self.h_abs_old (None) */
+    double error_norm_old_s = resuming ? resume->error_norm_old : -1.0; /* self.error_norm_old (None) */
     const double newton_tol = fmax(10.0 * RADAU5_EPS / rtol, fmin(0.03, sqrt(rtol)));
 
-    BG(jacobian)(t, y, &mo, par, J);
-    fac.reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
-    ++njev;
     int current_jac = 1;
     int lu_valid = 0;  /* LU_real / LU_complex not None */
     int have_sol = 0;  /* self.sol not None */
     double sol_t_old = t0, sol_h = 1.0;
+    int lu_of_jac = 0;      /* resumed runs: the factors are of the current Jacobian (with fac.cr, of which step) */
+    double h_wanted = 0.0;  /* resumed runs: the last accepted step before it was clipped to end on t_bound */
+    if (resuming) { /* the Jacobian, its factors and the last step's polynomial of the call before */
+        current_jac = resume->current_jac;
+        lu_valid = resume->lu_valid;
+        have_sol = resume->have_sol;
+        sol_t_old = resume->sol_t_old;
+        sol_h = resume->sol_h;
+        lu_of_jac = resume->lu_of_jac;
+    } else {
+        BG(jacobian)(t, y, &mo, par, J);
+        fac.reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
+        ++njev;
+    }
 
     /* ---- step loop (scipy Radau._step_impl) ---- */
     while (t < t_bound) {
@@ -206,6 +221,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
             h = hs;
             t_new = t + h;
             if (t_new - t_bound > 0.0) t_new = t_bound;
+            h_wanted = h;
             h = t_new - t;
             hs = fabs(h);
 
@@ -222,6 +238,10 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
             int converged = 0;
             int newton_nonfinite = 0;
             while (!converged) {
+                /* resumed runs: a step clipped to end on a communication point changes the step size and so
+                   invalidates the factors, yet the next step is often clipped to the same size: factors of the
+                   current Jacobian for this h are still the ones to use */
+                if (!lu_valid && resume && lu_of_jac && fac.cr == MU_REAL / h) lu_valid = 1;
                 if (!lu_valid) {
                     fac.cr = MU_REAL / h;
                     fac.cc = MU_COMPLEX / h;
@@ -230,6 +250,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
                     if (rc == 0) { rc = radau5_factor_complex(n, J, &fac, vector); ++nlu; }
                     if (rc != 0) { code = rc < 0 ? RADAU5_NONFINITE : RADAU5_SINGULAR; goto done; }
                     lu_valid = 1;
+                    lu_of_jac = 1;
                 }
 
                 /* ---- solve_collocation_system ---- */
@@ -321,6 +342,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
                     if (newton_nonfinite) nonfinite_seen = 1;
                     if (current_jac) break;
                     BG(jacobian)(t, y, &mo, par, J);
+                    lu_of_jac = 0;
                     fac.reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
                     ++njev;
                     current_jac = 1;
@@ -397,6 +419,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
         ++nfev;
         if (recompute_jac) {
             BG(jacobian)(t_new, y_new, &mo, par, J);
+            lu_of_jac = 0;
             fac.reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
             ++njev;
             current_jac = 1;
@@ -427,10 +450,39 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
         BEAMGEN_REPORT_PROGRESS
     }
 
-    BEAMGEN_LOOP_END
+done:
+    beamgen_loop_finish(stats, n_acc, n_rej, nfev, njev, nlu, t, k_out, n_done);
+    if (!resume) {
+        free(block);
+    } else if (code == RADAU5_OK && n_acc > 0) { /* kept for the next call */
+        resume->active = 1;
+        resume->n = n;
+        resume->block = block;
+        resume->fac = fac;
+        /* a last step clipped to end on t_bound says nothing against the step it was to be: the next call
+           starts from that (else every communication point would shrink the step sequence) */
+        resume->h_abs = h_wanted > h_abs ? h_wanted : h_abs;
+        resume->lu_of_jac = lu_of_jac;
+        resume->h_abs_old = h_abs_old_s;
+        resume->error_norm_old = error_norm_old_s;
+        resume->current_jac = current_jac;
+        resume->lu_valid = lu_valid;
+        resume->have_sol = have_sol;
+        resume->sol_t_old = sol_t_old;
+        resume->sol_h = sol_h;
+    } else if (code != RADAU5_OK || !resuming) { /* a failed call starts the next afresh */
+        if (resuming) resume->block = NULL; /* freed below, once */
+        free(block);
+        beamgen_resume_clear(resume);
+    } /* else: a resumed call that took no step (t_out[0] == t_out[n_out-1]) keeps the state as it was */
+    return code;
 }
 
-/* <prefix>_integrate: the loop built for the baseline ISA and for AVX2, with n fixed where the kernel fixes it */
+/* <prefix>_integrate: the loop built for the baseline ISA and for AVX2, with n fixed where the kernel fixes it;
+   <prefix>_integrate_resume: the same, going on from the call before (beamgen_resume, beamgen_loop.h) */
 BEAMGEN_DEFINE_ENTRY(radau5_run, integrate)
+#ifndef BEAMGEN_LOOPS_OBJECT
+BEAMGEN_RESUME_ENTRY(radau5_run, integrate_resume)
+#endif
 
 #endif /* BEAMGEN_RADAU5_H */

@@ -76,8 +76,9 @@ BEAMGEN_INLINE int BG(rodas5p_run)(int n, int avx2_build, const double *y0, cons
                                             double rtol, double atol, double first_step, double max_step,
                                             long max_steps, const double *motion,
                                             const double *par, double *y_out, int *n_done, double *stats,
-                                            beamgen_progress progress)
+                                            beamgen_progress progress, beamgen_resume *resume)
 {
+    (void)resume; /* the Radau loop's alone */
     (void)avx2_build; /* 1 in the AVX2 build: the three evaluations at t in one vector call, inverse solves */
     BEAMGEN_LOOP_BEGIN
 

@@ -124,6 +124,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
     if (resume && resume->active && !resuming) beamgen_resume_clear(resume);
     void *block = resuming ? resume->block : malloc(bytes);
     if (!block) return RADAU5_NO_MEMORY;
+    int kept = 0; /* the block kept in *resume for the next call */
     double complex *LUc = (double complex *)block; /* complex first: strictest alignment */
     double complex *fc = LUc + nn;
     double *d = (double *)(fc + n);
@@ -450,11 +451,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
         BEAMGEN_REPORT_PROGRESS
     }
 
-done:
-    beamgen_loop_finish(stats, n_acc, n_rej, nfev, njev, nlu, t, k_out, n_done);
-    if (!resume) {
-        free(block);
-    } else if (code == RADAU5_OK && n_acc > 0) { /* kept for the next call */
+    if (resume && n_acc > 0) { /* kept for the next call */
         resume->active = 1;
         resume->n = n;
         resume->block = block;
@@ -462,7 +459,6 @@ done:
         /* a last step clipped to end on t_bound says nothing against the step it was to be: the next call
            starts from that (else every communication point would shrink the step sequence) */
         resume->h_abs = h_wanted > h_abs ? h_wanted : h_abs;
-        resume->lu_of_jac = lu_of_jac;
         resume->h_abs_old = h_abs_old_s;
         resume->error_norm_old = error_norm_old_s;
         resume->current_jac = current_jac;
@@ -470,11 +466,18 @@ done:
         resume->have_sol = have_sol;
         resume->sol_t_old = sol_t_old;
         resume->sol_h = sol_h;
-    } else if (code != RADAU5_OK || !resuming) { /* a failed call starts the next afresh */
-        if (resuming) resume->block = NULL; /* freed below, once */
+        resume->lu_of_jac = lu_of_jac;
+        kept = 1;
+    }
+
+done:
+    beamgen_loop_finish(stats, n_acc, n_rej, nfev, njev, nlu, t, k_out, n_done);
+    if (!resume) {
         free(block);
-        beamgen_resume_clear(resume);
-    } /* else: a resumed call that took no step (t_out[0] == t_out[n_out-1]) keeps the state as it was */
+    } else if (!kept && !(resuming && code == RADAU5_OK)) { /* a failed call: the next starts afresh */
+        if (!resuming) free(block);
+        beamgen_resume_clear(resume); /* frees the kept block */
+    } /* a resumed call that took no step (t_out[0] == t_out[n_out-1]) keeps the state as it was */
     return code;
 }
 

@@ -96,13 +96,15 @@ def bench(*, quick: bool = True, repeats: int = 3, log: Callable[[str], None] | 
 
 
 def export_fmu(scene, out: str | Path, *, fmi: int = 2, method: str = "mixed", modes=None, counts=None,
-               kernel: str = "auto", form: str = "auto", fields: dict | None = None) -> Path:
+               kernel: str = "auto", form: str = "auto", portable: bool = False, fields: dict | None = None) -> Path:
     """Write ``scene``'s beam as an FMU to ``out`` (``NAME.fmu``; NAME is its model identifier) for FMI ``fmi``
     (2 or 3), with model exchange and co-simulation in one file, and return its path. ``kernel`` is "auto"
     (simulate's choice, but the general kernel for a constant spin), "specialised" or "general"; ``method``,
-    ``modes`` and ``form`` as in :func:`simulate`. A scene the FMU cannot carry raises InputError (one line).
+    ``modes`` and ``form`` as in :func:`simulate`. The binary is built for this machine's CPU, as the kernels are,
+    or with ``portable`` for any x86-64 CPU (both ISA builds, picked at run time). A scene the FMU cannot carry
+    raises InputError (one line).
     docs/fmu.md: the inputs, outputs, parameters, frame and units."""
     from .fmu.export import export_fmu as _export
 
     return _export(scene, out, fmi=fmi, method=method, modes=modes, counts=counts, kernel=kernel, form=form,
-                   fields=fields)
+                   portable=portable, fields=fields)

@@ -5,7 +5,7 @@ from ..progress import notice
 from .options import EXIT_OK, add_form, add_method, add_modes, add_scene, choice, command, paragraph, scene_with_counts
 
 #: The options' field names as the command line spells them (the API's: out, fmi, kernel)
-FLAGS = {"out": "--out", "fmi": "--fmi", "kernel": "--kernel"}
+FLAGS = {"out": "--out", "fmi": "--fmi", "kernel": "--kernel", "portable": "--portable"}
 
 
 def epilog() -> str:
@@ -31,6 +31,9 @@ def add(sub) -> None:
                    help="which kernel the FMU wraps: specialised (to the scene's numbers), general (the scene's "
                         "numbers embedded as its parameter array), or auto (default: as simulate picks, but the "
                         "general one for a constant spin, whose specialised kernel has no omega3_dot)")
+    p.add_argument("--portable", action="store_true",
+                   help="build the binary for any x86-64 CPU (both ISA builds, one picked at run time) instead of for "
+                        "this machine's, as the kernels are (an FMU built for AVX2 refuses to start without it)")
     add_form(p)
     p.set_defaults(run=main)
 
@@ -45,6 +48,6 @@ def main(args) -> int:
 
     scene = scene_with_counts(args)
     path = export_fmu(scene, args.out, fmi=fmi_version(args.fmi), method=args.method, kernel=args.kernel,
-                      form=args.form, fields=FLAGS)
+                      form=args.form, portable=args.portable, fields=FLAGS)
     notice(f"wrote {path} (FMI {args.fmi}.0, model exchange and co-simulation)")
     return EXIT_OK

@@ -3,9 +3,10 @@
 The FMU's C source is one translation unit: the kernel's source as generated (its functions and the compiled time
 loops of generator/runtime/c), the FMU's data (the kernel's parameter array, the scene's motion program, the
 parameters' layout) and the FMI functions (templates/fmu, around generator/fmu/c/beamfmu_model.h). It is built by
-``runtime.build.build_library`` like a kernel (linked with the cached loop objects), in the portable build (both
-ISA builds, one picked at run time: an FMU travels), and packed with its sources, every header they include, and
-the FMI headers' licence.
+``runtime.build.build_library`` like a kernel (linked with the cached loop objects): for this machine's CPU by
+default, as the kernel is (so it links the loop objects the kernel's build made; a build for AVX2 alone refuses to
+instantiate on a CPU without it, with a message), or with ``portable`` in both ISA builds, one picked at run time.
+It is packed with its sources, every header they include, and the FMI headers' licence.
 """
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ _IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]{0,63}$")
 
 
 #: The options' field names as the API spells them; the command line passes its flags instead (cli/export_fmu.py)
-API_FIELDS = {"out": "out", "fmi": "fmi", "kernel": "kernel"}
+API_FIELDS = {"out": "out", "fmi": "fmi", "kernel": "kernel", "portable": "portable"}
 
 
 def check_fmi(value, field: str = "fmi") -> int:
@@ -171,12 +172,12 @@ def _build_description(identifier: str, c_name: str) -> str:
             '</fmiBuildDescription>\n')
 
 
-def build(c_source: str, identifier: str, fmi: int, cflags=None) -> Path:
-    """The FMU's shared library, built (or found in the kernel cache) as a kernel is, in the portable build."""
+def build(c_source: str, identifier: str, portable: bool = False, cflags=None) -> Path:
+    """The FMU's shared library, built (or found in the kernel cache) as a kernel is: for this CPU, or portable."""
     from ..runtime.build import build_library
 
     return build_library(c_source, f"fmu-{identifier}", cflags,
-                         include_dirs=[runtime_headers(), FMU_C, HEADERS], portable=True)
+                         include_dirs=[runtime_headers(), FMU_C, HEADERS], portable=portable)
 
 
 def pack(files: dict, library: Path, identifier: str, fmi: int) -> bytes:
@@ -195,7 +196,7 @@ def pack(files: dict, library: Path, identifier: str, fmi: int) -> bytes:
 
 
 def export_fmu(scene, out, *, fmi: int = 2, method: str = "mixed", modes=None, counts=None, kernel: str = "auto",
-               form: str = "auto", fields: dict | None = None) -> Path:
+               form: str = "auto", portable: bool = False, fields: dict | None = None) -> Path:
     """Write the FMU of ``scene`` to ``out`` (a .fmu path; its stem is the model identifier) and return the path.
     ``fields`` names the options in errors (the command line passes its flags)."""
     from ..files import write_atomic
@@ -205,11 +206,13 @@ def export_fmu(scene, out, *, fmi: int = 2, method: str = "mixed", modes=None, c
     fields = {**API_FIELDS, **(fields or {})}
     fmi = check_fmi(fmi, fields["fmi"])
     path = check_out(fields["out"], out)
+    if not isinstance(portable, bool):
+        raise InputError(f"{fields['portable']}: True or False, got {portable!r}")
     scene = _scene(scene)
     rendered = render(scene, fmi=fmi, method=method, modes=modes, counts=counts, kernel=kernel, form=form,
                       identifier=path.stem, fields=fields)
     try:
-        library = build(rendered["c_source"], path.stem, fmi)
+        library = build(rendered["c_source"], path.stem, portable)
     except BuildError as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise InputError(f"export-fmu: the FMU's C source does not build here ({first})") from None

@@ -5,7 +5,7 @@
   ``simulate`` (its compiled loop's wall time, over its 3000 stretches of 10 ms) and once as 3000 calls of
   fmi2DoStep on the FMU's library through ctypes (a call costs about half a microsecond of the step), in turns.
 * The FMU's build against the kernel's, each from an empty kernel cache: the kernel as ``simulate`` builds it on
-  first use (for this CPU), the FMU as export-fmu does (the portable build: both ISA builds of the loops).
+  first use, the FMU as export-fmu does, both for this CPU; and the FMU's portable build (--portable).
 """
 from __future__ import annotations
 
@@ -80,9 +80,10 @@ def build_times() -> dict:
     import sys
 
     code = {"kernel": "import generator.pipeline as p; p.kernel(scene=p._scene('cantilever'), specialize=True)",
-            "fmu": "import generator as bg, sys; bg.export_fmu('cantilever', sys.argv[1])"}
+            "fmu": "import generator as bg, sys; bg.export_fmu('cantilever', sys.argv[1])",
+            "portable": "import generator as bg, sys; bg.export_fmu('cantilever', sys.argv[1], portable=True)"}
     out = {}
-    for what in ("kernel", "fmu"):
+    for what in ("kernel", "fmu", "portable"):
         with tempfile.TemporaryDirectory() as cache:
             env = dict(os.environ, BEAMGEN_CACHE_DIR=cache)
             start = time.perf_counter()
@@ -90,6 +91,7 @@ def build_times() -> dict:
                            capture_output=True)
             out[f"{what}_s"] = time.perf_counter() - start
     out["ratio"] = out["fmu_s"] / out["kernel_s"]
+    out["portable_ratio"] = out["portable_s"] / out["kernel_s"]
     return out
 
 
@@ -102,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{cost['cosim_s'] * 1e6:.2f} us: {cost['ratio']:.2f}x (medians of {cost['runs']})")
     builds = build_times()
     print(f"build from an empty cache: kernel {builds['kernel_s']:.1f} s, FMU {builds['fmu_s']:.1f} s: "
-          f"{builds['ratio']:.2f}x")
+          f"{builds['ratio']:.2f}x; portable FMU {builds['portable_s']:.1f} s: {builds['portable_ratio']:.2f}x")
     return 0
 
 

@@ -80,6 +80,22 @@ typedef struct {
     char message[256];              /* why the last call failed */
 } bfm_model;
 
+/* 1 if this CPU runs the library's build: one built for AVX2 alone (export-fmu without --portable on a CPU with
+   AVX2: runtime/build.py's BEAMGEN_AVX2_ONLY) needs it; the portable build picks its code at run time */
+static int bfm_cpu_ok(void)
+{
+#if defined(BEAMGEN_AVX2_ONLY) && defined(BEAMGEN_AVX2)
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2");
+#else
+    return 1;
+#endif
+}
+
+#define BFM_CPU_MESSAGE                                                                                        \
+    "this FMU's binary was built for CPUs with AVX2, and this one has none: export it with --portable, or rebuild " \
+    "it from its sources/"
+
 /* ---- channels ---- */
 
 BEAMGEN_INLINE void bfm_decode_channel(const double *mp, int o, bfm_channel *ch)

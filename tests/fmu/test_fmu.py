@@ -345,3 +345,41 @@ def test_the_spin_profiles_parameters_set_before_initialisation(cantilever_fmu2)
                           output=["u2", "hub.rate"], start_values={"motion.Omega_s": 4.0, "motion.T_s": 10.0})
     assert np.max(np.abs(r["u2"] - res.u2)) < 1e-6
     assert abs(r["hub.rate"][-1] - 4.0 / 10.0 * (8.0 - 10.0 / (2 * math.pi) * math.sin(2 * math.pi * 0.8))) < 1e-12
+
+
+def test_fmi3_bad_calls_return_fmi3error_with_a_message_and_the_time_is_its_variable(cantilever_fmu3):
+    from ctypes import c_double, c_size_t, c_uint, byref as ref
+
+    from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Error, fmi3Float64, fmi3OK
+
+    md = read_model_description(str(cantilever_fmu3))
+    messages: list = []
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=fmpy.extract(str(cantilever_fmu3)),
+                    modelIdentifier=md.coSimulation.modelIdentifier)
+    fmu.instantiate(logMessage=lambda env, status, category, message: messages.append(message.decode()))
+    lib = fmu.dll
+    flags = [fmi3Boolean() for _ in range(3)]
+    last = fmi3Float64()
+    step = lambda h: lib.fmi3DoStep(fmu.component, c_double(0.0), c_double(h), fmi3Boolean(True),  # noqa: E731
+                                    *(ref(f) for f in flags), ref(last))
+    assert step(0.01) == fmi3Error and "fmi3DoStep: not allowed in the instantiated state" in messages[-1]
+    fmu.enterInitializationMode(startTime=0.0)
+    fmu.exitInitializationMode()
+    vr, value = (c_uint * 1)(123456), (c_double * 1)()
+    assert lib.fmi3GetFloat64(fmu.component, vr, c_size_t(1), value, c_size_t(1)) == fmi3Error
+    assert "value reference 123456 is not a variable of this FMU" in messages[-1]
+    assert step(0.01) == fmi3OK and last.value == 0.01
+    time_vr = next(v.valueReference for v in md.modelVariables if v.causality == "independent")
+    assert fmu.getFloat64([time_vr]) == [0.01]
+    assert len(messages) == 2
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_the_exact_methods_quadrature_kernel_travels_too(fmu_dir):
+    """Another form (quadrature, the exact method's only one: its out function reads the nodes' data) and method."""
+    fmu = bg.export_fmu("cantilever", fmu_dir / "exact.fmu", method="exact")
+    assert validate_fmu(str(fmu)) == []
+    res = bg.simulate("cantilever", method="exact", t_end=4.0)
+    r = _run(fmu, "CoSimulation", 4.0)
+    assert np.max(np.abs(r["u2"] - res.u2)) < 1e-6

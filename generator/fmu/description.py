@@ -33,7 +33,7 @@ def _experiment(t_end: float, rtol: float, step: float) -> str:
             f'stepSize="{_number(step)}"/>')
 
 
-def _attributes(v, fmi: int) -> str:
+def _attributes(v) -> str:
     parts = [f"name={quoteattr(v.name)}", f'valueReference="{v.vr}"', f"description={quoteattr(v.description)}",
              f'causality="{v.causality}"', f'variability="{v.variability}"']
     if v.initial is not None and v.causality != "input":
@@ -70,7 +70,7 @@ def fmi2(layout: Layout, *, model_name: str, identifier: str, guid: str, descrip
             real.append(f'start="{_number(v.start)}"')
         if v.derivative_of is not None:
             real.append(f'derivative="{v.derivative_of + 1}"')
-        lines.append(f"    <ScalarVariable {_attributes(v, 2)}><Real {' '.join(real)}/></ScalarVariable>"
+        lines.append(f"    <ScalarVariable {_attributes(v)}><Real {' '.join(real)}/></ScalarVariable>"
                      .replace("<Real />", "<Real/>"))
     lines.append("  </ModelVariables>")
 
@@ -120,7 +120,7 @@ def fmi3(layout: Layout, *, model_name: str, identifier: str, guid: str, descrip
             extra.append(f'start="{_number(v.start)}"')
         if v.derivative_of is not None:
             extra.append(f'derivative="{v.derivative_of}"')
-        lines.append(f"    <Float64 {_attributes(v, 3)} {' '.join(extra)}/>".replace(" />", "/>"))
+        lines.append(f"    <Float64 {_attributes(v)} {' '.join(extra)}/>".replace(" />", "/>"))
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
     for tag, deps in (("Output", layout.outputs), ("ContinuousStateDerivative", layout.derivatives)):

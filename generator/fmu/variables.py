@@ -68,13 +68,6 @@ class Layout:
     outputs: dict          # output vr -> the vrs it depends on
     derivatives: dict      # derivative vr -> the vrs it depends on
 
-    def by_vr(self, vr: int) -> Variable:
-        return self.variables[vr]
-
-    @property
-    def states(self) -> tuple[Variable, ...]:
-        return tuple(v for v in self.variables if v.derivative_of is None and v.causality == "local")
-
 
 def coordinate_names(meta: dict) -> list[str]:
     """q1_1 .. q1_mu1, q2_1 .. q2_mu2: the kernel's generalised coordinates (for HDV, q1 are stretch coordinates)."""

@@ -106,6 +106,9 @@ def has_base_inputs(meta: dict) -> bool:
 
 def check_representable(meta: dict, scene, field: str = "kernel") -> None:
     """InputError, one line, where the FMU cannot carry the scene on this kernel."""
+    if len(meta.get("counts", ())) == 7 or getattr(scene, "spatial", False):
+        raise InputError(f"scene: {scene.name} is a 3-D beam; the FMU carries the planar beam (frame A, u1, u2), "
+                         "the 3-D beam's FMU is not written yet")
     if "omega3_dot" not in meta["inputs"]:
         raise InputError(f"{field}: {meta['kernel']} is specialised to a constant spin (motion.profile = "
                          f"{scene.motion.profile}) and has no omega3_dot, which the FMU's input hub.omega_dot drives: "

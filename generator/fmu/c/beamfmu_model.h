@@ -26,6 +26,9 @@
 #define BEAMFMU_MODEL_H
 #include <math.h>
 #include <stdio.h>
+#ifndef BEAMGEN_INPUTS
+#define BEAMGEN_INPUTS 6 /* the length of u (beamgen_motion.h) */
+#endif
 #include <stdlib.h>
 #include <string.h>
 
@@ -157,6 +160,7 @@ static void bfm_put_program(bfm_model *m, double *mp, const bfm_channel *ch[3], 
     mp[3] = m->gy;
     mp[4] = mp[5] = mp[6] = 0.0;
     mp[7] = m->r;
+    for (int k = 8; k < BEAMGEN_MOTION_HEADER; ++k) mp[k] = bfm_motion[k]; /* the rest of the header, as the scene's */
     for (int c = 0; c < 3; ++c)
         if (ch[c]->S) mp[4 + c] = (double)bfm_put_channel(mp, &len, ch[c]->seg, k0[c], k1[c]);
     mp[1] = (double)len;
@@ -320,8 +324,9 @@ static void bfm_scene_rates(const bfm_model *m, double t, double *wd, double *ax
 
 /* z = (theta, omega, Vx, Vy, omega_dot, Ax, Ay) -> the kernel inputs u (beamgen_motion_at's formulas) and, where
    du is not null, du/dz (6 x 7, row-major) */
-static void bfm_inputs(const bfm_model *m, const double z[7], double u[6], double *du)
+static void bfm_inputs(const bfm_model *m, const double z[7], double u[BEAMGEN_INPUTS], double *du)
 {
+    for (int i = 6; i < BEAMGEN_INPUTS; ++i) u[i] = 0.0; /* a 3-D kernel's (the FMU carries planar ones) */
     const double c = cos(z[0]), s = sin(z[0]), w = z[1], wd = z[4], r = m->r;
     const double v1 = c * z[2] + s * z[3], v2 = c * z[3] - s * z[2];
     const double ax = z[5] - m->gx, ay = z[6] - m->gy;
@@ -364,7 +369,7 @@ static void bfm_z(const bfm_model *m, double t, const double *x, const double *i
 /* dx/dt at (t, x) with the inputs `in` */
 static void bfm_derivatives(const bfm_model *m, double t, const double *x, const double *in, double *dx)
 {
-    double z[7], u[6];
+    double z[7], u[BEAMGEN_INPUTS];
     bfm_z(m, t, x, in, z);
     bfm_inputs(m, z, u, NULL);
     BG(rhs)(x, u, bfm_par, dx);
@@ -379,7 +384,7 @@ static void bfm_derivatives(const bfm_model *m, double t, const double *x, const
 /* The outputs (u1, u2 at the scene's output point, the hub's angle and rate) at (t, x) */
 static void bfm_outputs(const bfm_model *m, double t, const double *x, const double *in, double *out)
 {
-    double z[7], u[6];
+    double z[7], u[BEAMGEN_INPUTS];
     bfm_z(m, t, x, in, z);
     bfm_inputs(m, z, u, NULL);
     BG(out)(x, u, bfm_par, out);
@@ -394,7 +399,7 @@ static void bfm_outputs(const bfm_model *m, double t, const double *x, const dou
 static void bfm_directional(bfm_model *m, double t, const double *dv, double *dxdot, double *dout)
 {
     const double *x = m->x, *din = dv + BFM_NX;
-    double z[7], u[6], du[42], dz[7] = {0}, duv[6];
+    double z[7], u[BEAMGEN_INPUTS], du[42], dz[7] = {0}, duv[BEAMGEN_INPUTS] = {0};
     bfm_z(m, t, x, m->in, z);
     bfm_inputs(m, z, u, du);
     dz[0] = dv[BFM_ITH];
@@ -419,8 +424,8 @@ static void bfm_directional(bfm_model *m, double t, const double *dv, double *dx
     }
     if (scale > 0.0) {
         const double eps = 1e-3 * unorm / scale;
-        double up[6], um[6];
-        for (int i = 0; i < 6; ++i) up[i] = u[i] + eps * duv[i], um[i] = u[i] - eps * duv[i];
+        double up[BEAMGEN_INPUTS], um[BEAMGEN_INPUTS];
+        for (int i = 0; i < BEAMGEN_INPUTS; ++i) up[i] = u[i] + eps * duv[i], um[i] = u[i] - eps * duv[i];
         BG(rhs)(x, up, bfm_par, fp);
         BG(rhs)(x, um, bfm_par, fm);
         for (int i = 0; i < BFM_NY; ++i) dxdot[i] += (fp[i] - fm[i]) / (2.0 * eps);
@@ -436,9 +441,9 @@ static void bfm_directional(bfm_model *m, double t, const double *dv, double *dx
     dout[0] = dout[1] = 0.0;
     if (dnorm > 0.0) {
         const double eps = 1e-4 * fmax(ynorm, unorm) / dnorm;
-        double up[6], um[6], op[2], om[2];
+        double up[BEAMGEN_INPUTS], um[BEAMGEN_INPUTS], op[BFM_NO], om[BFM_NO];
         for (int j = 0; j < BFM_NY; ++j) yp[j] = x[j] + eps * dv[j], ym[j] = x[j] - eps * dv[j];
-        for (int i = 0; i < 6; ++i) up[i] = u[i] + eps * duv[i], um[i] = u[i] - eps * duv[i];
+        for (int i = 0; i < BEAMGEN_INPUTS; ++i) up[i] = u[i] + eps * duv[i], um[i] = u[i] - eps * duv[i];
         BG(out)(yp, up, bfm_par, op);
         BG(out)(ym, um, bfm_par, om);
         dout[0] = (op[0] - om[0]) / (2.0 * eps);

@@ -114,6 +114,7 @@ def render(scene, *, fmi: int = 2, method: str = "mixed", modes=None, counts=Non
     check_choice("form", form)
     counts, _ = mode_counts(method, modes, counts)
     counts = _counts(method, scene.counts if counts is None else counts)
+    variables.check_planar(scene)  # before any kernel is found or built
     specialize = choose_kernel(scene, method, counts, form, kernel, fields["kernel"])
     meta, sources, _ = kernel_sources(method, counts=counts, scene=scene, specialize=specialize, form=form)
     check_fits(meta, scene)

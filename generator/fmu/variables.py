@@ -104,11 +104,18 @@ def has_base_inputs(meta: dict) -> bool:
     return all(name in meta["inputs"] for name in BASE_INPUTS)
 
 
-def check_representable(meta: dict, scene, field: str = "kernel") -> None:
-    """InputError, one line, where the FMU cannot carry the scene on this kernel."""
-    if len(meta.get("counts", ())) == 7 or getattr(scene, "spatial", False):
+def check_planar(scene) -> None:
+    """InputError, one line, for a 3-D scene: the FMU carries the planar beam."""
+    if getattr(scene, "spatial", False):
         raise InputError(f"scene: {scene.name} is a 3-D beam; the FMU carries the planar beam (frame A, u1, u2), "
                          "the 3-D beam's FMU is not written yet")
+
+
+def check_representable(meta: dict, scene, field: str = "kernel") -> None:
+    """InputError, one line, where the FMU cannot carry the scene on this kernel."""
+    check_planar(scene)
+    if len(meta.get("counts", ())) == 7:
+        raise InputError(f"{field}: {meta['kernel']} is a 3-D kernel; the FMU carries the planar beam")
     if "omega3_dot" not in meta["inputs"]:
         raise InputError(f"{field}: {meta['kernel']} is specialised to a constant spin (motion.profile = "
                          f"{scene.motion.profile}) and has no omega3_dot, which the FMU's input hub.omega_dot drives: "

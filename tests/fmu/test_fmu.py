@@ -283,6 +283,7 @@ def test_directional_derivatives_match_differences_of_the_derivatives(general_fm
     (["--out", "b.fmu", "--fmi", "4"], dict(out="b.fmu", fmi=4), "fmi: 2 or 3 (FMI 2.0 or 3.0), got "),
     (["--out", "b.fmu", "--kernel", "specialised"], dict(out="b.fmu", kernel="specialised"),
      "kernel: mixed_5_5_5_5__constant"),
+    (["--out", "b.fmu", "--scene-3d"], dict(out="b.fmu", scene_3d=True), "scene: tilted is a 3-D beam; the FMU carries"),
 ])
 def test_the_api_and_the_command_line_make_the_same_one_line_checks(args, api, line, tmp_path, capsys, monkeypatch):
     """The same check and words, the field named as each spells it (out/--out); a constant spin's specialised
@@ -292,9 +293,14 @@ def test_the_api_and_the_command_line_make_the_same_one_line_checks(args, api, l
     monkeypatch.chdir(tmp_path)
     scene = tmp_path / "constant.toml"
     scene.write_text('name = "constant"\n[motion]\nprofile = "constant"\nOmega_s = 2.0\n')
+    if api.pop("scene_3d", False):  # a preconed blade: a 3-D scene (its kernel is not even looked for)
+        args = [a for a in args if a != "--scene-3d"]
+        scene = tmp_path / "tilted.toml"
+        scene.write_text('name = "tilted"\n[beam]\nprecone = 0.05\n')
     rc = cli.main(["export-fmu", str(scene), *args])
     err = capsys.readouterr().err.strip().splitlines()
-    assert rc == 2 and len(err) == 1 and err[0].startswith("error: --" + line), err
+    flag = "" if line.startswith("scene:") else "--"  # SCENE is an argument, the others are options
+    assert rc == 2 and len(err) == 1 and err[0].startswith("error: " + flag + line), err
     out = api.pop("out")
     with pytest.raises(bg.InputError) as raised:
         bg.export_fmu(str(scene), out, **api)

@@ -389,3 +389,26 @@ def test_the_exact_methods_quadrature_kernel_travels_too(fmu_dir):
     res = bg.simulate("cantilever", method="exact", t_end=4.0)
     r = _run(fmu, "CoSimulation", 4.0)
     assert np.max(np.abs(r["u2"] - res.u2)) < 1e-6
+
+
+def test_variable_communication_steps_reproduce_simulate(cantilever_fmu2):
+    """Steps of 5, 15, 10, 20, 35 ms in turn (canHandleVariableCommunicationStepSize): the loop goes on across each
+    point, so the sizes do not matter to within the tolerance (simulate on a 5 ms grid, which holds every point)."""
+    messages: list = []
+    md, fmu = _slave(cantilever_fmu2, messages)
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    res = bg.simulate("cantilever", t_end=8.0, dt_out=0.005)
+    k, got = 0, {}
+    sizes = (1, 3, 2, 4, 7)  # in units of 5 ms
+    while k < 1600:
+        n = min(sizes[len(got) % len(sizes)], 1600 - k)
+        fmu.doStep(k * 0.005, n * 0.005)
+        k += n
+        got[k] = fmu.getReal([vrs["u2"]])[0]
+    fmu.terminate()
+    fmu.freeInstance()
+    assert len(got) > 300 and messages == []
+    assert max(abs(u2 - res.u2[j]) for j, u2 in got.items()) < 1e-6

@@ -50,18 +50,25 @@ def physics_key(scene) -> str:
 
 @dataclass(frozen=True)
 class Reference:
-    """A converged reference curve: ``t``, ``u1``, ``u2`` (m, frame-A components at the output point) and
-    ``record`` (the JSON: scene, model, ladder, error estimates, CPU times)."""
+    """A converged reference curve: ``t``, ``u1``, ``u2`` (m, frame-A components at the output point),
+    ``record`` (the JSON: scene, model, ladder, error estimates, CPU times) and, for a 3-D beam, ``u3`` (the
+    frame-B flap component; None for a planar reference)."""
 
     name: str
     t: np.ndarray
     u1: np.ndarray
     u2: np.ndarray
     record: dict = field(default_factory=dict)
+    u3: np.ndarray | None = None
 
     @property
     def peak_u2(self) -> float:
         return float(np.max(np.abs(self.u2)))
+
+    @property
+    def peak_u3(self) -> float | None:
+        """The peak |u3| of a 3-D reference (None for a planar one)."""
+        return None if self.u3 is None else float(np.max(np.abs(self.u3)))
 
     @property
     def error_rel(self) -> float:
@@ -75,13 +82,14 @@ class Reference:
 
 
 # ----------------------------------------------------------------------------------------------- committed
-def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """(t, u1, u2, u3) of a curve file: header t,u1,u2 (planar; u3 None) or t,u1,u2,u3 (3-D)."""
     with path.open(newline="") as fh:
         rows = list(csv.reader(fh))
-    if not rows or rows[0] != ["t", "u1", "u2"]:
-        raise ValueError(f"{path.name}: expected the header t,u1,u2")
+    if not rows or rows[0] not in (["t", "u1", "u2"], ["t", "u1", "u2", "u3"]):
+        raise ValueError(f"{path.name}: expected the header t,u1,u2 or t,u1,u2,u3")
     data = np.array([[float(v) for v in row] for row in rows[1:]], dtype=np.float64)
-    return data[:, 0], data[:, 1], data[:, 2]
+    return data[:, 0], data[:, 1], data[:, 2], (data[:, 3] if len(rows[0]) == 4 else None)
 
 
 def committed(directory: Path | None = None) -> list[Reference]:
@@ -89,8 +97,8 @@ def committed(directory: Path | None = None) -> list[Reference]:
     root = references_dir() if directory is None else Path(directory)
     out = []
     for meta in sorted(root.glob("*.json")):
-        t, u1, u2 = _read_csv(meta.with_suffix(".csv"))
-        out.append(Reference(meta.stem, t, u1, u2, json.loads(meta.read_text())))
+        t, u1, u2, u3 = _read_csv(meta.with_suffix(".csv"))
+        out.append(Reference(meta.stem, t, u1, u2, json.loads(meta.read_text()), u3))
     return out
 
 
@@ -101,17 +109,23 @@ def find_committed(scene, directory: Path | None = None) -> Reference | None:
     for meta in sorted(root.glob("*.json")):
         record = json.loads(meta.read_text())
         if record.get("physics_key") == key:
-            t, u1, u2 = _read_csv(meta.with_suffix(".csv"))
-            return Reference(meta.stem, t, u1, u2, record)
+            t, u1, u2, u3 = _read_csv(meta.with_suffix(".csv"))
+            return Reference(meta.stem, t, u1, u2, record, u3)
     return None
 
 
 def reference_files(reference: Reference) -> dict[str, str]:
-    """{file name: text} of a reference: the curve (t, u1, u2 with 13 significant digits) and its record."""
+    """{file name: text} of a reference: the curve (t, u1, u2 and a 3-D reference's u3, with 13 significant
+    digits) and its record."""
     text = io.StringIO()
-    text.write("t,u1,u2\n")
-    for t, a, b in zip(reference.t, reference.u1, reference.u2, strict=True):
-        text.write(f"{t:.2f},{a:.12e},{b:.12e}\n")
+    if reference.u3 is None:
+        text.write("t,u1,u2\n")
+        for t, a, b in zip(reference.t, reference.u1, reference.u2, strict=True):
+            text.write(f"{t:.2f},{a:.12e},{b:.12e}\n")
+    else:
+        text.write("t,u1,u2,u3\n")
+        for t, a, b, c in zip(reference.t, reference.u1, reference.u2, reference.u3, strict=True):
+            text.write(f"{t:.2f},{a:.12e},{b:.12e},{c:.12e}\n")
     record = json.dumps(reference.record, indent=1, sort_keys=True) + "\n"
     return {f"{reference.name}.csv": text.getvalue(), f"{reference.name}.json": record}
 

@@ -302,13 +302,15 @@ COMPONENTS = ("u1", "u2", "u3")
 
 def converge(beam: Cable3DBeam, t_end: float = 30.0, dt_out: float = 0.01,
              levels: Sequence[tuple[int, float]] = LEVELS, tol: float = 1e-5,
-             log: Callable[[str], None] | None = None, **solve_kwargs) -> dict:
+             log: Callable[[str], None] | None = None, on_level: Callable[[dict], None] | None = None,
+             **solve_kwargs) -> dict:
     """``solve`` on the ladder ``levels`` until two successive levels differ by less than ``tol`` times the peak
     lateral displacement P = max(peak|u2|, peak|u3|) in every component (max over the output grid), or the
     ladder ends. Returns solution (the finest run), records (per level: elements, step, cpu_s, wall_s, the
-    peaks of |u1|, |u2|, |u3| and their times, the max differences du1, du2, du3 to the previous level and the
-    ratio of successive du2 and du3), converged, est_error (max difference of each component between the last
-    two levels, m) and est_error_rel (the largest of them / P)."""
+    peaks of |u1|, |u2|, |u3| and their times, the max differences du1, du2, du3 to the previous level, their
+    times and the ratio of successive differences), converged, est_error (max difference of each component
+    between the last two levels, m) and est_error_rel (the largest of them / P). ``on_level`` is called with each
+    level's solution (e.g. to keep the curves of a long ladder)."""
     records: list[dict] = []
     prev = None
     sol = None
@@ -321,9 +323,13 @@ def converge(beam: Cable3DBeam, t_end: float = 30.0, dt_out: float = 0.01,
             i = int(np.argmax(np.abs(sol[c])))
             rec[f"peak_abs_{c}"], rec[f"t_peak_{c}"] = float(abs(sol[c][i])), float(sol['t'][i])
             rec[f"max_d{c}"] = None if prev is None else float(np.max(np.abs(sol[c] - prev[c])))
+            if prev is not None:
+                rec[f"t_of_max_d{c}"] = float(sol['t'][int(np.argmax(np.abs(sol[c] - prev[c])))])
             if prev is not None and len(records) >= 2 and records[-1][f"max_d{c}"]:
                 rec[f"ratio_d{c}"] = records[-1][f"max_d{c}"] / rec[f"max_d{c}"] if rec[f"max_d{c}"] else math.inf
         records.append(rec)
+        if on_level is not None:
+            on_level(sol)
         peak = max(rec["peak_abs_u2"], rec["peak_abs_u3"])
         if log is not None:
             log(f"  level ne={ne} h={h:g}: cpu={sol['cpu_s']:.1f}s peaks |u2|={rec['peak_abs_u2']:.6f} "
@@ -345,61 +351,57 @@ def converge(beam: Cable3DBeam, t_end: float = 30.0, dt_out: float = 0.01,
 # ---------------------------------------------------------------------------------------------------------
 def torsion_frequency(L: float = 1.0, elements: int = 16, rho: float = 7800.0, E: float = 2.1e11,
                       nu: float = 0.3, radius: float = 0.01) -> dict:
-    """First torsional frequency [Hz] of a clamped-free circular shaft made of Exudyn's 3-D geometrically exact
-    beam (``ObjectBeamGeometricallyExact``, ``NodeRigidBodyRotVecLG``): the eigenvalues of the linearised system
-    (``ComputeODE2Eigenvalues``) at the straight state, the one whose mode is a rotation about the axis.
-    Closed form: f = c / (4 L) with c = sqrt(G J / (rho J)) = sqrt(G / rho) (docs/validation.md)."""
+    """First torsional frequency [Hz] of a clamped-free circular shaft (steel by default) made of Exudyn's 3-D
+    geometrically exact beam (``ObjectBeamGeometricallyExact``, nodes ``NodeRigidBodyRotVecLG``; section
+    stiffness diag(EA, GA, GA, GJ, EI, EI), inertia per length diag(rho J, rho I, rho I)), from the eigenvalues
+    of the system linearised at the straight state (``ComputeODE2Eigenvalues``; root's 6 coordinates held by
+    CoordinateConstraints): the lowest mode whose vector lies (> 90 %) in the rotations about the axis.
+    Closed form (uniform shaft, fixed-free): f1 = sqrt(G J / (rho J)) / (4 L) = sqrt(G / rho) / (4 L)."""
     import exudyn as exu
     import exudyn.itemInterface as ii
-    from exudyn.utilities import RigidBodyInertia  # noqa: F401  (utilities load the beam section helpers)
 
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     G = E / (2.0 * (1.0 + nu))
     A = math.pi * radius ** 2
-    Ip = 0.25 * math.pi * radius ** 4  # second moment about each bending axis
-    J = 2.0 * Ip  # polar
+    Ib = 0.25 * math.pi * radius ** 4  # second moment about each bending axis
+    J = 2.0 * Ib  # polar
     sec = exu.BeamSection()
-    sec.stiffnessMatrix = np.diag([E * A, G * A, G * A, G * J, E * Ip, E * Ip])
+    sec.stiffnessMatrix = np.diag([E * A, G * A, G * A, G * J, E * Ib, E * Ib])
     sec.dampingMatrix = np.zeros((6, 6))
     sec.massPerLength = rho * A
-    sec.inertia = np.diag([rho * J, rho * Ip, rho * Ip])
+    sec.inertia = np.diag([rho * J, rho * Ib, rho * Ib])
     le = L / elements
     nodes = [mbs.AddNode(ii.NodeRigidBodyRotVecLG(referenceCoordinates=[i * le, 0, 0, 0, 0, 0]))
              for i in range(elements + 1)]
     for i in range(elements):
-        mbs.AddObject(ii.ObjectBeamGeometricallyExact(nodeNumbers=[nodes[i], nodes[i + 1]], physicsLength=le,
+        mbs.AddObject(ii.ObjectBeamGeometricallyExact(nodeNumbers=[nodes[i], nodes[i + 1]], length=le,
                                                       sectionData=sec))
     nG = mbs.AddNode(ii.NodePointGround(referenceCoordinates=[0, 0, 0]))
-    mG = mbs.AddMarker(ii.MarkerNodeCoordinates(nodeNumber=nG))
+    mG = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
     for j in range(6):
         m0 = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=nodes[0], coordinate=j))
-        mGj = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=nG, coordinate=0))
-        mbs.AddObject(ii.ObjectCoordinateConstraint(markerNumbers=[mGj, m0]))
-    del mG
+        mbs.AddObject(ii.CoordinateConstraint(markerNumbers=[mG, m0]))
     mbs.Assemble()
     c0 = time.process_time()
-    values, vectors = mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=False, useAbsoluteValues=True)
+    values, vectors = mbs.ComputeODE2Eigenvalues(useAbsoluteValues=True)
     cpu = time.process_time() - c0
-    freqs = np.sqrt(np.abs(values)) / (2.0 * math.pi)
-    # the torsion mode: the largest share of its vector in the rotation-about-x coordinates (index 3 per node)
-    n_free = 6 * (elements + 1)
-    shares = []
-    for k in range(vectors.shape[1]):
-        v = vectors[:n_free, k].reshape(-1, 6)
-        shares.append(float(np.sum(v[:, 3] ** 2) / max(np.sum(v ** 2), 1e-300)))
-    k_t = next(k for k in np.argsort(freqs) if shares[k] > 0.9 and freqs[k] > 1e-6)
+    freqs = np.sqrt(np.abs(np.asarray(values))) / (2.0 * math.pi)
+    V = np.asarray(vectors)  # rows: the 6 (elements + 1) coordinates [x, y, z, rx, ry, rz] per node
+    shares = np.sum(V[3::6, :] ** 2, axis=0) / np.sum(V ** 2, axis=0)
+    order = np.argsort(freqs)
+    k_t = next(int(k) for k in order if shares[k] > 0.9)
     closed = math.sqrt(G / rho) / (4.0 * L)
     return dict(frequency_hz=float(freqs[k_t]), closed_form_hz=closed, rel_error=float(freqs[k_t] / closed - 1.0),
-                mode_index=int(np.where(np.argsort(freqs) == k_t)[0][0]), elements=int(elements), cpu_s=cpu,
-                lowest_hz=[float(f) for f in np.sort(freqs)[:8]])
+                mode_index=int(np.where(order == k_t)[0][0]), share=float(shares[k_t]), elements=int(elements),
+                cpu_s=cpu, lowest_hz=[float(f) for f in freqs[order][:8]])
 
 
 # ---------------------------------------------------------------------------------------------------------
 # a committed reference of a 3-D scene file
 # ---------------------------------------------------------------------------------------------------------
 def compute_reference(path: str | Path, *, levels: Sequence[tuple[int, float]] = LEVELS, tol: float = 1e-5,
-                      log: Callable[[str], None] | None = None):
+                      log: Callable[[str], None] | None = None, on_level: Callable[[dict], None] | None = None):
     """The converged reference (``reference.Reference`` with u3) of the 3-D scene file ``path``: the ladder
     ``levels`` run by :func:`converge` until two levels agree to ``tol`` of the peak lateral displacement. Its
     record holds the scene's numbers, the model, every level (elements, step, CPU and wall time, peaks and the
@@ -411,7 +413,7 @@ def compute_reference(path: str | Path, *, levels: Sequence[tuple[int, float]] =
 
     beam, t_end, name = beam_from_scene_file(path)
     w0 = time.perf_counter()
-    result = converge(beam, t_end=t_end, dt_out=DT_OUT, levels=levels, tol=tol, log=log)
+    result = converge(beam, t_end=t_end, dt_out=DT_OUT, levels=levels, tol=tol, log=log, on_level=on_level)
     wall = time.perf_counter() - w0
     sol, last = result["solution"], result["records"][-1]
     peak = max(last["peak_abs_u2"], last["peak_abs_u3"])

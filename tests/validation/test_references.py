@@ -15,7 +15,7 @@ from generator.validation.compare import deviation
 from generator.validation.reference import (CONVERGED_REL, Reference, committed, find_committed, physics_key,
                                             reference_files)
 
-REFERENCES = {r.name: r for r in committed()}
+REFERENCES = {r.name: r for r in committed() if r.u3 is None}  # the planar ones (the 3-D: test_cable3d.py)
 
 
 def test_every_docs_scene_has_its_reference():
@@ -70,6 +70,25 @@ def test_written_reference_reads_back(tmp_path):
     again = committed(tmp_path)[0]
     assert again.record == ref.record
     np.testing.assert_allclose(again.u2, ref.u2, rtol=1e-12, atol=1e-15)
+
+
+def test_planar_curves_have_no_u3_and_a_3d_curve_reads_back_with_its_u3(tmp_path):
+    """The u3 column is optional: the planar files load as before (u3 None, header t,u1,u2 written back) and a
+    3-D reference writes and reads a fourth column."""
+    planar = REFERENCES["cantilever"]
+    assert planar.u3 is None and planar.peak_u3 is None
+    assert reference_files(planar)["cantilever.csv"].startswith("t,u1,u2\n")
+    t = np.round(np.arange(0, 11) * 0.01, 10)
+    ref = Reference("made-up-3d", t, 0.1 * t, -t, {"est_error_rel": 1e-6}, u3=-2.0 * np.sin(t))
+    for name, text in reference_files(ref).items():
+        (tmp_path / name).write_text(text)
+    assert (tmp_path / "made-up-3d.csv").read_text().startswith("t,u1,u2,u3\n")
+    again = committed(tmp_path)[0]
+    np.testing.assert_allclose(again.u3, ref.u3, rtol=1e-12, atol=1e-15)
+    assert again.peak_u3 == pytest.approx(2.0 * np.sin(0.1))
+    (tmp_path / "made-up-3d.csv").write_text("t,u1,u3\n0.00,0,0\n")
+    with pytest.raises(ValueError, match="header"):
+        committed(tmp_path)
 
 
 def test_deviation_on_a_made_up_curve():

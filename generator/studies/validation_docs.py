@@ -41,10 +41,12 @@ TORSION_NOTE = (
     "and 32 elements against sqrt(G/rho)/(4L) = 804.48 Hz: errors 6.4e-3, 1.6e-3, 4.0e-4, 1.0e-4, second order "
     "in the element length (its elements are linear); the second torsional mode at 32 elements is 2415.6 Hz "
     "against 3 x 804.48 = 2413.4 Hz. A free torsional vibration integrated in time (16 elements, "
-    "generalized-alpha, steps 1e-5 and 5e-6 s) gives 804.63 and 804.76 Hz with the amplitude w0/omega1 within "
-    "3e-4, and static tip torques GJ/L x 1 and x 3 rad give tip twists of exactly 1 and 3 rad. So it can serve "
-    "as a torsion reference; no rotating torsion reference is committed yet (it would need a root drive for "
-    "rigid-body nodes and a scene with pitch and the propeller moment, which the 3-D kernels do not have yet).")
+    "generalized-alpha, steps 1e-5 and 5e-6 s, started in the exact mode shape) gives 804.63 and 804.76 Hz "
+    "(toward the 16-element eigenvalue 804.80 Hz) with the amplitude w0/omega1 within 3.3e-4, and static tip "
+    "torques GJ/L x 1 and x 3 rad give tip twists of 1 and 3 rad to machine precision. So it can serve as a "
+    "torsion reference; none is committed yet: a rotating one needs a root drive for rigid-body nodes (a "
+    "prescribed rotation of the root node instead of the cable's slope rows) and scenes with pitch and unequal "
+    "section inertias, where the propeller moment acts.")
 
 
 def cable3d_section(directory: Path | None = None) -> list[str]:

@@ -407,14 +407,22 @@ def compute_reference(path: str | Path, *, levels: Sequence[tuple[int, float]] =
     record holds the scene's numbers, the model, every level (elements, step, CPU and wall time, peaks and the
     changes to the previous level) and the error estimate. ``physics_key`` is None: the project's scene parser
     does not read these files' 3-D keys yet, so the key of the scene is filled in when it does."""
+    from .reference import DT_OUT
+
+    beam, t_end, name = beam_from_scene_file(path)
+    w0 = time.perf_counter()
+    result = converge(beam, t_end=t_end, dt_out=DT_OUT, levels=levels, tol=tol, log=log, on_level=on_level)
+    return ladder_reference(path, result, time.perf_counter() - w0)
+
+
+def ladder_reference(path: str | Path, result: dict, wall: float | None):
+    """The ``reference.Reference`` (with u3) of the scene file ``path`` from a ladder's ``result`` (as
+    :func:`converge` returns it; ``solution`` holds t, u1, u2, u3 and the solver settings) and its wall time [s]."""
     import exudyn
 
     from .reference import DT_OUT, Reference
 
     beam, t_end, name = beam_from_scene_file(path)
-    w0 = time.perf_counter()
-    result = converge(beam, t_end=t_end, dt_out=DT_OUT, levels=levels, tol=tol, log=log, on_level=on_level)
-    wall = time.perf_counter() - w0
     sol, last = result["solution"], result["records"][-1]
     peak = max(last["peak_abs_u2"], last["peak_abs_u3"])
     record = {
@@ -434,14 +442,14 @@ def compute_reference(path: str | Path, *, levels: Sequence[tuple[int, float]] =
         "dt_out": DT_OUT,
         "solver_settings": sol["settings"],
         "converged": bool(result["converged"]),
-        "tol": float(tol),
+        "tol": float(result["tol"]),
         "records": result["records"],
         "est_error": result["est_error"],
         "est_error_rel": result["est_error_rel"],
         "est_error_rel_u2": result["est_error"]["u2"] / last["peak_abs_u2"],
         "est_error_rel_u3": result["est_error"]["u3"] / last["peak_abs_u3"],
         "peak_lateral": peak,
-        "ladder_wall_s": round(wall, 1),
+        "ladder_wall_s": None if wall is None else round(wall, 1),
     }
     return Reference(name, np.asarray(sol["t"]), np.asarray(sol["u1"]), np.asarray(sol["u2"]), record,
                      np.asarray(sol["u3"]))

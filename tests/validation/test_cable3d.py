@@ -141,3 +141,13 @@ def test_geometrically_exact_3d_beam_gives_the_torsional_frequency():
     assert fine["share"] > 0.99
     assert abs(fine["rel_error"]) < 1e-3
     assert 3.5 < coarse["rel_error"] / fine["rel_error"] < 4.5
+
+
+def test_docs_page_holds_the_3d_section_of_the_committed_references():
+    """docs/validation.md's section is the one the committed records give (validation_docs.cable3d_section)."""
+    from generator.studies.validation_docs import cable3d_section
+
+    lines = cable3d_section()
+    assert all(any(line.startswith(f"| {name} |") for line in lines) for name in NAMES)
+    page = (REPO_REFERENCES.parent.parent / "validation.md").read_text()
+    assert "\n".join(lines) in page

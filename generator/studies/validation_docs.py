@@ -73,7 +73,7 @@ def cable3d_section(directory: Path | None = None) -> list[str]:
              "(tests/validation/test_cable3d.py).", "",
              "The ladder refines elements and step together by 2. The estimated error is the last level's "
              "max |Δu| over 0..30 s to the level before, as a share of that component's peak; the peaks "
-             "themselves change far less. The differences fall by 2.3-3 per level, not by 4 as in the planar "
+             "themselves change far less. The differences fall by 2.3-3.4 per level, not by 4 as in the planar "
              "spin-ups: the release at t = 0 excites every bending mode at once (a smooth spin-up does not), and "
              "the time step's phase error in the high ones converges more slowly. The step dominates (blade-gravity "
              "over 0..2 s: at step 2.5e-4 s, 32 and 64 elements differ from 128 by 4.1e-6 and 5.4e-7 m in u3; "

@@ -51,7 +51,8 @@ def test_3d_reference_curve_is_whole_and_starts_at_rest(name):
 @pytest.mark.parametrize("name", NAMES)
 def test_3d_reference_ladder_converges(name):
     """Elements and step halve together; every component's difference to the previous level falls from level to
-    level, and the last one is below 1e-4 of the peak lateral displacement (the issue's aim, 0.01 %)."""
+    level, and the last one is below 1e-4 of that component's peak (the issue's aim, 0.01 %; measured 5.9e-5 and
+    5.8e-5 in u2, 2.8e-5 in u3)."""
     rec = REFERENCES_3D[name].record
     levels = rec["records"]
     for c in ("u2", "u3"):
@@ -60,7 +61,7 @@ def test_3d_reference_ladder_converges(name):
     last = levels[-1]
     peak = max(last["peak_abs_u2"], last["peak_abs_u3"])
     assert rec["est_error_rel"] == pytest.approx(max(last[f"max_d{c}"] for c in ("u1", "u2", "u3")) / peak)
-    assert rec["est_error_rel"] < 1e-4
+    assert last["max_du2"] < 1e-4 * last["peak_abs_u2"] and last["max_du3"] < 1e-4 * last["peak_abs_u3"]
     ref = REFERENCES_3D[name]
     assert max(ref.peak_u2, ref.peak_u3) == pytest.approx(peak, rel=1e-12)
 

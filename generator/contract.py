@@ -157,14 +157,29 @@ FORM_SUFFIX = {"unrolled": "", "tables": "_tables", "quadrature": "_quad"}
 
 def resolve_form(method: str, counts, form: str = "auto") -> str:
     """The form a kernel is emitted in: ``auto`` becomes quadrature for the exact method and where
-    mu1 + mu2 > QUADRATURE_ABOVE, else unrolled. A non-polynomial method in another form is a ValueError."""
+    mu1 + mu2 > QUADRATURE_ABOVE, else unrolled; a 3-D kernel's becomes tables above the same number of
+    coordinates (its mu1 + mu2 + mu3 + mu4), and it has no quadrature form. A form or method the counts cannot
+    have is an InputError (an unknown form name a ValueError)."""
     if form not in FORMS:
         raise ValueError(f"unknown kernel form {form!r} (known: {', '.join(FORMS)})")
     if method in QUADRATURE_ONLY:
+        if is_spatial(counts):
+            raise InputError(f"method {method}: the 3-D beam has the cl, hdv, nnc and mixed methods; {method} is "
+                             "planar only (docs/physics.md §11)")
         if form not in ("auto", "quadrature"):
-            raise ValueError(f"the {method} method has a strain energy that is not a polynomial: it has the "
-                             f"quadrature form only, not {form}")
+            raise InputError(f"form {form}: the {method} method has a strain energy that is not a polynomial, "
+                             "so it has the quadrature form only")
         return "quadrature"
+    if is_spatial(counts):
+        # the quadrature form's pointwise model is planar (codegen/quadrature.py): a 3-D polynomial kernel is
+        # unrolled, or its coefficient tables above the same size
+        if form == "quadrature":
+            raise InputError(f"form quadrature: its pointwise model is planar; a 3-D {method} kernel has the "
+                             "unrolled and tables forms")
+        if form != "auto":
+            return form
+        n = sum(int(c) for i, c in enumerate(counts) if i in (0, 1, 4, 5))
+        return "tables" if n > QUADRATURE_ABOVE else "unrolled"
     if form != "auto":
         return form
     mu1, mu2 = (int(c) for c in list(counts)[:2])

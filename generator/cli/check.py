@@ -14,7 +14,7 @@ def add(sub) -> None:
                    help="one set of mode counts: " + MODES_HELP.format(low=COUNT_RANGE[0], high=COUNT_RANGE[1]).replace(
                        "default: the scene's", "default: the standard set of symbolic/check.py"))
     add_method(p, None)
-    p.add_argument("--quick", action="store_true", help="skip the n = 10 numeric comparison")
+    p.add_argument("--quick", action="store_true", help="skip the n = 10 numeric comparison and the 3-D LagrangesMethod route")
     p.set_defaults(run=main)
 
 

@@ -1,4 +1,5 @@
-"""``demo``: the paper's two examples (Figs. 3 and 5), or the convergence and strain-basis studies."""
+"""``demo``: the paper's two examples (Figs. 3 and 5), or the convergence and strain-basis studies, or the 3-D
+beam's gravity scenes (``--study blade``)."""
 from __future__ import annotations
 
 import math
@@ -19,15 +20,16 @@ def add(sub) -> None:
                    help="absolute tolerance of the runs, 0 < A < 1")
     p.add_argument("--docs", action="store_true",
                    help="also copy the figures into docs/figures/ of the source tree (as the README shows them)")
-    p.add_argument("--study", choices=("convergence", "strain-basis", "all"),
-                   help="instead: the mode-convergence study, the strain-basis study, or all of them "
-                        "(docs/convergence.md)")
+    p.add_argument("--study", choices=("convergence", "strain-basis", "all", "blade"),
+                   help="instead: the mode-convergence study, the strain-basis study, or both (all; "
+                        "docs/convergence.md), or the 3-D beam's gravity scenes against the 3-D reference (blade; "
+                        "docs/validation.md)")
     add_figure_format(p)
     p.set_defaults(run=main)
 
 
 def main(args) -> int:
-    from ..studies import convergence, demo
+    from ..studies import blade, convergence, demo
 
     for name in ("rtol", "atol"):
         v = getattr(args, name)
@@ -35,7 +37,9 @@ def main(args) -> int:
             raise InputError(f"--{name}: must be a number in (0, 1), got {v!r}")
     formats = figure_formats(args.formats)
     out = made(output_path("--out", args.out, directory=True))
-    if args.study:
+    if args.study == "blade":
+        figures = blade.study(out, args.backend, say=log, formats=formats)
+    elif args.study:
         figures = convergence.study(args.study, out, args.backend, say=log, formats=formats)
     else:
         text, figures = demo.demo(out, args.backend, args.rtol, args.atol, log, formats=formats)

@@ -179,15 +179,18 @@ HOT_FUNCTIONS = ("rhs", "jac")
 def _function(kernel: Kernel, name: str, printer, chunk: int, workspace_printer, literal=None, doc=None) -> dict:
     """One block of the program as C statements; split into parts sharing a workspace above ``chunk``.
 
-    ``literal(text)`` spells a constant where the statement's type needs it (the vector stage function)."""
+    ``literal(text)`` spells a constant where the statement's type needs it (the vector stage function): a number,
+    or an expression of the parameters alone (scalars there, where the state, inputs and temporaries are vectors;
+    the 3-D kernels have such temporaries)."""
     exprs = kernel.program.blocks[name]
+    scalars = {sp.Symbol(p, real=True) for p, _ in kernel.meta["parameters"]}
     assigns = _needed(kernel.program, exprs)
     split = len(assigns) > chunk
     pr = workspace_printer if split else printer
 
     def rhs(e) -> str:
         text = pr.doprint(e)
-        return literal(text) if literal is not None and e.is_number else text
+        return literal(text) if literal is not None and sp.sympify(e).free_symbols <= scalars else text
 
     lines = [(pr.doprint(s), rhs(e)) for s, e in assigns]
     position = {s: k for k, (s, _) in enumerate(kernel.program.assignments)}

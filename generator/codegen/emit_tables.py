@@ -84,7 +84,7 @@ def render_c(prog: TablesProgram, prefix: str, header: dict, docs: dict[str, str
         header=header, prefix=prefix, n=prog.n, nx=len(prog.layout), one=prog.one, aux_rows=prog.aux_rows,
         dyn_rows=len(prog.dyn.slots), npairs=len(prog.pair_row), npartials=prog.partials_size,
         arrays=_arrays(prog), dyn=dyn, tables=[dyn] + small, minv=minv, small=small, doc=docs,
-        outputs=4 if len(prog.layout) and "u3" in prog.layout else 2,
+        inputs=prog.one - 2 * prog.n, outputs=len(prog.out.slots),
         fixed_states=None,  # a fixed-size loop made the tables runs slower, not faster (measured at n = 10)
     )
 

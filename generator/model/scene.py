@@ -607,27 +607,34 @@ def scene_to_toml(scene: Scene) -> str:
     if m.profile == "table" or (m.base is not None and m.base.profile == "table") or (
             scene.section is not None and scene.section.table):
         raise ValueError(f"{scene.name}: a scene with a table file cannot be written as one TOML text; copy its files")
-    counts = ", ".join(str(c) for c in scene.counts.as_tuple())
+    # a 3-D beam's counts in the named form (the positional form is planar)
+    counts = f'"{scene.counts}"' if scene.counts.spatial else f"[{', '.join(map(str, scene.counts.as_tuple()))}]"
+    blade = scene.blade
     lines = [f'name = "{scene.name}"', "", "[beam]"]
     lines += [f"{k} = {float(getattr(b, k))!r}" for k in ("rho", "E", "A", "I", "L")]
     if m.hub_radius:
         lines += [f"hub_radius = {float(m.hub_radius)!r}"]
+    if blade is not None:
+        lines += [f"precone = {float(blade.precone)!r}", f"pitch = {float(blade.pitch)!r}"]
     lines += ["", "[supports]", f'kind = "{scene.supports}"']
     lines += ["", "[motion]", f'profile = "{m.profile}"', f"Omega_s = {float(m.Omega_s)!r}", f"T_s = {float(m.T_s)!r}"]
     if m.profile == "harmonic":
         lines += [f"Omega_0 = {m.Omega_0!r}", f"amplitude = {m.amplitude!r}", f"frequency = {m.frequency!r}"]
     if m.base is not None:
-        lines += ["", "[base]", f"acceleration = [{m.base.acceleration[0]!r}, {m.base.acceleration[1]!r}]"]
+        lines += ["", "[base]", f"acceleration = [{', '.join(repr(float(g)) for g in m.base.acceleration)}]"]
         if m.base.profile == "harmonic":
             a = m.base.amplitude
             lines += ['profile = "harmonic"', f"amplitude = [{a[0]!r}, {a[1]!r}]", f"frequency = {m.base.frequency!r}"]
     if scene.tip is not None:
         lines += ["", "[tip]", f"mass = {scene.tip.mass!r}", f"inertia = {scene.tip.inertia!r}"]
         lines += [f"x = {float(scene.tip.x)!r}"] if scene.tip.x is not None else []
-    if scene.section is not None:
-        lines += ["", "[section]"] + [f"{k} = [{', '.join(repr(c) for c in getattr(scene.section, k))}]"
-                                      for k in ("rho", "EA", "EI") if getattr(scene.section, k) is not None]
-    lines += ["", "[modes]", f"counts = [{counts}]"]
+    polynomials = [(k, getattr(scene.section, k)) for k in ("rho", "EA", "EI")] if scene.section is not None else []
+    if blade is not None:
+        polynomials += [(k, getattr(blade, k)) for k in BLADE_KEYS]
+    polynomials = [(k, v) for k, v in polynomials if v is not None]
+    if polynomials:
+        lines += ["", "[section]"] + [f"{k} = [{', '.join(repr(float(c)) for c in v)}]" for k, v in polynomials]
+    lines += ["", "[modes]", f"counts = {counts}"]
     lines += [f'axial = "{scene.axial_modes}"'] if scene.axial_modes else []
     lines += [f'bending = "{scene.bending_modes}"'] if scene.bending_modes else []
     lines += [f'strain_basis1 = "{scene.strain_basis1}"', f'strain_basis2 = "{scene.strain_basis2}"']

@@ -77,7 +77,7 @@ class TablesKernel:
         ny = 2 * self.n
         x = np.empty(self.nx)
         x[:ny] = y
-        x[ny:ny + 6] = u
+        x[ny:self.one] = u  # the kernel's inputs sit between y and the constant 1
         x[self.one] = 1.0
         return x
 

@@ -9,6 +9,7 @@ study of docs/validation.md (``validation_docs``).
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -102,13 +103,18 @@ def run_method(scene, method: str, reference, counts=None, rtol: float = RTOL, a
     cpu = time.process_time() - cpu
     spin_end = scene.motion.T_s if scene.motion.profile == "spin-up" else None
     dev = deviation(method, scene.counts.as_tuple(), result.t, result.u1, result.u2, reference,
-                    completed=result.ok, spin_up_end=spin_end, message="" if result.ok else result.message)
+                    completed=result.ok, spin_up_end=spin_end, message="" if result.ok else result.message,
+                    u3=result["u3"] if scene.spatial else None)
     return MethodDeviation(dev, cpu, result)
 
 
 def validate(scene, methods=METHODS, counts=None, source: str = "auto", rtol: float = RTOL, atol: float = ATOL,
              backend: str = "c", log: Callable[[str], None] = lambda m: None, levels=None) -> Validation:
     """The reference of ``scene`` and every method of ``methods`` against it."""
+    if scene.spatial and methods is METHODS:  # the default set: the methods the 3-D beam has
+        from ..contract import QUADRATURE_ONLY
+
+        methods = tuple(m for m in METHODS if m not in QUADRATURE_ONLY)
     reference, where = find_reference(scene, source, log, levels)
     if len(reference.t) < round(scene.t_end / 0.01) + 1:
         raise InputError(f"the reference {reference.name} ends before the scene's t_end = {scene.t_end:g} s")
@@ -124,19 +130,38 @@ def _pct(x) -> str:
     return "-" if x is None else f"{100 * x:.3g} %"
 
 
+def short_counts(counts) -> str:
+    """Mode counts as a table shows them: the planar four as they are, a 3-D beam's as its displacement fields'
+    counts (axial, lag, flap and twist; its strain bases' counts are the scene's)."""
+    if len(counts) == 4:
+        return ",".join(map(str, counts))
+    return ",".join(f"{k}={c}" for k, c in zip(("axial", "lag", "flap", "twist"), (counts[0], counts[1], counts[4],
+                                                                                    counts[5]), strict=True) if c)
+
+
 def table(v: Validation) -> str:
     """The markdown table of a validation: one row per method."""
     ref = v.reference
+    spatial = ref.u3 is not None
     rows = []
     for m, r in v.runs.items():
         d = r.deviation
-        rows.append((LABELS.get(m, m), ",".join(map(str, d.counts)), _pct(d.rel_u2), _pct(d.spin_up_rel_u2),
-                     _pct(d.rel_u1), sig(d.peak_u2, 5), f"{r.cpu_s:.3f}",
+        rows.append((LABELS.get(m, m), short_counts(d.counts),
+                     _pct(d.rel_u2), _pct(d.spin_up_rel_u2), _pct(d.rel_u1),
+                     *([_pct(d.rel_u3)] if spatial else []), sig(d.peak_u2, 5), f"{r.cpu_s:.3f}",
                      "yes" if d.completed else f"no: stopped at t = {d.t_last:.2f} s"))
-    lines = [f"Reference: {ref.name} ({v.source}), peak |u2| = {sig(ref.peak_u2, 6)} m, estimated error "
-             f"{sig(ref.error_rel, 2)} of it. Bars: max over the rows a run has, as shares of the peak |u2|.", "",
+    if spatial:
+        rec = ref.record
+        about = (f"peak |u2| = {sig(ref.peak_u2, 6)} m and peak |u3| = {sig(ref.peak_u3, 6)} m, estimated errors "
+                 f"{sig(rec.get('est_error_rel_u2', math.nan), 2)} and {sig(rec.get('est_error_rel_u3', math.nan), 2)}"
+                 " of them. Bars: max over the rows a run has, as shares of the peak |u2| (Δu3: of the peak |u3|).")
+    else:
+        about = (f"peak |u2| = {sig(ref.peak_u2, 6)} m, estimated error {sig(ref.error_rel, 2)} of it. Bars: max "
+                 "over the rows a run has, as shares of the peak |u2|.")
+    lines = [f"Reference: {ref.name} ({v.source}), {about}", "",
              *markdown_table(["method", "counts", "max \\|Δu2\\|", "max \\|Δu2\\|, spin-up", "max \\|Δu1\\|",
-                              "peak \\|u2\\| (m)", "CPU (s)", "completed"], rows)]
+                              *(["max \\|Δu3\\|"] if spatial else []), "peak \\|u2\\| (m)", "CPU (s)",
+                              "completed"], rows)]
     notes = [f"- {LABELS.get(m, m)}: {r.deviation.message}" for m, r in v.runs.items() if r.deviation.message]
     return "\n".join(lines + ([""] + notes if notes else [])) + "\n"
 
@@ -218,13 +243,58 @@ def figure(v: Validation, path: Path, formats=DEFAULT_FORMATS) -> list[Path]:
     return save(fig, path, formats=formats)
 
 
+def figure_3d(v: Validation, path: Path, formats=DEFAULT_FORMATS) -> list[Path]:
+    """A 3-D scene against its reference: lag u2 and flap u3 (frame B) of the reference and of every method
+    against t, and |Δu2| / peak |u2|, |Δu3| / peak |u3| on a log panel below (solid and dashed)."""
+    import numpy as np
+
+    from .demo import REFERENCE_STYLE, STYLES, _marks
+
+    plt = pyplot()
+    ref = v.reference
+    fig, (a2, a3, axe) = plt.subplots(3, 1, figsize=(7.5, 8.4), sharex=True,
+                                      gridspec_kw=dict(height_ratios=[2.2, 2.2, 1.6]))
+    a2.plot(ref.t, ref.u2, label="reference (Exudyn 3-D ANCF cable)", **REFERENCE_STYLE)
+    a3.plot(ref.t, ref.u3, **REFERENCE_STYLE)
+    for m, r in v.runs.items():
+        res = r.result
+        k = min(len(res.t), len(ref.t))
+        style = dict(STYLES.get(m, dict(color=COLOURS.get(m), linestyle="-", linewidth=1.0)), markevery=_marks(m, res.t))
+        a2.plot(res.t, res.u2, label=LABELS.get(m, m), **style)
+        a3.plot(res.t, res["u3"], **style)
+        thin = dict(color=style["color"], linewidth=1.0)
+        axe.semilogy(res.t[:k], np.maximum(np.abs(res.u2[:k] - ref.u2[:k]) / ref.peak_u2, 1e-12), **thin)
+        axe.semilogy(res.t[:k], np.maximum(np.abs(res["u3"][:k] - ref.u3[:k]) / ref.peak_u3, 1e-12),
+                     linestyle=(0, (4, 2)), **thin)
+    m = v.scene.motion
+    a2.set_ylabel("u2 (m), lag, at the tip\n(b2, in the plane of rotation)")
+    a3.set_ylabel("u3 (m), flap, at the tip\n(b3, toward the spin axis)")
+    axe.set_ylabel("|Δu2| / peak |u2| (solid)\n|Δu3| / peak |u3| (dashed)")
+    axe.set_xlabel("t (s)")
+    axe.set_ylim(1e-7, 1.0)
+    precone = v.scene.blade.precone if v.scene.blade is not None else 0.0
+    a2.set_title(f"{v.scene.name}: {m.profile} to {m.Omega_s:g} rad/s"
+                 + (f" in {m.T_s:g} s" if m.profile == "spin-up" else "")
+                 + f", gravity {m.base.acceleration_z:g} m/s² along the spin axis, precone {precone:g}°, modes "
+                 f"{short_counts(v.scene.counts.as_tuple())}", fontsize=9, pad=30)
+    a2.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=8.5, frameon=False, handlelength=3.6,
+              borderaxespad=0.2)
+    for a in (a2, a3, axe):
+        a.grid(True, linewidth=0.4, alpha=0.5)
+        if m.profile == "spin-up":
+            a.axvline(m.T_s, color="0.6", linewidth=0.8, linestyle=(0, (4, 3)), zorder=0)
+    a2.set_xlim(0.0, float(ref.t[-1]))
+    fig.tight_layout()
+    return save(fig, path, formats=formats)
+
+
 def write_report(v: Validation, out: Path, formats=DEFAULT_FORMATS) -> tuple[str, list[Path]]:
     """``<scene>.md`` (the table) and the figure into ``out``; (markdown, files)."""
     out.mkdir(parents=True, exist_ok=True)
     from ..validation.reference import describe
 
     text = f"# {v.scene.name} against the geometrically exact reference\n\n{describe(v.reference)}\n\n" + table(v)
-    figures = figure(v, out / f"{v.scene.name}.png", formats)
+    figures = (figure_3d if v.reference.u3 is not None else figure)(v, out / f"{v.scene.name}.png", formats)
     text += f"\n![{v.scene.name}]({figures[0].name})\n"
     write_atomic(out / f"{v.scene.name}.md", text)
     return text, [out / f"{v.scene.name}.md", *figures]

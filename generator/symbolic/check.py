@@ -3,7 +3,8 @@
 1. exact: the difference of f (derive) and f (hand, Eqs. 27-28 corrected) expands to zero;
 2. numeric: both evaluated at random coefficients, states and inputs agree to 1e-12 relative;
 3. independent route: ``sympy.physics.mechanics.LagrangesMethod`` applied to the same T and V gives the same
-   mass matrix and forcing (one- and two-mode cases).
+   mass matrix and forcing (one- and two-mode cases; the 3-D beam's one mode per field, its only route, as it
+   has no hand form).
 """
 from __future__ import annotations
 
@@ -25,6 +26,11 @@ from .symbols import INPUTS
 EXACT_COUNTS = [(1, 1, 1, 1), (2, 2, 2, 2), (2, 3, 3, 2), (2, 2, 3, 2)]  # (2,2,3,2): nu1 = mu1 + 1, as with the constant
 NUMERIC_COUNTS = [(5, 5, 5, 5), (10, 10, 10, 10)]
 LAGRANGE_COUNTS = [(1, 1, 1, 1), (2, 2, 2, 2)]
+#: The 3-D beam (generator/symbolic/blade.py) has no hand form: its check is the LagrangesMethod route on one
+#: mode per field (mu1, mu2, nu1, nu2, mu3 flap, mu4 twist, nu3), which holds every 3-D term (flap, twist,
+#: precone, the propeller moment, the twist-bending couplings, gravity's potential).
+SPATIAL_COUNTS = {"mixed": (1, 1, 1, 1, 1, 1, 1)}
+SPATIAL_DEFAULT = (1, 1, 0, 0, 1, 1, 0)
 NUMERIC_RTOL = 1e-12
 
 
@@ -120,6 +126,8 @@ def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None,
         jobs += [(compare_lagranges_method, (method, cnt)) for cnt in LAGRANGE_COUNTS]
         jobs += [(compare_exact, (method, (2, 2, 2, 2), True)), (compare_lagranges_method, (method, (1, 1, 1, 1), True))]
         jobs += [(compare_partials, (method,)), (compare_quadrature_lagranges, (method,))]
+        if not quick:  # (tests/blade/test_blade.py runs the same four in the test suite)
+            jobs.append((compare_lagranges_method, (method, SPATIAL_COUNTS.get(method, SPATIAL_DEFAULT))))
     workers = min(len(jobs), os.cpu_count() or 1) if workers is None else workers
     results = []
     with contextlib.ExitStack() as stack:

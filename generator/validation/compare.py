@@ -34,11 +34,15 @@ class Deviation:
     spin_up_rel_u2: float | None
     peak_u2: float
     message: str = ""
+    #: a 3-D run against a 3-D reference: max |Δu3| and that as a share of the reference's peak |u3|
+    max_du3: float | None = None
+    rel_u3: float | None = None
 
 
 def deviation(method: str, counts, t, u1, u2, reference: Reference, completed: bool = True,
-              spin_up_end: float | None = None, message: str = "") -> Deviation:
-    """The deviation of the curve (t, u1, u2) from ``reference``, on their common leading rows."""
+              spin_up_end: float | None = None, message: str = "", u3=None) -> Deviation:
+    """The deviation of the curve (t, u1, u2) from ``reference``, on their common leading rows; with ``u3`` (a 3-D
+    run) and a 3-D reference, also max |Δu3| as a share of the reference's peak |u3|."""
     t, u1, u2 = (np.asarray(a, dtype=np.float64) for a in (t, u1, u2))
     k = min(len(t), len(reference.t))
     if k == 0:
@@ -56,7 +60,12 @@ def deviation(method: str, counts, t, u1, u2, reference: Reference, completed: b
         spin = float(np.max(du2[inside]) / peak) if np.any(inside) else None
     at = int(np.argmax(du2))
     finite = u2[:k][np.isfinite(u2[:k])]
+    du3 = None
+    if u3 is not None and reference.u3 is not None:
+        d3 = np.abs(np.asarray(u3, dtype=np.float64)[:k] - reference.u3[:k])
+        du3 = float(np.max(np.where(np.isfinite(d3), d3, np.inf)))
     return Deviation(method, tuple(int(c) for c in counts), bool(completed and k == len(reference.t)),
                      float(t[k - 1]), float(du2.max()), float(du1.max()), float(du2.max() / peak),
                      float(du1.max() / peak), float(t[at]), spin,
-                     float(np.max(np.abs(finite))) if len(finite) else math.nan, message)
+                     float(np.max(np.abs(finite))) if len(finite) else math.nan, message, du3,
+                     None if du3 is None else du3 / reference.peak_u3)

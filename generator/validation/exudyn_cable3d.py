@@ -405,8 +405,8 @@ def compute_reference(path: str | Path, *, levels: Sequence[tuple[int, float]] =
     """The converged reference (``reference.Reference`` with u3) of the 3-D scene file ``path``: the ladder
     ``levels`` run by :func:`converge` until two levels agree to ``tol`` of the peak lateral displacement. Its
     record holds the scene's numbers, the model, every level (elements, step, CPU and wall time, peaks and the
-    changes to the previous level) and the error estimate. ``physics_key`` is None: the project's scene parser
-    does not read these files' 3-D keys yet, so the key of the scene is filled in when it does."""
+    changes to the previous level) and the error estimate, and the scene's ``physics_key``, by which
+    ``validate`` finds it."""
     from .reference import DT_OUT
 
     beam, t_end, name = beam_from_scene_file(path)
@@ -420,7 +420,8 @@ def ladder_reference(path: str | Path, result: dict, wall: float | None):
     :func:`converge` returns it; ``solution`` holds t, u1, u2, u3 and the solver settings) and its wall time [s]."""
     import exudyn
 
-    from .reference import DT_OUT, Reference
+    from ..model.scene import load_scene
+    from .reference import DT_OUT, Reference, physics_key
 
     beam, t_end, name = beam_from_scene_file(path)
     sol, last = result["solution"], result["records"][-1]
@@ -428,7 +429,7 @@ def ladder_reference(path: str | Path, result: dict, wall: float | None):
     record = {
         "scene": name,
         "scene_file": f"docs/validation/scenes/{Path(path).name}",
-        "physics_key": None,
+        "physics_key": physics_key(load_scene(path)),
         "model": f"Exudyn {exudyn.__version__} ObjectANCFCable (3-D, NodePointSlope1, isotropic EI, no torsion), "
                  "root clamped at the precone by ObjectConnectorCoordinateVector (r(0) = r_h a1, r'(0).a2 = 0, "
                  "r'(0).b3 = 0), gravity as LoadMassProportional; generalized-alpha (index 3, spectral radius "

@@ -44,6 +44,8 @@ def physics_key(scene) -> str:
         extra += (("tip", float(scene.tip.mass), float(scene.tip.inertia), scene.tip_x),)
     if scene.section is not None:
         extra += (("section",) + scene.section.key(),)
+    if scene.blade is not None:  # precone, pitch and the out-of-plane section (3-D scenes only)
+        extra += (("blade",) + scene.blade.key(),)
     data = repr(fields + ((extra,) if extra else ()))
     return sha256_text(data)[:16]
 
@@ -235,6 +237,12 @@ def compute(scene, name: str | None = None, *, levels=None, log: Callable[[str],
 def describe(reference: Reference) -> str:
     """One line: the finest level, its estimated error and the ladder's CPU time."""
     last = reference.record["records"][-1]
+    if reference.u3 is not None:
+        rec = reference.record
+        return (f"{reference.name}: {last['elements']} elements, step {sig(last['step'], 3)} s; estimated errors "
+                f"{sig(rec['est_error_rel_u2'], 2)} of peak |u2| ({sig(reference.peak_u2, 6)} m) and "
+                f"{sig(rec['est_error_rel_u3'], 2)} of peak |u3| ({sig(reference.peak_u3, 6)} m); ladder CPU "
+                f"{reference.cpu_s:.0f} s")
     return (f"{reference.name}: {last['elements']} elements, step {sig(last['step'], 3)} s; estimated error "
             f"{sig(reference.error_rel, 2)} of peak |u2| ({sig(reference.peak_u2, 6)} m); ladder CPU "
             f"{reference.cpu_s:.0f} s")

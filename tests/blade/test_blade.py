@@ -3,12 +3,18 @@ frequencies against the independent shooting oracle (tests/oracles/blade_eigen.p
 planar."""
 from __future__ import annotations
 
+import tempfile
+from pathlib import Path
+
 import numpy as np
 import pytest
 import sympy as sp
 
 import generator
-from generator.model.scene import load_scene
+from generator.contract import resolve_form
+from generator.errors import InputError
+from generator.model.scene import load_scene, scene_to_toml
+from generator.runtime.params import parameter_values
 from generator.symbolic.derive import derive
 from generator.symbolic.lagranges_method import lagranges_method
 from tests.oracles.blade_eigen import coupled_flap_lag
@@ -28,25 +34,26 @@ def test_the_3d_equations_are_lagranges_equations_of_their_energies(method, coun
     assert s.n == 4 and s.spatial
 
 
-PITCHED = {"modes.counts": "axial=8,lag=8,flap=8", "beam.pitch": 30.0}
+PITCH_COUNTS = "axial=12,lag=12,flap=12"
 
 
-def _pitched_scene():
+@pytest.mark.slow
+@pytest.mark.parametrize("pitch", [0.0, 30.0, 60.0, 90.0])
+def test_pitch_couples_flap_and_lag_as_the_shooting_oracle_says(pitch):
+    """EI_lag/EI_flap = 5 at a pitch of 0, 30, 60 and 90 degrees, gamma = 2 and 5: the first three lambda of the 3-D
+    model (HDV, 12 modes per field) against the coupled flap-lag shooting solution, within 1e-4 relative.
+
+    The oracle is inextensible, so the beam here is axially stiff (EA 100 times the paper's beam's): measured,
+    the largest difference is then 9e-7 (gamma = 5); with the paper's EA it is 9.4e-5 at gamma = 5, the stretch
+    the oracle lacks (and 1.5e-5 at gamma = 2)."""
     scene = load_scene("cantilever")
     EI = scene.beam.E * scene.beam.I
-    return scene.replace({**PITCHED, "section.EI_lag": 5.0 * EI, "section.EI_flap": EI}), EI
-
-
-def test_pitch_couples_flap_and_lag_as_the_shooting_oracle_says():
-    """EI_lag/EI_flap = 5 at a pitch of 30 degrees, gamma = 2: the first three lambda of the 3-D model (HDV, 8 modes
-    per field) against the coupled flap-lag shooting solution, within 1e-4 relative (the oracle is inextensible; the
-    paper's beam is slender, L/k = 447, so its stretch moves them by less)."""
-    scene, EI = _pitched_scene()
+    scene = scene.replace({"modes.counts": PITCH_COUNTS, "beam.pitch": pitch, "beam.A": 100.0 * scene.beam.A,
+                           "section.EI_lag": 5.0 * EI, "section.EI_flap": EI})
     scale = np.sqrt(scene.beam.rho * scene.beam.L**4 / EI)
-    result = generator.frequencies(scene, omega=[2.0 / scale], method="hdv", count=3)
-    got = np.array(result["frequencies"]).ravel()[:3] * scale
-    want = np.array(coupled_flap_lag(2.0, 5.0, 30.0))
-    np.testing.assert_allclose(got, want, rtol=1e-4)
+    result = generator.frequencies(scene, omega=[2.0 / scale, 5.0 / scale], method="hdv", count=3)
+    for gamma, got in zip((2.0, 5.0), np.array(result["frequencies"]) * scale, strict=True):
+        np.testing.assert_allclose(got[:3], coupled_flap_lag(gamma, 5.0, pitch), rtol=1e-4)
 
 
 def test_a_3d_scene_with_no_out_of_plane_input_stays_planar():
@@ -60,3 +67,59 @@ def test_a_3d_scene_with_no_out_of_plane_input_stays_planar():
     assert a.ok and b.ok
     assert np.max(np.abs(a["u3"])) <= 1e-12 * np.max(np.abs(a.u2))
     np.testing.assert_allclose(a.u2, b.u2, atol=1e-7 * np.max(np.abs(b.u2)))
+
+
+def test_a_3d_kernel_is_unrolled_or_tables_never_the_planar_quadrature_form():
+    """The quadrature form's pointwise model is planar: a 3-D kernel above the unrolled form's size is the tables
+    form, an explicit quadrature form is bad input, and so is the exact method (planar only)."""
+    assert resolve_form("hdv", (3, 3, 0, 0, 3, 0, 0)) == "unrolled"
+    assert resolve_form("hdv", (12, 12, 0, 0, 12, 0, 0)) == "tables"
+    assert resolve_form("mixed", (4, 4, 4, 4, 4, 3, 4)) == "unrolled"
+    assert resolve_form("mixed", (5, 5, 5, 5, 5, 3, 5)) == "tables"
+    with pytest.raises(InputError, match="form quadrature"):
+        resolve_form("hdv", (3, 3, 0, 0, 3, 0, 0), "quadrature")
+    with pytest.raises(InputError, match="method exact"):
+        resolve_form("exact", (3, 3, 3, 3, 3, 0, 3))
+
+
+@pytest.mark.parametrize("method, counts", [("hdv", (2, 3, 0, 0, 2, 2, 0)), ("mixed", (2, 2, 2, 3, 3, 1, 2))])
+def test_the_3d_tables_form_is_the_unrolled_form(method, counts):
+    """rhs, Jacobian, outputs and energy of the two forms at random 3-D states and eight inputs, with pitch,
+    precone, pre-twist and unequal stiffnesses and inertias bound as parameters."""
+    scene = _blade_scene().replace({"modes.counts": ",".join(f"{k}={v}" for k, v in _named(counts).items())})
+    ref = generator.kernel(method, counts, form="unrolled")
+    tab = generator.kernel(method, counts, form="tables")
+    par = parameter_values(ref.meta, scene)
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        y = rng.normal(size=ref.states) * 1e-2
+        u = rng.normal(size=8)
+        for f in ("rhs", "jac", "out", "energy"):
+            want = getattr(ref, f)(y, u, par)
+            assert np.max(np.abs(getattr(tab, f)(y, u, par) - want)) <= 1e-12 * np.max(np.abs(want)), f
+
+
+def _named(counts) -> dict[str, int]:
+    names = ("axial", "lag", "stretch", "lag_strain", "flap", "twist", "flap_strain")
+    return {n: c for n, c in zip(names, counts, strict=True) if c}
+
+
+def _blade_scene():
+    """The paper's cantilever as a pitched, pre-twisted, preconed blade with unequal stiffnesses and inertias."""
+    scene = load_scene("cantilever")
+    EI = scene.beam.E * scene.beam.I
+    return scene.replace({"beam.pitch": 20.0, "beam.precone": 4.0, "section.EI_lag": 3.0 * EI,
+                          "section.EI_flap": EI, "section.GJ": 0.5 * EI, "section.flap_inertia": 1e-4,
+                          "section.edge_inertia": 4e-4, "section.twist": [10.0, -5.0]})
+
+
+def test_a_3d_scene_survives_its_toml_text_and_replace():
+    """scene_to_toml writes every 3-D key (precone, pitch, the out-of-plane section, the field's third component,
+    the named counts), so load_scene reads back an equal scene, and replace of another key keeps them."""
+    scene = _blade_scene().replace({"base.acceleration": [0.0, 0.0, -9.81], "modes.counts": "axial=2,lag=3,flap=4"})
+    path = Path(tempfile.mkdtemp()) / "blade.toml"
+    path.write_text(scene_to_toml(scene))
+    assert load_scene(path) == scene
+    changed = scene.replace({"motion.Omega_s": 4.0})
+    assert changed.blade == scene.blade and changed.counts == scene.counts
+    assert changed.motion.base.acceleration_z == -9.81

@@ -107,3 +107,25 @@ def test_deviation_on_a_made_up_curve():
     assert deviation("m", (1, 1, 1, 1), t, ref.u1, bad, ref).rel_u2 == np.inf
     with pytest.raises(ValueError, match="output times"):
         deviation("m", (1, 1, 1, 1), t + 0.005, ref.u1, u2, ref)
+
+
+def test_a_3d_deviation_measures_u3_on_the_peak_of_u3():
+    t = np.round(np.arange(0, 301) * 0.01, 10)
+    ref = Reference("made-up-3d", t, 0.1 * np.sin(t), -2.0 * np.sin(t), {}, 0.5 * np.sin(t))
+    u3 = ref.u3.copy()
+    u3[200] += 0.01  # 2 % of the peak |u3|, 0.5 % of the peak |u2|
+    d = deviation("m", (1, 1, 1, 1, 1, 0, 1), t, ref.u1, ref.u2, ref, u3=u3)
+    assert d.max_du3 == pytest.approx(0.01) and d.rel_u3 == pytest.approx(0.01 / ref.peak_u3) and d.rel_u2 == 0.0
+    assert deviation("m", (1, 1, 1, 1), t, ref.u1, ref.u2, ref).rel_u3 is None  # a planar run: no u3 bar
+
+
+@pytest.mark.parametrize("name, precone", [("blade-gravity", 0.0), ("blade-gravity-precone", 5.0)])
+def test_the_3d_references_are_found_by_their_scenes_physics(name, precone):
+    """A 3-D scene's fingerprint holds its precone (and the rest of the blade), so each gravity scene finds its
+    own curve, and the scene with another precone finds none."""
+    scene = scene_by_name(name)
+    found = find_committed(scene)
+    assert found is not None and found.name == name and found.u3 is not None
+    assert found.record["physics_key"] == physics_key(scene)
+    other = scene.replace({"beam.precone": precone + 1.0})
+    assert physics_key(other) != physics_key(scene) and find_committed(other) is None

@@ -1,0 +1,66 @@
+"""The 3-D beam's cost against the planar beam's: compiled runs side by side (issue 27's bar: a 3-D run at 5 modes
+per bending field and 3 twist modes costs at most 3x the planar run at the same bending counts).
+
+The planar run is the paper's cantilever at (5, 5, 5, 5). The 3-D run is the same beam with flap and twist: the
+blade-gravity scene (docs/validation/scenes; gravity along the spin axis swings it in flap), given a torsional
+stiffness and section inertias so that the twist field is on (axial=5, lag=5, flap=5, twist=3). Each method runs
+both interleaved, ``repeats`` times, through ``pipeline.simulate`` with the kernels loaded first (each specialised
+to its scene), and the study reports median CPU times and their ratio. ``python -m
+generator.studies.bench.blade_cost`` prints the table.
+"""
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+
+METHODS = ("mixed", "hdv")
+#: the twist field's section: the mass moments (kg m) of a 40 mm x 10 mm strip of the beam's density (3000 kg/m^3),
+#: and a GJ that puts the first twist frequency at (pi / 2L) sqrt(GJ / Ip) = 540 rad/s, near the axial ones
+TWIST_SECTION = {"section.GJ": 2.0e3, "section.flap_inertia": 1.0e-5, "section.edge_inertia": 1.6e-4}
+
+
+def scenes():
+    """(planar, spatial): the paper's cantilever and the twisting gravity blade."""
+    from ...model.scene import builtin
+    from ..validation import scene_by_name
+
+    spatial = scene_by_name("blade-gravity").replace({**TWIST_SECTION, "modes.counts": "axial=5,lag=5,flap=5,twist=3"})
+    return builtin("cantilever"), spatial
+
+
+def study(repeats: int = 7, methods=METHODS, rtol: float = 1e-6) -> list[dict]:
+    """Rows {method, planar_cpu_s, spatial_cpu_s, ratio}: median CPU seconds of whole runs (0-30 s)."""
+    from ...pipeline import kernel_for_run, simulate
+
+    planar, spatial = scenes()
+    rows = []
+    for m in methods:
+        cases = {"planar": (planar, kernel_for_run(planar, m, specialize=True)),
+                 "spatial": (spatial, kernel_for_run(spatial, m, specialize=True))}
+        cpu: dict[str, list[float]] = {k: [] for k in cases}
+        for _ in range(max(repeats, 1)):
+            for k, (scene, kernel) in cases.items():  # interleaved: both see the same machine state
+                start = time.process_time()
+                result = simulate(scene, method=m, kernel=kernel, rtol=rtol, atol=rtol * 1e-3)
+                cpu[k].append(time.process_time() - start)
+                if not result.ok:
+                    raise RuntimeError(f"{scene.name} {m}: {result.message}")
+        med = {k: statistics.median(v) for k, v in cpu.items()}
+        rows.append({"method": m, "planar_cpu_s": med["planar"], "spatial_cpu_s": med["spatial"],
+                     "ratio": med["spatial"] / med["planar"], "repeats": repeats})
+    return rows
+
+
+def table(rows: list[dict]) -> str:
+    from ...formatting import fmt
+    from ..common import markdown_table
+
+    return "\n".join(markdown_table(
+        ["method", "planar 5,5 (ms CPU)", "3-D 5,5,5 + 3 twist (ms CPU)", "3-D / planar"],
+        [(r["method"], fmt(1e3 * r["planar_cpu_s"]), fmt(1e3 * r["spatial_cpu_s"]), f"{r['ratio']:.2f}")
+         for r in rows]))
+
+
+if __name__ == "__main__":
+    print(table(study(int(sys.argv[1]) if len(sys.argv) > 1 else 7)))

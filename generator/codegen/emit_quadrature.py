@@ -15,8 +15,9 @@ import sympy as sp
 
 from ..contract import FUNCTIONS
 from .printing import KernelCPrinter
-from ..model.nodes import coordinate_range
-from .quadrature import PAIRS, VALUE_NAMES, QuadratureProgram, jac_columns
+from ..model.nodes import FIELD_MODES, coordinate_blocks, coordinate_range
+from .quadrature import (PAIRS, VALUE_NAMES, QuadratureProgram, jac_columns, value_names, value_pairs,
+                         weight_names)
 from .templating import double_literal
 
 #: The kinetic functions of a quadrature kernel, and what each computes
@@ -100,24 +101,90 @@ def render_c(prog: QuadratureProgram, kernel, prefix: str, header: dict, symbol_
         fn = function_of(kernel, name, printer)
         fn["doc"] = doc
         kinetic.append(fn)
-    point_printer = KernelCPrinter({s: s.name for s in prog_symbols()})
-    return templates.get_template("c/kernel/quadrature.c.j2").render(
+    point_printer = KernelCPrinter({s: s.name for s in prog_symbols(prog)})
+    spatial = prog.model.spatial
+    return templates.get_template("c/kernel/quadrature3d.c.j2" if spatial else "c/kernel/quadrature.c.j2").render(
         header=header, prefix=prefix, n=prog.n, mu1=prog.counts[0], mu2=prog.counts[1], ng=prog.nodes,
         arrays=layout(prog), kinetic=kinetic, pointwise=_pointwise_statements(prog, point_printer),
-        doc=FUNCTIONS, **_template_values(prog),
+        doc=FUNCTIONS, **(_spatial_template_values(prog) if spatial else _template_values(prog)),
     )
 
 
-def prog_symbols() -> list[sp.Symbol]:
+#: What the 3-D beam's local values are (the C kernel's comments)
+VALUE_MEANING = {"a": "u1,x", "b": "u2,x", "c": "u2,xx", "d": "u3,x", "e": "u3,xx", "f": "phi", "r": "phi,x"}
+
+
+def _spatial_template_values(prog: QuadratureProgram) -> dict:
+    """The names the 3-D template's loops read (templates/c/kernel/quadrature3d.c.j2): the values at the nodes
+    (k: their slot), the nonzero Hessian pairs (m: their slot), the blocks of q they sit on, and per projected
+    strain its gradients, Hessians and blocks."""
+    names = value_names(prog.model)
+    rhs_names = {name for name, _ in prog.pointwise["rhs"][1]}
+    jac_names = {name for name, _ in prog.pointwise["jac"][1]}
+    blocks = {fld: (index, lo, size) for index, (fld, lo, size) in enumerate(coordinate_blocks(prog.counts), start=1)}
+    values = []
+    for v in names:
+        if v in prog.uses:
+            index, lo, size = blocks[FIELD_MODES[v][0]]
+            values.append({"name": v, "what": VALUE_MEANING[v], "k": len(values), "lo": lo, "count": size,
+                           "block": index, "sigma": f"d{v}" if f"d{v}" in rhs_names else "0.0"})
+    slot = {v["name"]: v for v in values}
+    pairs = []
+    for i1, i2 in value_pairs(prog.model):
+        v1, v2 = names[i1], names[i2]
+        pair = f"{v1}{v2}"
+        if v1 in slot and v2 in slot and (f"d{pair}" in jac_names
+                                          or any(f"h{pair}{pl.j}" in jac_names for pl in prog.strains)):
+            pairs.append({"name": pair, "v1": v1, "v2": v2, "m": len(pairs),
+                          "init": f"d{pair}" if f"d{pair}" in jac_names else "0.0"})
+    pair_of = {frozenset((p["v1"], p["v2"])): p["m"] for p in pairs}
+    used_blocks = sorted({v["block"] for v in values})
+    info = {b: {"index": b, "lo": blocks[f][1], "count": blocks[f][2]} for f, b in
+            ((f, blocks[f][0]) for f in blocks) if b in used_blocks}
+    block_pairs = []
+    for bi in used_blocks:
+        for bj in used_blocks:
+            if bj < bi:
+                continue
+            terms = []
+            for u in (v for v in values if v["block"] == bj):
+                total = [(v["name"], pair_of[frozenset((v["name"], u["name"]))]) for v in values
+                         if v["block"] == bi and frozenset((v["name"], u["name"])) in pair_of]
+                if total:
+                    terms.append({"u": u, "sum": total})
+            if terms:
+                block_pairs.append({"P": info[bi], "Q": info[bj], "diagonal": bi == bj, "terms": terms})
+    projected = []
+    for plan in prog.strains:
+        j, p = plan.j, plan.strain
+        grads = [slot[v] for v in names if f"g{v}{j}" in rhs_names and v in slot]
+        hess = [{"pair": f"{names[i1]}{names[i2]}", "name": f"h{names[i1]}{names[i2]}{j}",
+                 "m": pair_of[frozenset((names[i1], names[i2]))]}
+                for i1, i2 in value_pairs(prog.model) if f"h{names[i1]}{names[i2]}{j}" in jac_names
+                and frozenset((names[i1], names[i2])) in pair_of]
+        pblocks = [{**info[b], "names": [v["name"] for v in grads if v["block"] == b]}
+                   for b in used_blocks if any(v["block"] == b for v in grads)]
+        lo, hi = jac_columns(plan, prog.counts)
+        projected.append({"j": j, "nu": prog.counts[2], "weight": p.weight, "grads": grads, "hess": hess,
+                          "blocks": pblocks, "col_from": lo, "col_to": hi})
+    absent = [v for v in names if v not in slot]
+    return {"values": values, "absent": absent, "all_names": list(names), "pairs": pairs,
+            "block_pairs": block_pairs, "projected": projected, "densities": bool(prog.model.densities),
+            "node_weights": sorted({pl.strain.weight for pl in prog.strains} | {d.weight for d in prog.model.densities})}
+
+
+def prog_symbols(prog: QuadratureProgram | None = None) -> list[sp.Symbol]:
     """The symbols of the pointwise functions: the local values and the node weights."""
     from ..symbolic.pointwise import FIELDS
 
+    if prog is not None and prog.model.spatial:
+        return list(prog.model.fields) + [sp.Symbol(f"W_{w}", real=True) for w in weight_names(prog.model)]
     return list(FIELDS) + [sp.Symbol("W_EA", real=True), sp.Symbol("W_EI", real=True)]
 
 
 def pointwise_numpy_sources(prog: QuadratureProgram, lambdified) -> dict[str, str]:
     """``lambdified(name, args, exprs)`` source of each pointwise function over node arrays (a, b, c, W_EA, W_EI)."""
-    args = prog_symbols()
+    args = prog_symbols(prog)
     out = {}
     for key, (assignments, outputs) in prog.pointwise.items():
         full = {}
@@ -136,12 +203,17 @@ def numpy_spec(prog: QuadratureProgram) -> dict:
     for entry, a in zip(layout(prog), prog.arrays, strict=True):
         blocks.append({"name": a.name, "shape": list(a.shape), "offset": entry.get("offset"),
                        "values": None if prog.general else [float(v) for v in np.asarray(a.values).ravel()]})
-    return {
+    spec = {
         "n": prog.n, "mu1": prog.counts[0], "mu2": prog.counts[1], "nodes": prog.nodes,
         "uses": sorted(prog.uses), "blocks": blocks,
         "projected": [_numpy_strain(plan, prog.counts) for plan in prog.strains],
         "outputs": {key: [name for name, _ in outputs] for key, (_, outputs) in prog.pointwise.items()},
     }
+    if prog.model.spatial:  # the 3-D beam's values: (name, first coordinate, count) in the pointwise order
+        sizes = {fld: (lo, size) for fld, lo, size in coordinate_blocks(prog.counts)}
+        spec["values"] = [[v, *sizes[FIELD_MODES[v][0]]] for v in value_names(prog.model)]
+        spec["weights"] = list(weight_names(prog.model))
+    return spec
 
 
 def _numpy_strain(plan, counts) -> dict:

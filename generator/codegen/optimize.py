@@ -124,7 +124,8 @@ def first_order_program(system: DerivedSystem, jacobian: bool = True) -> Program
 def kinetic_program(system: DerivedSystem) -> Program:
     """The inertial part of a kinetic-only system (``derive(..., kinetic_only=True)``), for the quadrature form:
     ``fkin`` (f_i of M qdd = f without the strain energy), ``dfkin`` (d f_i / d y_j, row-major n x 2n), ``u12``
-    (u1, u2 at the output point) and ``tparts`` (T and T2 - T0), in one CSE pass. f is linear in the state here, so its gradient is
+    (u1, u2 at the output point; and u3, phi for the 3-D beam) and ``tparts`` (T and T2 - T0; and the field
+    potential for the 3-D beam), in one CSE pass. f is linear in the state here, so its gradient is
     the direct one."""
     n = system.n
     y = list(system.coords.y)
@@ -137,8 +138,9 @@ def kinetic_program(system: DerivedSystem) -> Program:
     blocks = {
         "fkin": [fp.to_expr(group_by=inputs) for fp in system.f_poly],
         "dfkin": dfkin,
-        "u12": [system.outputs["u1"], system.outputs["u2"]],
-        "tparts": [system.T, system.T2 - system.T0],
+        "u12": system.output_exprs(),
+        # a 3-D beam's field potential (blade.field_potential) is part of the energy output's V
+        "tparts": [system.T, system.T2 - system.T0] + ([system.field_V] if system.spatial else []),
     }
     assert len(dfkin) == n * 2 * n
     assignments, blocks = _cse([], blocks)

@@ -36,9 +36,10 @@ import numpy as np
 import sympy as sp
 
 from ..model.modal import gauss_legendre
-from ..model.nodes import FIELD_MODES, block_values, coordinate_range
+from ..model.nodes import FIELD_MODES, block_values, coordinate_blocks, value_range
 from ..symbolic.derive import DerivedSystem
-from ..symbolic.pointwise import FIELDS, PointwiseFunction, PointwiseModel, ProjectedStrain, pointwise_model
+from ..symbolic.pointwise import (PointwiseFunction, PointwiseModel, ProjectedStrain, pointwise_model,
+                                  spatial_model)
 from .optimize import Program, kinetic_program, operation_counts as program_ops
 from .printing import lambdify_cse
 
@@ -46,6 +47,23 @@ from .printing import lambdify_cse
 BASIS_COUNT = {"psi1": 2, "psi2": 3}  # index of nu1, nu2 in the counts
 VALUE_NAMES = ("a", "b", "c")
 PAIRS = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
+
+
+def value_names(model: PointwiseModel) -> tuple[str, ...]:
+    """The names of the model's local values: (a, b, c), or the 3-D beam's seven."""
+    return tuple(v.name for v in model.fields)
+
+
+def value_pairs(model: PointwiseModel) -> list[tuple[int, int]]:
+    """The Hessian's upper triangle (i <= j) over the model's values."""
+    k = len(model.fields)
+    return PAIRS if k == 3 else [(i, j) for i in range(k) for j in range(i, k)]
+
+
+def weight_names(model: PointwiseModel) -> tuple[str, ...]:
+    """The node weights the pointwise functions take as symbols W_<name>: EA and EI (planar); EA and the 3-D
+    beam's bending and torsion weights (generator/model/blade.py)."""
+    return ("EA", "EI22", "EI23", "EI33", "GJ") if model.spatial else ("EA", "EI")
 
 #: Extra polynomial degree of the rule beyond the integrands' phase, and the factor of the exact method's
 #: integrands over the mixed method's (their strains are not band-limited; the margin covers their smooth tail).
@@ -86,13 +104,13 @@ def strain_plans(model: PointwiseModel, counts) -> list[StrainPlan]:
     plans = []
     for j, p in enumerate(model.projected):
         f = p.strain
-        terms = [(v, g) for v, g in zip(FIELDS, f.gradient, strict=True) if g.is_number and g != 0]
+        terms = [(v, g) for v, g in zip(model.fields, f.gradient, strict=True) if g.is_number and g != 0]
         rest = f.expr.subs({v: 0 for v, _ in terms})
         if not terms:
             plans.append(StrainPlan(j, p, f))
             continue
         names = tuple((v.name, float(g)) for v, g in terms)
-        lo, hi = coordinate_range({v for v, _ in names}, counts[0], counts[1])
+        lo, hi = value_range({v for v, _ in names}, counts)
         plans.append(StrainPlan(j, p, PointwiseFunction.of(rest) if rest != 0 else None, names, lo, hi))
     return plans
 
@@ -141,7 +159,7 @@ def node_count(model: PointwiseModel, counts) -> int:
     by a margin that grows as (K L)^(1/3), where the Chebyshev coefficients of e^{iKx} fall off.
     """
     mu1, mu2 = counts[0], counts[1]
-    top = math.pi * max(mu1, mu2)
+    top = math.pi * max(mu1, mu2, *(counts[4:6] if len(counts) == 7 else ()))
     factors = {"exact": 5, "nnc": 4}.get(model.method, 3)
     phase = 0.0
     for p in model.projected:
@@ -157,7 +175,8 @@ def pointwise_code(model: PointwiseModel, plans: list[StrainPlan]) -> dict[str, 
     the densities' weighted gradient), the Jacobian ("jac": also the Hessians) and the energy ("energy": the
     strains and the densities' weighted value). Node weights enter as the symbols W_EA, W_EI. A strain enters
     by its nodal part (``plans``)."""
-    W = {w: sp.Symbol(f"W_{w}", real=True) for w in ("EA", "EI")}
+    W = {w: sp.Symbol(f"W_{w}", real=True) for w in weight_names(model)}
+    names, pairs = value_names(model), value_pairs(model)
     outs: dict[str, list] = {"rhs": [], "jac": [], "energy": []}
     for plan in plans:
         j, f = plan.j, plan.nodal
@@ -165,24 +184,24 @@ def pointwise_code(model: PointwiseModel, plans: list[StrainPlan]) -> dict[str, 
             continue
         for key in ("rhs", "jac", "energy"):
             outs[key].append((f"s{j}", f.expr))
-        for v, gexpr in zip(VALUE_NAMES, f.gradient, strict=True):
+        for v, gexpr in zip(names, f.gradient, strict=True):
             if gexpr != 0:
                 outs["rhs"].append((f"g{v}{j}", gexpr))
                 outs["jac"].append((f"g{v}{j}", gexpr))
         for (i1, i2), hexpr in sorted(f.hessian.items()):
-            outs["jac"].append((f"h{VALUE_NAMES[i1]}{VALUE_NAMES[i2]}{j}", hexpr))
+            outs["jac"].append((f"h{names[i1]}{names[i2]}{j}", hexpr))
     if model.densities:
         value = sp.Add(*[W[d.weight] * d.function.expr for d in model.densities])
         outs["energy"].append(("dv", value))
-        for i, v in enumerate(VALUE_NAMES):
+        for i, v in enumerate(names):
             g = sp.Add(*[W[d.weight] * d.function.gradient[i] for d in model.densities])
             if g != 0:
                 outs["rhs"].append((f"d{v}", g))
                 outs["jac"].append((f"d{v}", g))
-        for i1, i2 in PAIRS:
+        for i1, i2 in pairs:
             h = sp.Add(*[W[d.weight] * d.function.hessian.get((i1, i2), sp.S.Zero) for d in model.densities])
             if h != 0:
-                outs["jac"].append((f"d{VALUE_NAMES[i1]}{VALUE_NAMES[i2]}", h))
+                outs["jac"].append((f"d{names[i1]}{names[i2]}", h))
     code = {}
     for key, items in outs.items():
         replacements, reduced = lambdify_cse([e for _, e in items], symbol_prefix="pt", real=True)
@@ -223,10 +242,11 @@ def block_specs(model: PointwiseModel, counts, n: int, nodes: int, uses: set[str
     weights = {pl.strain.weight for pl in plans if pl.nodal is not None} | {d.weight for d in model.densities}
     for weight in sorted(weights):
         arrays.append(ArraySpec(f"W_{weight}", (nodes,), ["node_weight", weight]))
-    for v in VALUE_NAMES:
+    sizes = {fld: size for fld, _, size in coordinate_blocks(counts)}
+    for v in value_names(model):
         if v in uses:
             fld, deriv = FIELD_MODES[v]
-            count = mu1 if fld == "phi1" else mu2
+            count = sizes[fld]
             arrays.append(ArraySpec(f"D_{v}", (count, nodes), ["node_values", fld, deriv, count]))
     for plan in plans:
         j, p = plan.j, plan.strain
@@ -254,13 +274,19 @@ def build_quadrature(system: DerivedSystem, scene=None) -> QuadratureProgram:
     """The quadrature program of a kinetic-only derived system (general, or specialised to ``scene``)."""
     if not system.kinetic_only:
         raise ValueError("the quadrature form takes a kinetic-only derivation (derive(..., kinetic_only=True))")
-    model = pointwise_model(system.method)
+    model = spatial_model(system.method) if system.spatial else pointwise_model(system.method)
     counts = tuple(system.counts)
     n = system.n
     kinetic = kinetic_program(system)
     general = system.minv_values is None
     plans = strain_plans(model, counts)
     uses = nodal_uses(model, plans)
+    if model.spatial:
+        if any(pl.terms for pl in plans):
+            raise ValueError("the 3-D quadrature form projects its strains at the nodes only (no linear parts)")
+        # a value of a field without modes (no twist modes: phi = 0) is a constant 0 in the loops
+        empty = {fld for fld, _, size in coordinate_blocks(counts) if size == 0}
+        uses = {v for v in uses if FIELD_MODES[v][0] not in empty}
     nodes = node_count(model, counts)
     rule = _rule(nodes)
     if not general and scene.section is not None:
@@ -296,7 +322,7 @@ def jac_columns(plan: StrainPlan, counts) -> tuple[int, int]:
     """[lo, hi) of the coordinates that B_j = d e_j / d q has nonzero columns for: its nodal values' and its
     linear part's (a on q1, b and c on q2)."""
     values = set(plan.nodal.uses if plan.nodal is not None else ()) | {v for v, _ in plan.terms}
-    return coordinate_range(values, counts[0], counts[1])
+    return value_range(values, counts)
 
 
 def _jac_structure(n: int) -> list[tuple[int, int]]:
@@ -308,6 +334,8 @@ def _jac_structure(n: int) -> list[tuple[int, int]]:
 def operation_counts(prog: QuadratureProgram) -> dict[str, int]:
     """Floating-point operations per call, as the loops execute them (multiplies and adds)."""
     kin = program_ops(prog.kinetic)
+    if prog.model.spatial:
+        return _spatial_operation_counts(prog, kin)
     g, n = prog.nodes, prog.n
     mu1, mu2 = prog.counts[0], prog.counts[1]
     field_ops = 2 * g * sum(mu1 if v == "a" else mu2 for v in prog.uses)
@@ -327,4 +355,26 @@ def operation_counts(prog: QuadratureProgram) -> dict[str, int]:
         nodal = 0 if pl.nodal is None else (mu1 * ("a" in pl.nodal.uses) + mu2 * bool(pl.nodal.uses & {"b", "c"}))
         bterm += 2 * g * nu * nodal + 2 * nu * (hi - lo) ** 2
     jac = kin["dfkin"] + field_ops + pt_jac + proj + local + bterm + 2 * n * n * n
+    return {"rhs": int(rhs), "jac": int(jac), "out": int(kin["u12"]), "energy": int(kin["tparts"] + rhs)}
+
+
+def _spatial_operation_counts(prog: QuadratureProgram, kin: dict) -> dict[str, int]:
+    """:func:`operation_counts` of a 3-D kernel: the same terms over the seven local values (the values' own
+    blocks of q, a Hessian pair's block of K)."""
+    g, n = prog.nodes, prog.n
+    size = {fld: count for fld, _, count in coordinate_blocks(prog.counts)}
+    count = {v: size[FIELD_MODES[v][0]] for v in prog.uses}
+    field_ops = 2 * g * sum(count.values())
+    pt = {key: g * sum(sp.count_ops(e) for _, e in prog.pointwise[key][0])
+          + g * sum(sp.count_ops(e) for _, e in prog.pointwise[key][1]) for key in ("rhs", "jac")}
+    nus = [prog.counts[BASIS_COUNT[pl.strain.basis]] for pl in prog.strains]
+    proj = sum(4 * g * nu + 2 * nu * nu for nu in nus)
+    rhs = kin["fkin"] + 2 * field_ops + pt["rhs"] + proj + 2 * n * n
+    names = value_names(prog.model)
+    jac_names = {name for name, _ in prog.pointwise["jac"][1]}
+    local = sum(2 * g * count[names[i]] * count[names[j]] for i, j in value_pairs(prog.model)
+                if f"d{names[i]}{names[j]}" in jac_names or any(f"h{names[i]}{names[j]}{pl.j}" in jac_names
+                                                                  for pl in prog.strains))
+    bterm = sum(2 * g * nu * n + 2 * nu * n * n for nu in nus)
+    jac = kin["dfkin"] + field_ops + pt["jac"] + proj + local + bterm + 2 * n * n * n
     return {"rhs": int(rhs), "jac": int(jac), "out": int(kin["u12"]), "energy": int(kin["tparts"] + rhs)}

@@ -25,7 +25,11 @@ from .modal import gram_key, ModalEvaluator, scene_family, stable_inverse, weigh
 
 #: What each local value is in modes: (modal field, x-derivative) -- a = phi1 q1 differentiated once, b = phi2 q2
 #: once, c = phi2 q2 twice (the pointwise functions of generator/symbolic/pointwise.py take these values)
-FIELD_MODES: dict[str, tuple[str, int]] = {"a": ("phi1", 1), "b": ("phi2", 1), "c": ("phi2", 2)}
+FIELD_MODES: dict[str, tuple[str, int]] = {"a": ("phi1", 1), "b": ("phi2", 1), "c": ("phi2", 2),
+                                           # the 3-D beam's: d = u3,x, e = u3,xx, f = phi, r = phi,x
+                                           "d": ("phi3", 1), "e": ("phi3", 2), "f": ("phi4", 0), "r": ("phi4", 1)}
+#: The coordinate blocks q1, q2, q3, q4 in q's order, by field
+BLOCK_FIELDS: tuple[str, ...] = ("phi1", "phi2", "phi3", "phi4")
 
 
 def node_positions(scene, rule) -> tuple[np.ndarray, np.ndarray]:
@@ -64,6 +68,27 @@ def coordinate_range(values, mu1: int, mu2: int) -> tuple[int, int]:
     lo = 0 if "a" in values else mu1
     hi = mu1 + mu2 if set(values) & {"b", "c"} else mu1
     return lo, hi
+
+
+def coordinate_blocks(counts) -> list[tuple[str, int, int]]:
+    """(field, lo, count) of each coordinate block of q = (q1, q2, q3, q4) for counts (mu1, mu2, nu1, nu2[, mu3,
+    mu4, nu3])."""
+    sizes = [int(counts[0]), int(counts[1])] + ([int(counts[4]), int(counts[5])] if len(counts) == 7 else [0, 0])
+    out, lo = [], 0
+    for fld, size in zip(BLOCK_FIELDS, sizes, strict=True):
+        out.append((fld, lo, size))
+        lo += size
+    return out
+
+
+def value_range(values, counts) -> tuple[int, int]:
+    """[lo, hi) of the coordinates a set of local values depends on, for any counts (:func:`coordinate_range`
+    for the planar ones): from the first block a value is on to the end of the last."""
+    if len(counts) != 7:
+        return coordinate_range(values, int(counts[0]), int(counts[1]))
+    used = [(lo, lo + size) for fld, lo, size in coordinate_blocks(counts)
+            if any(FIELD_MODES[v][0] == fld for v in values)]
+    return (used[0][0], used[-1][1]) if used else (int(counts[0]), int(counts[0]))
 
 
 def _linear_projection(spec, scene, rule) -> np.ndarray:

@@ -16,6 +16,13 @@ class QuadratureKernel:
     def __init__(self, spec: dict, fkin, dfkin, u12, tparts, point: dict):
         self.n, self.mu1, self.mu2, self.ng = (int(spec[k]) for k in ("n", "mu1", "mu2", "nodes"))
         self.uses = set(spec["uses"])
+        # the local values (name, first coordinate, count) in the pointwise functions' order: planar a, b, c;
+        # a 3-D kernel's spec lists its seven
+        planar = [["a", 0, self.mu1], ["b", self.mu1, self.mu2], ["c", self.mu1, self.mu2]]
+        self.values = [(v, int(lo), int(size)) for v, lo, size in spec.get("values", planar)]
+        self.weights = spec.get("weights", ["EA", "EI"])
+        self.pairs = [a + b for i, (a, _, _) in enumerate(self.values) for b, _, _ in self.values[i:]] \
+            if "values" in spec else list(PAIRS)
         self.blocks = spec["blocks"]
         self.fixed = {b["name"]: np.asarray(b["values"], dtype=float).reshape(b["shape"])
                       for b in self.blocks if b["values"] is not None}
@@ -36,17 +43,16 @@ class QuadratureKernel:
         return {b["name"]: par[b["offset"]:b["offset"] + int(np.prod(b["shape"]))].reshape(b["shape"])
                 for b in self.blocks}
 
-    def _fields(self, y, d):
-        q1, q2 = np.asarray(y[:self.mu1]), np.asarray(y[self.mu1:self.n])
+    def _fields(self, y, d) -> dict:
+        """Each local value at the nodes (zero where the kernel does not use it): tables are field-major,
+        (members, nodes)."""
+        y = np.asarray(y)
         zero = np.zeros(self.ng)
-        A = q1 @ d["D_a"] if "a" in self.uses else zero  # tables are field-major: (members, nodes)
-        B = q2 @ d["D_b"] if "b" in self.uses else zero
-        C = q2 @ d["D_c"] if "c" in self.uses else zero
-        return A, B, C
+        return {v: y[lo:lo + size] @ d[f"D_{v}"] if v in self.uses else zero for v, lo, size in self.values}
 
-    def _point(self, key: str, A, B, C, d) -> dict:
-        W = {w: d.get(f"W_{w}", np.zeros(self.ng)) for w in ("EA", "EI")}
-        values = self.point[key](A, B, C, W["EA"], W["EI"])
+    def _point(self, key: str, X: dict, d) -> dict:
+        W = [d.get(f"W_{w}", np.zeros(self.ng)) for w in self.weights]
+        values = self.point[key](*(X[v] for v, _, _ in self.values), *W)
         return {name: np.broadcast_to(np.asarray(v, dtype=float), (self.ng,))
                 for name, v in zip(self.outputs[key], values, strict=True)}
 
@@ -68,34 +74,31 @@ class QuadratureKernel:
     def _par(self, par):
         return np.asarray(par, dtype=float)[:self.n_scalars] if self.n_scalars is not None else par
 
-    def _forces(self, SA, SB, SC, d) -> np.ndarray:
+    def _forces(self, sigma: dict, d) -> np.ndarray:
         w = d["w"]
         Q = np.zeros(self.n)
-        if "a" in self.uses:
-            Q[:self.mu1] += d["D_a"] @ (w * SA)
-        if "b" in self.uses:
-            Q[self.mu1:] += d["D_b"] @ (w * SB)
-        if "c" in self.uses:
-            Q[self.mu1:] += d["D_c"] @ (w * SC)
+        for v, lo, size in self.values:
+            if v in self.uses:
+                Q[lo:lo + size] += d[f"D_{v}"] @ (w * sigma[v])
         return Q
 
     def rhs(self, y, u, par, out=None):
         d = self._data(par)
         f = self.fkin(y, u, self._par(par))
-        A, B, C = self._fields(y, d)
-        pt = self._point("rhs", A, B, C, d)
+        X = self._fields(y, d)
+        pt = self._point("rhs", X, d)
         zero = np.zeros(self.ng)
-        SA, SB, SC = (pt.get(f"d{v}", zero).copy() for v in "abc")
+        sigma = {v: pt.get(f"d{v}", zero).copy() for v, _, _ in self.values}
         linear = []
         for p in self.projected:
             j = p["j"]
             _, pj, N = self._project(p, pt, d, y)
-            for v, S in zip("abc", (SA, SB, SC), strict=True):
+            for v, S in sigma.items():
                 if f"g{v}{j}" in pt:
                     S += N * pt[f"g{v}{j}"]
             if "lo" in p:
                 linear.append((p, pj))
-        f = f - self._forces(SA, SB, SC, d)
+        f = f - self._forces(sigma, d)
         for p, pj in linear:  # the linear parts' forces E_j^T p_j
             f[p["lo"]:p["hi"]] -= d[f"E{p['j']}"].T @ pj
         n = self.n
@@ -108,31 +111,30 @@ class QuadratureKernel:
         n = self.n
         d = self._data(par)
         F = self.dfkin(y, u, self._par(par)).reshape(n, 2 * n).copy()
-        A, B, C = self._fields(y, d)
-        pt = self._point("jac", A, B, C, d)
+        X = self._fields(y, d)
+        pt = self._point("jac", X, d)
         zero = np.zeros(self.ng)
-        Cm = {pair: pt.get(f"d{pair}", zero).copy() for pair in PAIRS}
-        rows = {"a": (slice(0, self.mu1), d.get("D_a")), "b": (slice(self.mu1, n), d.get("D_b")),
-                "c": (slice(self.mu1, n), d.get("D_c"))}
+        Cm = {pair: pt.get(f"d{pair}", zero).copy() for pair in self.pairs}
+        rows = {v: (slice(lo, lo + size), d.get(f"D_{v}")) for v, lo, size in self.values}
         w = d["w"]
         for p in self.projected:
             j = p["j"]
             _, _, N = self._project(p, pt, d, y)
-            for pair in PAIRS:
+            for pair in self.pairs:
                 if f"h{pair}{j}" in pt:
                     Cm[pair] += N * pt[f"h{pair}{j}"]
             # B_j = d e_j / dq, and K += B_j^T G_j B_j
             Bj = np.zeros((p["nu"], n))
             if p.get("nodal", True):
                 sw = d[f"Psi{j}"] * (w * d[f"W_{p['weight']}"])  # (nu, ng)
-                for v in "abc":
-                    if f"g{v}{j}" in pt:
+                for v, _, _ in self.values:
+                    if f"g{v}{j}" in pt and v in self.uses:
                         cols, D = rows[v]
                         Bj[:, cols] += sw @ (D * pt[f"g{v}{j}"]).T
             if "lo" in p:
                 Bj[:, p["lo"]:p["hi"]] += d[f"E{j}"]
             F[:, :n] -= Bj.T @ (d[f"G{j}"] @ Bj)
-        for pair in PAIRS:
+        for pair in self.pairs:
             v1, v2 = pair
             if v1 not in self.uses or v2 not in self.uses or not np.any(Cm[pair]):
                 continue
@@ -153,9 +155,11 @@ class QuadratureKernel:
     def energy(self, y, u, par, out=None):
         d = self._data(par)
         t = self.tparts(y, u, self._par(par))
-        A, B, C = self._fields(y, d)
-        pt = self._point("energy", A, B, C, d)
+        X = self._fields(y, d)
+        pt = self._point("energy", X, d)
         V = float(np.sum(d["w"] * pt["dv"])) if "dv" in pt else 0.0
+        if len(t) > 2:  # a 3-D kernel's field potential
+            V += float(t[2])
         for p in self.projected:
             e, pj, _ = self._project(p, pt, d, y)
             V += 0.5 * float(e @ pj)

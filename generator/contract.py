@@ -156,8 +156,8 @@ FORM_SUFFIX = {"unrolled": "", "tables": "_tables", "quadrature": "_quad"}
 
 
 def resolve_form(method: str, counts, form: str = "auto") -> str:
-    """The form a kernel is emitted in: ``auto`` becomes quadrature for the exact method and where
-    mu1 + mu2 > QUADRATURE_ABOVE, else unrolled. A non-polynomial method in another form is a ValueError."""
+    """The form a kernel is emitted in: ``auto`` becomes quadrature for the exact method and (planar) where
+    mu1 + mu2 > QUADRATURE_ABOVE, else unrolled; the 3-D beam's other methods have no quadrature form. A non-polynomial method in another form is a ValueError."""
     if form not in FORMS:
         raise ValueError(f"unknown kernel form {form!r} (known: {', '.join(FORMS)})")
     if method in QUADRATURE_ONLY:
@@ -165,6 +165,11 @@ def resolve_form(method: str, counts, form: str = "auto") -> str:
             raise ValueError(f"the {method} method has a strain energy that is not a polynomial: it has the "
                              f"quadrature form only, not {form}")
         return "quadrature"
+    if is_spatial(counts):  # the 3-D beam's pointwise form is the exact method's alone (symbolic/pointwise.py)
+        if form == "quadrature":
+            raise ValueError(f"the 3-D {method} method has no quadrature form (only the exact method has one): "
+                             "use the unrolled or tables form")
+        return "unrolled" if form == "auto" else form
     if form != "auto":
         return form
     mu1, mu2 = (int(c) for c in list(counts)[:2])

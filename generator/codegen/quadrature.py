@@ -373,8 +373,8 @@ def _spatial_operation_counts(prog: QuadratureProgram, kin: dict) -> dict[str, i
     names = value_names(prog.model)
     jac_names = {name for name, _ in prog.pointwise["jac"][1]}
     local = sum(2 * g * count[names[i]] * count[names[j]] for i, j in value_pairs(prog.model)
-                if f"d{names[i]}{names[j]}" in jac_names or any(f"h{names[i]}{names[j]}{pl.j}" in jac_names
-                                                                  for pl in prog.strains))
+                if names[i] in count and names[j] in count and (f"d{names[i]}{names[j]}" in jac_names or any(f"h{names[i]}{names[j]}{pl.j}" in jac_names
+                                                                  for pl in prog.strains)))
     bterm = sum(2 * g * nu * n + 2 * nu * n * n for nu in nus)
     jac = kin["dfkin"] + field_ops + pt["jac"] + proj + local + bterm + 2 * n * n * n
     return {"rhs": int(rhs), "jac": int(jac), "out": int(kin["u12"]), "energy": int(kin["tparts"] + rhs)}

@@ -103,13 +103,15 @@ def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None,
     The checks are independent, and SymPy holds the GIL: they run in ``workers`` processes (default one per core,
     os.cpu_count(); 1 runs them in this process), the longest first, and are reported in their order, so the
     report is the same however they ran."""
-    from .check_pointwise import compare_partials, compare_quadrature_lagranges, compare_von_karman
+    from .check_pointwise import (compare_partials, compare_partials_3d, compare_quadrature_lagranges,
+                                  compare_von_karman, compare_von_karman_3d)
 
     jobs = []
     for method in methods:
         if method == "exact":
             jobs += [(compare_partials, ("exact",)), (compare_von_karman, ()),
-                     (compare_quadrature_lagranges, ("exact",))]
+                     (compare_quadrature_lagranges, ("exact",)), (compare_partials_3d, ("exact",)),
+                     (compare_von_karman_3d, ())]
             continue
         if counts is not None:
             jobs.append((compare_exact, (method, counts)) if max(counts) <= 3 else (compare_numeric, (method, counts)))

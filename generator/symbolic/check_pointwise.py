@@ -8,6 +8,9 @@
    data left as symbols), ``sympy.physics.mechanics.LagrangesMethod`` on T and the quadrature's own V gives the
    equations the quadrature form assembles by its chain rule (f_kin minus the projected stresses and the
    densities' gradients, contracted with the modes' node values), at random numbers to 1e-20.
+
+The 3-D beam's exact functions (seven local values, ``pointwise.spatial_model``) take checks 1 and 2:
+:func:`compare_partials_3d` and :func:`compare_von_karman_3d`.
 """
 from __future__ import annotations
 
@@ -18,7 +21,8 @@ import sympy as sp
 from .check_result import CheckResult
 from .derive import derive
 from .lagranges_method import lagranges_method
-from .pointwise import FIELDS, a, b, c, exact_axial_strain, exact_curvature, pointwise_model, von_karman_order
+from .pointwise import (FIELDS, FIELDS_3D, a, b, c, exact_axial_strain, exact_axial_strain_3d, exact_curvature,
+                        exact_curvatures_3d, pointwise_model, spatial_model, von_karman_order)
 
 POINT_SAMPLES = 20
 NODES = 3
@@ -126,3 +130,66 @@ def compare_quadrature_lagranges(method: str, seed: int = 5):
     return CheckResult("LagrangesMethod", method, (1, 1, 1, 1), ok,
                        f"quadrature V at {NODES} symbolic nodes: mass matrix {'differs' if bad_M else 'identical'}, "
                        f"forcing max rel diff {worst:.1e}")
+
+
+#: The 3-D checks' random points: fewer than the planar ones (seven values, 28 Hessian entries per function)
+SPATIAL_SAMPLES = 8
+
+
+def compare_partials_3d(method: str = "exact", seed: int = 3):
+    """The 3-D beam's pointwise functions (``pointwise.spatial_model``): their derived gradients and Hessians in
+    the seven local values against 8th-order central differences (40 digits, mpmath) at random points with
+    slopes |u2,x|, |u3,x| < 0.4 and twist |phi| < 0.3."""
+    import mpmath
+
+    model = spatial_model(method)
+    fields = FIELDS_3D
+    functions = [p.strain for p in model.projected] + [d.function for d in model.densities]
+    rng = random.Random(seed)
+    worst = 0.0
+    with mpmath.workdps(40):
+        weights = [mpmath.mpf(1) / 280, mpmath.mpf(-4) / 105, mpmath.mpf(1) / 5, mpmath.mpf(-4) / 5, 0,
+                   mpmath.mpf(4) / 5, mpmath.mpf(-1) / 5, mpmath.mpf(4) / 105, mpmath.mpf(-1) / 280]
+        h = mpmath.mpf(10) ** -6
+        for fn in functions:
+            value = sp.lambdify(fields, fn.expr, "mpmath")
+            grad = [sp.lambdify(fields, g, "mpmath") for g in fn.gradient]
+            hess = {k: sp.lambdify(fields, e, "mpmath") for k, e in fn.hessian.items()}
+            for _ in range(SPATIAL_SAMPLES):
+                point = [mpmath.mpf(rng.randint(-300, 300)) / 10**4, mpmath.mpf(rng.randint(-400, 400)) / 1000,
+                         mpmath.mpf(rng.randint(-1000, 1000)) / 10**4, mpmath.mpf(rng.randint(-400, 400)) / 1000,
+                         mpmath.mpf(rng.randint(-1000, 1000)) / 10**4, mpmath.mpf(rng.randint(-300, 300)) / 1000,
+                         mpmath.mpf(rng.randint(-1000, 1000)) / 10**4]
+
+                def central(f, i, point=point):
+                    return sum(wk * f(*[p + (k - 4) * h if m == i else p for m, p in enumerate(point)])
+                               for k, wk in enumerate(weights) if wk) / h
+
+                for i in range(len(fields)):
+                    want = grad[i](*point)
+                    worst = max(worst, float(abs(central(value, i) - want) / (1 + abs(want))))
+                    for j in range(len(fields)):
+                        key = (min(i, j), max(i, j))
+                        want = hess[key](*point) if key in hess else mpmath.mpf(0)
+                        worst = max(worst, float(abs(central(grad[i], j) - want) / (1 + abs(want))))
+    ok = worst < 1e-12
+    return CheckResult("partials", f"{method} (3-D)", (), ok,
+                       f"{SPATIAL_SAMPLES} points per function, gradients and Hessians in the 7 local values against "
+                       f"8th-order central differences: max rel diff {worst:.1e}")
+
+
+def compare_von_karman_3d():
+    """The 3-D exact strains to von Karman order are the other methods' (generator/symbolic/blade.py): lambda - 1
+    to second order is a + (b^2 + d^2)/2, the curvatures to first order are (u2,xx, u3,xx); and kappa_lag^2 +
+    kappa_flap^2 is |t'|^2 of the unit tangent t = (sqrt(1 - b^2 - d^2), b, d), exactly."""
+    d, e = FIELDS_3D[3:5]
+    lag, flap = exact_curvatures_3d()
+    eps = sp.simplify(von_karman_order(exact_axial_strain_3d(), 2) - (a + (b**2 + d**2) / 2))
+    curv = [sp.simplify(von_karman_order(lag, 1) - c), sp.simplify(von_karman_order(flap, 1) - e)]
+    t1 = sp.sqrt(1 - b**2 - d**2)
+    tangent_rate = c**2 + e**2 + (b * c + d * e) ** 2 / t1**2  # |t'|^2: t1' = -(b c + d e) / t1
+    norm = sp.simplify(lag**2 + flap**2 - tangent_rate)
+    ok = eps == 0 and curv == [0, 0] and norm == 0
+    detail = ("lambda - 1 = a + (b^2 + d^2)/2 + O(3), (kappa_lag, kappa_flap) = (c, e) + O(3), "
+              "kappa_lag^2 + kappa_flap^2 = |t'|^2, symbolically" if ok else f"differences: {eps}, {curv}, {norm}")
+    return CheckResult("von-Karman", "exact (3-D)", (), ok, detail)

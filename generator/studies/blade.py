@@ -10,9 +10,9 @@ from ..files import write_atomic
 from .common import markdown_table
 from .figures import DEFAULT_FORMATS, check_formats
 
-#: The scenes (docs/validation/scenes/*.toml) and the methods the 3-D beam has
+#: The scenes (docs/validation/scenes/*.toml) and the methods drawn (nnc and cl: ``validate`` runs them)
 SCENES = ("blade-gravity", "blade-gravity-precone")
-METHODS = ("mixed", "hdv", "nnc", "cl")
+METHODS = ("exact", "mixed", "hdv")
 
 
 def study(out: Path, backend: str = "c", say=print, formats=DEFAULT_FORMATS, methods=METHODS) -> list[Path]:

@@ -111,10 +111,6 @@ def run_method(scene, method: str, reference, counts=None, rtol: float = RTOL, a
 def validate(scene, methods=METHODS, counts=None, source: str = "auto", rtol: float = RTOL, atol: float = ATOL,
              backend: str = "c", log: Callable[[str], None] = lambda m: None, levels=None) -> Validation:
     """The reference of ``scene`` and every method of ``methods`` against it."""
-    if scene.spatial and methods is METHODS:  # the default set: the methods the 3-D beam has
-        from ..contract import QUADRATURE_ONLY
-
-        methods = tuple(m for m in METHODS if m not in QUADRATURE_ONLY)
     reference, where = find_reference(scene, source, log, levels)
     if len(reference.t) < round(scene.t_end / 0.01) + 1:
         raise InputError(f"the reference {reference.name} ends before the scene's t_end = {scene.t_end:g} s")

@@ -69,17 +69,18 @@ def test_a_3d_scene_with_no_out_of_plane_input_stays_planar():
     np.testing.assert_allclose(a.u2, b.u2, atol=1e-7 * np.max(np.abs(b.u2)))
 
 
-def test_a_3d_kernel_is_unrolled_or_tables_never_the_planar_quadrature_form():
-    """The quadrature form's pointwise model is planar: a 3-D kernel above the unrolled form's size is the tables
-    form, an explicit quadrature form is bad input, and so is the exact method (planar only)."""
+def test_a_3d_kernel_of_a_polynomial_method_is_unrolled_or_tables():
+    """The 3-D pointwise model is the exact method's alone: a 3-D kernel of another method above the unrolled
+    form's size is the tables form, and an explicit quadrature form is bad input; exact is always quadrature."""
     assert resolve_form("hdv", (3, 3, 0, 0, 3, 0, 0)) == "unrolled"
     assert resolve_form("hdv", (12, 12, 0, 0, 12, 0, 0)) == "tables"
     assert resolve_form("mixed", (4, 4, 4, 4, 4, 3, 4)) == "unrolled"
     assert resolve_form("mixed", (5, 5, 5, 5, 5, 3, 5)) == "tables"
     with pytest.raises(InputError, match="form quadrature"):
         resolve_form("hdv", (3, 3, 0, 0, 3, 0, 0), "quadrature")
-    with pytest.raises(InputError, match="method exact"):
-        resolve_form("exact", (3, 3, 3, 3, 3, 0, 3))
+    assert resolve_form("exact", (3, 3, 3, 3, 3, 0, 3)) == "quadrature"
+    with pytest.raises(InputError, match="form unrolled"):
+        resolve_form("exact", (3, 3, 3, 3, 3, 0, 3), "unrolled")
 
 
 @pytest.mark.parametrize("method, counts", [("hdv", (2, 3, 0, 0, 2, 2, 0)), ("mixed", (2, 2, 2, 3, 3, 1, 2))])

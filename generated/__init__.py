@@ -1,1 +1,1 @@
-"""Committed kernels of the paper's scenes. Do not edit: `python -m generator generate --update` rewrites them."""
+"""Committed kernels of the paper's scenes and the 3-D gravity scene. Do not edit: `python -m generator generate --update` rewrites them."""

@@ -11,7 +11,11 @@ from ..files import write_files_atomic
 from ..names import METHODS
 
 PAPER_SCENES = ("cantilever", "simply-supported")
-INIT_TEXT = '''"""Committed kernels of the paper's scenes. Do not edit: `python -m generator generate --update` rewrites them."""\n'''
+#: The 3-D beam's committed kernels: the general ones of the gravity scene (docs/validation/scenes), at its
+#: default counts (5 modes per bending field), for the methods docs/validation.md compares there
+SPATIAL_SCENE = "blade-gravity"
+SPATIAL_METHODS = ("mixed", "hdv", "exact")
+INIT_TEXT = '''"""Committed kernels of the paper's scenes and the 3-D gravity scene. Do not edit: `python -m generator generate --update` rewrites them."""\n'''
 
 
 def kernels_for(scene, methods=None, specialize: bool = True) -> list[tuple[str, tuple, object]]:
@@ -77,13 +81,17 @@ def generate_for(scene, methods=None, specialize: bool = True, form: str = "auto
 
 def generate_all(progress=None) -> dict[str, str]:
     """Everything generated/ holds: both paper scenes, all five methods (the paper's four and exact), default
-    counts; each kernel once (the scenes share general kernels). ``progress`` as for :func:`generate_for`."""
-    from ..model.scene import builtin
+    counts; each kernel once (the scenes share general kernels); and the 3-D gravity scene's general kernels
+    (:data:`SPATIAL_METHODS`). ``progress`` as for :func:`generate_for`."""
+    from ..model.scene import builtin, load_scene
+    from ..paths import REPO_DOCS
 
     jobs: dict[str, tuple] = {}
     for name in PAPER_SCENES:
         for kernel, job in _jobs(builtin(name)).items():
             jobs.setdefault(kernel, job)
+    spatial = load_scene(str(REPO_DOCS / "validation" / "scenes" / f"{SPATIAL_SCENE}.toml"))
+    jobs.update(_jobs(spatial, SPATIAL_METHODS, specialize=False))
     files = {"__init__.py": INIT_TEXT, **_generate_jobs(jobs, progress)}
     return dict(sorted(files.items()))
 

@@ -41,8 +41,12 @@ class Job:
 
 
 def batchable(kernel: RuntimeKernel, integrator: str) -> bool:
-    """Whether runs of ``kernel`` with ``integrator`` can go through BG(batch): a C kernel and a compiled loop."""
-    return kernel.backend == "c" and kernel.library is not None and integrator in COMPILED_INTEGRATORS
+    """Whether runs of ``kernel`` with ``integrator`` can go through BG(batch): a C kernel and a compiled loop,
+    and not the 3-D exact kernel, whose slope limit takes both slopes (simulate.first_steep; BG(batch) checks
+    u2,x alone), so its runs go one by one."""
+    spatial_limit = len(kernel.meta["counts"]) == 7 and bool((kernel.meta.get("quadrature") or {}).get("slope_limit"))
+    return (kernel.backend == "c" and kernel.library is not None and integrator in COMPILED_INTEGRATORS
+            and not spatial_limit)
 
 
 def _entry(kernel: RuntimeKernel):

@@ -262,8 +262,9 @@ def sample(kernel: RuntimeKernel, scene, par: np.ndarray, t: np.ndarray, rows: n
     return columns, table
 
 
-def slope_table(meta: dict, scene) -> np.ndarray | None:
-    """phi2,x at the quadrature nodes (nodes x mu2) for a kernel whose model has a slope limit, else None."""
+def slope_table(meta: dict, scene, field: str = "phi2") -> np.ndarray | None:
+    """phi2,x (or a 3-D kernel's flap family phi3,x) at the quadrature nodes (nodes x modes) for a kernel whose
+    model has a slope limit, else None."""
     quad = meta.get("quadrature") or {}
     if not quad.get("slope_limit"):
         return None
@@ -271,25 +272,36 @@ def slope_table(meta: dict, scene) -> np.ndarray | None:
     from ..model.nodes import node_positions
 
     x, _ = node_positions(scene, quad["rule"])
-    fam = scene_family(scene, "phi2")
-    mu2 = int(meta["counts"][1])
-    return np.stack([fam(i, x, 1) for i in range(1, mu2 + 1)], axis=1)
+    fam = scene_family(scene, field)
+    modes = int(meta["counts"][1 if field == "phi2" else 4])
+    return np.stack([fam(i, x, 1) for i in range(1, modes + 1)], axis=1)
 
 
-def first_steep(meta: dict, scene, rows: np.ndarray) -> tuple[int | None, float]:
-    """(the first row whose slope |u2,x| at a node passes the model's limit, or None; the largest slope)."""
-    D = slope_table(meta, scene)
-    if D is None or not len(rows):
-        return None, 0.0
-    mu1, mu2 = int(meta["counts"][0]), int(meta["counts"][1])
+def _node_slopes(rows: np.ndarray, first: int, D: np.ndarray) -> np.ndarray:
     # a sum over the modes in order, term by term: the operations of BG(batch) (beamgen_batch.h), so a sweep's
     # rows agree bit for bit (and not @: a BLAS product would wake OpenBLAS's threads, whose spinning doubled a
     # run's CPU time)
-    b = rows[:, mu1:mu1 + mu2]
-    u2x = b[:, :1] * D[:, 0]
-    for i in range(1, mu2):
-        u2x = u2x + b[:, i:i + 1] * D[:, i]
-    slopes = np.max(np.abs(u2x), axis=1)
+    b = rows[:, first:first + D.shape[1]]
+    slope = b[:, :1] * D[:, 0]
+    for i in range(1, D.shape[1]):
+        slope = slope + b[:, i:i + 1] * D[:, i]
+    return slope
+
+
+def first_steep(meta: dict, scene, rows: np.ndarray) -> tuple[int | None, float]:
+    """(the first row whose slope at a node passes the model's limit, or None; the largest slope): |u2,x|, or
+    in 3-D the tangent's lateral part sqrt(u2,x^2 + u3,x^2), which the exact curvatures need below 1."""
+    D = slope_table(meta, scene)
+    if D is None or not len(rows):
+        return None, 0.0
+    counts = meta["counts"]
+    mu1, mu2 = int(counts[0]), int(counts[1])
+    u2x = _node_slopes(rows, mu1, D)
+    if len(counts) == 7 and int(counts[4]):
+        u3x = _node_slopes(rows, mu1 + mu2, slope_table(meta, scene, "phi3"))
+        slopes = np.max(np.sqrt(u2x * u2x + u3x * u3x), axis=1)
+    else:
+        slopes = np.max(np.abs(u2x), axis=1)
     limit = float(meta["quadrature"]["slope_limit"])
     beyond = np.nonzero(~(slopes <= limit))[0]
     return (int(beyond[0]) if len(beyond) else None), float(np.nanmax(slopes)) if np.any(np.isfinite(slopes)) else 0.0
@@ -302,6 +314,10 @@ def diverged_message(bound: float) -> str:
 def slope_message(meta: dict, slope: float, steep: bool) -> str:
     """Why a run stopped at the slope limit: ``steep`` if a row passed it, else a failed run that came near."""
     limit = meta["quadrature"]["slope_limit"]
+    if len(meta["counts"]) == 7:
+        return (f"the slope sqrt(u2,x^2 + u3,x^2) reached {max(slope, limit) if steep else slope:.3g}: a model that "
+                "describes the beam by u2(x), u3(x) holds where it is below 1 only, and the "
+                f"{meta['method']} method stops at {limit:g} (docs/physics.md §10, §11)")
     return (f"the slope |u2,x| reached {max(slope, limit) if steep else slope:.3g}: a model that describes the "
             f"beam by u2(x) holds for |u2,x| < 1 only, and the {meta['method']} method stops at {limit:g} "
             f"(docs/physics.md §10)")

@@ -1,6 +1,6 @@
 """``demo --study blade``: the 3-D beam's two gravity scenes against the 3-D reference (docs/validation.md, "The
 3-D references"): the paper's beam spun up to 6 rad/s in 15 s with gravity along the spin axis, released straight
-at t = 0, without and with 5 degrees of precone. Each 3-D method runs at the scenes' counts; the report gives its
+at t = 0, without and with 5 degrees of precone. Each method runs at :data:`COUNTS`; the report gives its
 lag u2 and flap u3 against the reference's, a table and a figure per scene, and a summary table."""
 from __future__ import annotations
 
@@ -13,6 +13,8 @@ from .figures import DEFAULT_FORMATS, check_formats
 #: The scenes (docs/validation/scenes/*.toml) and the methods drawn (nnc and cl: ``validate`` runs them)
 SCENES = ("blade-gravity", "blade-gravity-precone")
 METHODS = ("exact", "mixed", "hdv")
+#: 10 modes per field: the counts at which issue 27 sets the exact method's bar (0.3 % of the peaks)
+COUNTS = "axial=10,lag=10,flap=10"
 
 
 def study(out: Path, backend: str = "c", say=print, formats=DEFAULT_FORMATS, methods=METHODS) -> list[Path]:
@@ -25,7 +27,8 @@ def study(out: Path, backend: str = "c", say=print, formats=DEFAULT_FORMATS, met
     figures: list[Path] = []
     rows = []
     for name in SCENES:
-        v = validate(scene_by_name(name), methods=methods, source="committed", backend=backend, log=say)
+        scene = scene_by_name(name).replace({"modes.counts": COUNTS})
+        v = validate(scene, methods=methods, source="committed", backend=backend, log=say)
         _, files = write_report(v, out, formats)
         figures += [f for f in files if f.suffix != ".md"]
         for m, r in v.runs.items():

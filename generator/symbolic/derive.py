@@ -107,7 +107,7 @@ class DerivedSystem:
     def parameters(self) -> list[sp.Symbol]:
         """Every coefficient, point value and derived constant the equations, outputs and energies use."""
         exprs = list(self.f) + [e for _, e in self.aux] + list(self.M) + list(self.outputs.values())
-        exprs += [self.T, self.V]
+        exprs += [self.T, self.V, self.field_V]
         syms: set[sp.Symbol] = set()
         for e in exprs:
             syms |= sp.sympify(e).free_symbols

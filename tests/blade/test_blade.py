@@ -17,7 +17,7 @@ from generator.model.scene import load_scene, scene_to_toml
 from generator.runtime.params import parameter_values
 from generator.symbolic.derive import derive
 from generator.symbolic.lagranges_method import lagranges_method
-from tests.oracles.blade_eigen import coupled_flap_lag
+from tests.oracles.blade_eigen import HAMZA_CHERIF_TABLE2, coupled_flap_lag
 
 
 @pytest.mark.parametrize("method, counts", [("cl", (1, 1, 0, 0, 1, 1, 0)), ("hdv", (1, 1, 0, 0, 1, 1, 0)),
@@ -124,3 +124,29 @@ def test_a_3d_scene_survives_its_toml_text_and_replace():
     changed = scene.replace({"motion.Omega_s": 4.0})
     assert changed.blade == scene.blade and changed.counts == scene.counts
     assert changed.motion.base.acceleration_z == -9.81
+
+
+@pytest.mark.slow
+def test_hamza_cherif_flap_and_chord_rows_from_one_3d_scene():
+    """Hamza-Cherif & Houmat (ICAS 2004) Table 2, slenderness 70: one isotropic 3-D scene gives both rows, its
+    lowest lambda the chordwise lambda_1 and the next the flapwise one (HDV, 12 modes per field).
+
+    Flap: within 1e-4 of the row (measured 8.6e-5 at most, at mu = 10). The flap modes feel the centrifugal
+    tension alone, which every method carries, so the inextensible oracle gives the row too. Chord: the row is
+    the extensible model's (tests/oracles/test_blade_eigen.py): the Coriolis coupling to the stretch lowers it,
+    which HDV and mixed carry through u1. The 3-D model's chordwise lambda_1 is the planar HDV model's at the
+    same counts (measured equal to 7 digits), 4.4e-5 to 1.5e-4 above the row, the 12 modes' truncation."""
+    rows = HAMZA_CHERIF_TABLE2
+    scene = load_scene("cantilever")
+    b = scene.beam
+    slender = scene.replace({"beam.I": b.A * (b.L / rows["slenderness"]) ** 2})
+    scale = np.sqrt(b.rho * b.L**4 / (b.E * slender.beam.I))
+    omega = [mu / scale for mu in rows["mu"]]
+    spatial = generator.frequencies(slender.replace({"modes.counts": PITCH_COUNTS}), omega=omega, method="hdv",
+                                    count=2)
+    planar = generator.frequencies(slender, omega=omega, method="hdv", modes=(12, 12), count=1)
+    lam3 = np.array(spatial["frequencies"]) * scale
+    lam2 = np.array(planar["frequencies"]) * scale
+    np.testing.assert_allclose(lam3[:, 1], rows["flap"], atol=1e-4, rtol=0)
+    np.testing.assert_allclose(lam3[:, 0], lam2[:, 0], rtol=1e-9)
+    assert np.all(lam3[:, 0] - np.array(rows["chord"]) < 2e-4)

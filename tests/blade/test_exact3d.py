@@ -4,6 +4,7 @@ against the planar exact kernel, and its small-amplitude frequencies against the
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from generator import api
 from generator.model.scene import load_scene
@@ -76,3 +77,23 @@ def test_exact_3d_with_no_out_of_plane_state_is_the_planar_exact_kernel():
         np.testing.assert_allclose(r3[11:19], r2[8:], rtol=0, atol=1e-12 * np.max(np.abs(r2[8:])))
         assert np.max(np.abs(r3[19:])) == 0.0  # no flap acceleration
         np.testing.assert_allclose(k3.out(y3, u, p3)[:2], k2.out(np.concatenate([q, qd]), u[:6], p2), rtol=1e-14)
+
+
+def test_the_3d_slope_limit_takes_both_slopes():
+    """The exact curvatures need u2,x^2 + u3,x^2 < 1: a state whose flap slope alone passes the limit, with no lag
+    at all, is steep (the planar check, |u2,x|, would pass it), and the run's message names both slopes."""
+    from generator.runtime.simulate import first_steep, slope_message, slope_table
+
+    scene = _twisted_scene()
+    counts = scene.counts.as_tuple()
+    meta = api.kernel("exact", counts, backend="numpy").meta
+    mu1, mu2 = counts[0], counts[1]
+    D3 = slope_table(meta, scene, "phi3")
+    limit = meta["quadrature"]["slope_limit"]
+    rows = np.zeros((3, 2 * sum(counts[i] for i in (0, 1, 4, 5))))
+    for k, share in enumerate((0.5, 0.9, 1.1)):  # the first flap mode, scaled so its steepest node is share x limit
+        rows[k, mu1 + mu2] = share * limit / np.max(np.abs(D3[:, 0]))
+    row, largest = first_steep(meta, scene, rows)
+    assert row == 2 and largest == pytest.approx(1.1 * limit)
+    assert first_steep(meta, scene, rows[:2])[0] is None
+    assert "sqrt(u2,x^2 + u3,x^2)" in slope_message(meta, largest, True)

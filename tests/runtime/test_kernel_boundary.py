@@ -100,17 +100,21 @@ def test_a_read_only_out_is_refused_and_a_right_call_gives_the_same_numbers_on_b
 def test_the_parameter_length_is_the_one_the_parameter_binding_fills_for_every_committed_kernel():
     """contract.array_sizes (the scalar parameters and a quadrature kernel's data blocks) against what
     params.parameter_values actually builds, for each kernel in generated/ and the scene it serves."""
-    from generator.contract import array_sizes, scene_tag
+    from generator.codegen.golden import SPATIAL_SCENE
+    from generator.contract import array_sizes, is_spatial, scene_tag
+    from generator.model.scene import load_scene
 
     scenes = {name: builtin(name) for name in ("cantilever", "simply-supported")}
     tags = {scene_tag(s): s for s in scenes.values()}
+    spatial = load_scene(str(GENERATED.parent / "docs" / "validation" / "scenes" / f"{SPATIAL_SCENE}.toml"))
     checked = set()
     for path in sorted(GENERATED.glob("*.json")):
         meta = json.loads(path.read_text())
-        for scene in ([tags[meta["scene"]]] if meta["scene"] else scenes.values()):
+        serves = [spatial] if is_spatial(meta["counts"]) else [tags[meta["scene"]]] if meta["scene"] else scenes.values()
+        for scene in serves:
             assert array_sizes(meta).parameters == len(parameter_values(meta, scene)), meta["kernel"]
-        checked.add(meta["form"])
-    assert checked >= {"unrolled", "quadrature"}  # blocks included
+        checked.add((meta["form"], is_spatial(meta["counts"])))
+    assert checked >= {("unrolled", False), ("quadrature", False), ("unrolled", True), ("quadrature", True)}
 
 
 # --- the compiled loops and the sampler ---------------------------------------------------------------------

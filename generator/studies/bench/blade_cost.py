@@ -52,6 +52,25 @@ def study(repeats: int = 7, methods=METHODS, rtol: float = 1e-6) -> list[dict]:
     return rows
 
 
+def exact_kernel_cost(n: int = 20, repeats: int = 7) -> dict:
+    """ns per call of the 3-D exact kernel's rhs and Jacobian at n modes per field (axial, lag, flap; the quadrature
+    form), from a C loop (``kernels.c_from_c``), at a random small state of the gravity scene with its inputs at
+    the spin's end: {rhs_ns, jac_ns, states, nodes}."""
+    import numpy as np
+
+    from ...pipeline import kernel_sources
+    from ...runtime.params import parameter_values
+    from .kernels import _state, c_from_c
+
+    _, spatial = scenes()
+    counts = (n, n, n, n, n, 0, n)
+    meta, sources, _ = kernel_sources("exact", counts)
+    par = parameter_values(meta, spatial.replace({"modes.counts": f"axial={n},lag={n},flap={n}"}))
+    u = np.array([6.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 9.81])
+    cost = c_from_c(sources["c"], "bg_" + meta["kernel"], _state(meta["states"]), u, par, repeats)
+    return {**cost, "states": meta["states"], "nodes": meta["quadrature"]["nodes"]}
+
+
 def table(rows: list[dict]) -> str:
     from ...formatting import fmt
     from ..common import markdown_table
@@ -64,3 +83,6 @@ def table(rows: list[dict]) -> str:
 
 if __name__ == "__main__":
     print(table(study(int(sys.argv[1]) if len(sys.argv) > 1 else 7)))
+    cost = exact_kernel_cost()
+    print(f"exact 3-D at 20 modes per field ({cost['states']} states, {cost['nodes']} nodes): rhs "
+          f"{cost['rhs_ns'] / 1e3:.2f} us, Jacobian {cost['jac_ns'] / 1e3:.1f} us")

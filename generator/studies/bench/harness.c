@@ -10,24 +10,25 @@ void KERNEL_JAC(const double *y, const double *u, const double *par, double *out
 /* thread CPU time: on a shared machine, time spent waiting for a core is not the kernel's cost */
 static double now(void) { struct timespec ts; clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; }
 static int cmp(const void *a, const void *b) { double x = *(const double *)a, y = *(const double *)b; return (x > y) - (x < y); }
-/* usage: harness FILE NSTATES NPAR REPEATS: FILE holds y (NSTATES), u (6), par (NPAR) as doubles */
+/* usage: harness FILE NSTATES NPAR REPEATS [NINPUTS]: FILE holds y (NSTATES), u (NINPUTS: 6, a 3-D kernel's 8),
+   par (NPAR) as doubles */
 int main(int argc, char **argv) {
-    int n = atoi(argv[2]), np = atoi(argv[3]), reps = atoi(argv[4]);
-    double *buf = malloc(sizeof(double) * (n + 6 + np)), *out = malloc(sizeof(double) * n * n), sink = 0.0, t[64];
+    int n = atoi(argv[2]), np = atoi(argv[3]), reps = atoi(argv[4]), nu = argc > 5 ? atoi(argv[5]) : 6;
+    double *buf = malloc(sizeof(double) * (n + nu + np)), *out = malloc(sizeof(double) * n * n), sink = 0.0, t[64];
     FILE *fh = fopen(argv[1], "rb");
-    if (!fh || fread(buf, sizeof(double), n + 6 + np, fh) != (size_t)(n + 6 + np)) return 1;
+    if (!fh || fread(buf, sizeof(double), n + nu + np, fh) != (size_t)(n + nu + np)) return 1;
     fclose(fh);
     for (int which = 0; which < 2; which++) {
         long iters = 1;
         for (;;) { /* calibrate: about 20 ms per repeat */
             double t0 = now();
-            for (long k = 0; k < iters; k++) { buf[0] += 1e-300; if (which) KERNEL_JAC(buf, buf + n, buf + n + 6, out); else KERNEL_RHS(buf, buf + n, buf + n + 6, out); sink += out[0]; }
+            for (long k = 0; k < iters; k++) { buf[0] += 1e-300; if (which) KERNEL_JAC(buf, buf + n, buf + n + nu, out); else KERNEL_RHS(buf, buf + n, buf + n + nu, out); sink += out[0]; }
             if (now() - t0 > 0.02) break;
             iters *= 2;
         }
         for (int r = 0; r < reps && r < 64; r++) {
             double t0 = now();
-            for (long k = 0; k < iters; k++) { buf[0] += 1e-300; if (which) KERNEL_JAC(buf, buf + n, buf + n + 6, out); else KERNEL_RHS(buf, buf + n, buf + n + 6, out); sink += out[0]; }
+            for (long k = 0; k < iters; k++) { buf[0] += 1e-300; if (which) KERNEL_JAC(buf, buf + n, buf + n + nu, out); else KERNEL_RHS(buf, buf + n, buf + n + nu, out); sink += out[0]; }
             t[r] = (now() - t0) / iters;
         }
         qsort(t, reps, sizeof(double), cmp);

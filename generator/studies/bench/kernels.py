@@ -33,7 +33,7 @@ def c_from_c(source: str, prefix: str, y, u, par, repeats: int = 7) -> dict[str,
         subprocess.run([cc, *flags, f"-DKERNEL_RHS={prefix}_rhs", f"-DKERNEL_JAC={prefix}_jac", f"-I{runtime_headers()}",
                         "-o", str(exe), str(harness), str(tmp / "kernel.c"), "-lm"],
                        check=True, capture_output=True, text=True)
-        res = subprocess.run([str(exe), str(tmp / "data.bin"), str(len(y)), str(len(par)), str(repeats)],
+        res = subprocess.run([str(exe), str(tmp / "data.bin"), str(len(y)), str(len(par)), str(repeats), str(len(u))],
                              check=True, capture_output=True, text=True)
     return {k: float(v) for k, v in (line.split() for line in res.stdout.split("\n") if line)}
 

@@ -79,7 +79,14 @@ typedef struct {
     double step_mp[BFM_PROGRAM_CAP];
     double gx, gy, r;
     double y_out[2 * BFM_NY], work[BFM_NY * BFM_NY + 4 * BFM_NY + 12];
-    long steps;                     /* accepted steps of the compiled loop, in all */
+    /* look-ahead (bfm_do_step): step_mp holds from prog_t0 on for the inputs prog_in, prog_din; the state the last
+       step left (x_end at t_end); whether the next step is the run's first */
+    int prog_valid, first;
+    double prog_t0, prog_in[BFM_NU], prog_din[BFM_NU], x_end[BFM_NX], t_end;
+    int bounded;                    /* a stop time was given (t_stop): no step of the loop passes it */
+    double t_stop;
+    long steps, rhs, lu, rollbacks; /* of the compiled loop, in all: accepted steps, rhs calls, LU factorisations,
+                                       rollbacks (bfm_do_step) */
     char message[256];              /* why the last call failed */
 } bfm_model;
 
@@ -306,7 +313,9 @@ static int bfm_initialize(bfm_model *m, double t0)
     m->x[BFM_IVY] = d[1];
 #endif
     beamgen_resume_clear(&m->resume); /* a new run: the loop starts afresh */
-    m->steps = 0;
+    m->steps = m->rhs = m->lu = m->rollbacks = 0;
+    m->prog_valid = 0;
+    m->first = 1;
     return 1;
 }
 
@@ -453,9 +462,12 @@ static void bfm_directional(bfm_model *m, double t, const double *dv, double *dx
     dout[3] = dv[BFM_IOM];
 }
 
-/* The motion program of the step [t0, t1]: each channel's segments over it, about t0, plus the offset of the
-   states from the scene's motion and the inputs held (with their derivatives) over the step */
-static void bfm_step_program(bfm_model *m, double t0, double t1)
+/* The motion program from t0 on: each channel's segments from the one that holds t0 to the last (a look-ahead step
+   may pass any number of communication points), plus the offset of the states from the scene's motion and the
+   inputs with their derivatives from t0, each segment re-expanded about t0 where there is an offset. Without one
+   (the scene's motion as it is, input 0) the segments are the scene's, unchanged: the program is then simulate's,
+   number for number. Records what the program assumes (prog_*), for bfm_same_inputs. */
+static void bfm_step_program(bfm_model *m, double t0)
 {
     bfm_channel *step = m->step;
     const bfm_channel *scene[3] = {&m->theta, &m->X, &m->Y};
@@ -487,19 +499,98 @@ static void bfm_step_program(bfm_model *m, double t0, double t1)
             out->S = 1;
             continue;
         }
-        const int a = bfm_segment_of(scene[c], t0), b = bfm_segment_of(scene[c], t1);
-        for (int k = a; k <= b; ++k) bfm_reorigin(&scene[c]->seg[k], t0, off[c], &out->seg[k - a]);
+        const int a = bfm_segment_of(scene[c], t0), b = scene[c]->S - 1;
+        for (int k = a; k <= b; ++k) {
+            if (moves || off[c][0] != 0.0)
+                bfm_reorigin(&scene[c]->seg[k], t0, off[c], &out->seg[k - a]);
+            else
+                out->seg[k - a] = scene[c]->seg[k];
+        }
         out->S = b - a + 1;
         k1[c] = out->S - 1;
     }
     bfm_put_program(m, m->step_mp, ch, k0, k1);
+    m->prog_valid = 1;
+    m->prog_t0 = t0;
+    memcpy(m->prog_in, m->in, sizeof m->prog_in);
+    memcpy(m->prog_din, m->din, sizeof m->prog_din);
+}
+
+/* 1 if the next step can go on under the program of the step before: the state and time are those the last step
+   left (none was set since), and the inputs are the program's, each either held (its value bitwise the same, no
+   derivative) or on the same ramp (the same derivative bitwise, and the value the ramp's at t to within rounding:
+   a master's linear interpolation recomputes it) */
+static int bfm_same_inputs(const bfm_model *m)
+{
+    if (!m->prog_valid || m->t != m->t_end || memcmp(m->x, m->x_end, sizeof m->x) != 0) return 0;
+    const double dt = m->t - m->prog_t0;
+    for (int k = 0; k < BFM_NU; ++k) {
+        if (m->din[k] != m->prog_din[k]) return 0;
+        if (m->din[k] == 0.0) {
+            if (m->in[k] != m->prog_in[k]) return 0;
+        } else {
+            const double ramp = m->prog_din[k] * dt, expected = m->prog_in[k] + ramp;
+            if (!(fabs(m->in[k] - expected) <= 4.0 * RADAU5_EPS * (fabs(m->prog_in[k]) + fabs(ramp)))) return 0;
+        }
+    }
+    return 1;
+}
+
+/* One call of the compiled Radau IIA loop under step_mp (BG(integrate_resume), the look-ahead of beamgen_loop.h's
+   beamgen_resume): the rows at t_out into y_out; 1, or 0 with the message set */
+static int bfm_loop(bfm_model *m, const double *t_out, int n_out, int lookahead, int rollback)
+{
+    double stats[6];
+    int n_done = 0;
+    const double atol = bfm_param(m, BFM_P_ATOL, 1e-9);
+    m->resume.lookahead = lookahead;
+    m->resume.rollback = rollback;
+    m->resume.bounded = m->bounded;
+    m->resume.t_stop = m->t_stop;
+    const int code = BG(integrate_resume)(BFM_NY, m->x, t_out, n_out, m->rtol, atol, 0.0, 0.0, 10000000L,
+                                          m->step_mp, bfm_par, m->y_out, &n_done, stats, (beamgen_progress)0,
+                                          &m->resume);
+    m->steps += (long)stats[0];
+    m->rhs += (long)stats[2];
+    m->lu += (long)stats[4];
+    if (code != 0 || n_done != n_out) {
+        static const char *why[] = {"ok", "step size too small", "non-finite state", "too many steps",
+                                    "singular matrix", "invalid arguments", "allocation failure", "interrupted"};
+        snprintf(m->message, sizeof m->message, "the Radau IIA loop failed at t = %.9g s: %s", stats[5],
+                 code >= 0 && code <= 7 ? why[code] : "unknown code");
+        return 0;
+    }
+    return 1;
+}
+
+/* The hub's (and the root's) states at t, from step_mp: its motion is given, not integrated */
+static void bfm_hub_states(bfm_model *m, double t)
+{
+    beamgen_motion mo;
+    double th[4];
+    beamgen_motion_init(&mo, m->step_mp);
+    beamgen_channel_at(m->step_mp, mo.o_theta, &mo.theta, t, 1, 2, th);
+    m->x[BFM_ITH] = th[0];
+    m->x[BFM_IOM] = th[1];
+#if BFM_BASE
+    double X[4] = {0}, Y[4] = {0};
+    if (mo.ox) beamgen_channel_at(m->step_mp, mo.ox, &mo.X, t, 0, 2, X);
+    if (mo.oy) beamgen_channel_at(m->step_mp, mo.oy, &mo.Y, t, 0, 2, Y);
+    m->x[BFM_IVX] = X[1];
+    m->x[BFM_IVY] = Y[1];
+#endif
 }
 
 /* One co-simulation step [t, t + h] with the kernel's compiled Radau IIA loop, going on from the step before
    (BG(integrate_resume)): the communication points are no events, so the loop keeps its step size, Jacobian,
-   factors and last collocation polynomial across them, and only clips a step to end on each. 1 on success; else,
-   with the message set and the state unchanged, -1 for a bad step size (the instance goes on) or 0 for a failed
-   integration. */
+   factors and last collocation polynomial across them. Where the inputs are the program's (bfm_same_inputs), and on
+   the run's first step, the loop looks ahead: its steps pass t + h, the state there is the collocation polynomial's
+   of the step that holds it (as simulate's rows), and that step is kept for the next call. Where they changed (or
+   a tunable parameter did), the loop, if ahead, rolls back: it redoes the kept step from its start with the old
+   program to end exactly on t, the new program starts there, and this step ends on t + h (the inputs may change
+   again: a master that drives every point pays no rollbacks). A state or time set from outside restarts the loop.
+   1 on success; else, with the message set, -1 for a bad step size (the instance goes on, the state unchanged) or
+   0 for a failed integration. */
 static int bfm_do_step(bfm_model *m, double h)
 {
     const double t0 = m->t, t1 = m->t + h;
@@ -507,37 +598,33 @@ static int bfm_do_step(bfm_model *m, double h)
         snprintf(m->message, sizeof m->message, "the communication step must be finite and > 0, got %g", h);
         return -1;
     }
-    bfm_step_program(m, t0, t1);
-    const double t_out[2] = {t0, t1};
-    double stats[6];
-    int n_done = 0;
-    const double atol = bfm_param(m, BFM_P_ATOL, 1e-9);
-    const int code = BG(integrate_resume)(BFM_NY, m->x, t_out, 2, m->rtol, atol, 0.0, 0.0, 10000000L, m->step_mp,
-                                          bfm_par, m->y_out, &n_done, stats, (beamgen_progress)0, &m->resume);
-    if (code != 0 || n_done != 2) {
-        static const char *why[] = {"ok", "step size too small", "non-finite state", "too many steps",
-                                    "singular matrix", "invalid arguments", "allocation failure", "interrupted"};
-        snprintf(m->message, sizeof m->message, "the Radau IIA loop failed at t = %.9g s: %s", stats[5],
-                 code >= 0 && code <= 7 ? why[code] : "unknown code");
-        return 0;
+    const int same = bfm_same_inputs(m);
+    if (!m->first && (m->t != m->t_end || memcmp(m->x, m->x_end, sizeof m->x) != 0))
+        beamgen_resume_clear(&m->resume); /* set from outside: not the loop's state */
+    if (!same) {
+        if (m->resume.active && m->resume.t > t0) { /* ahead: the state at t0 becomes an end-point value */
+            const double t_out[1] = {t0};
+            if (!bfm_loop(m, t_out, 1, 0, 1)) return 0;
+            memcpy(m->x, m->y_out, BFM_NY * sizeof(double));
+            ++m->rollbacks;
+        }
+        bfm_step_program(m, t0);
     }
+    const double t_out[2] = {t0, t1};
+    if (!bfm_loop(m, t_out, 2, same || m->first, 0)) return 0;
     memcpy(m->x, m->y_out + BFM_NY, BFM_NY * sizeof(double));
-    beamgen_motion mo;
-    double th[4];
-    beamgen_motion_init(&mo, m->step_mp);
-    beamgen_channel_at(m->step_mp, mo.o_theta, &mo.theta, t1, 1, 2, th);
-    m->x[BFM_ITH] = th[0];
-    m->x[BFM_IOM] = th[1];
-#if BFM_BASE
-    double X[4] = {0}, Y[4] = {0};
-    if (mo.ox) beamgen_channel_at(m->step_mp, mo.ox, &mo.X, t1, 0, 2, X);
-    if (mo.oy) beamgen_channel_at(m->step_mp, mo.oy, &mo.Y, t1, 0, 2, Y);
-    m->x[BFM_IVX] = X[1];
-    m->x[BFM_IVY] = Y[1];
-#endif
-    m->steps += (long)stats[0];
-    m->t = t1;
+    bfm_hub_states(m, t1);
+    m->t = m->t_end = t1;
+    memcpy(m->x_end, m->x, sizeof m->x_end);
+    m->first = 0;
     return 1;
+}
+
+/* The loop's counts so far, as one line */
+static void bfm_statistics(const bfm_model *m, char *text, size_t size)
+{
+    snprintf(text, size, "the Radau IIA loop: %ld steps, %ld rhs calls, %ld LU factorisations, %ld rollbacks",
+             m->steps, m->rhs, m->lu, m->rollbacks);
 }
 
 /* ---- variables by value reference ---- */
@@ -589,6 +676,7 @@ static int bfm_set(bfm_model *m, unsigned vr, double v, const char *fn)
         const int k = vr - BFM_VR_PAR;
         m->p[k] = v;
         if (!early && !bfm_scene_program(m)) return 0;
+        m->prog_valid = 0; /* the next step's program is another (a rollback where the loop is ahead) */
     } else {
         snprintf(m->message, sizeof m->message, "%s: value reference %u cannot be set %s", fn, vr,
                  vr < BFM_NX ? "after initialisation (a state: give its start value before)"

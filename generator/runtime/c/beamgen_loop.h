@@ -130,13 +130,27 @@ typedef struct {
    that the next call continues the step sequence instead of starting afresh: no new first step, Jacobian or
    factorisation, and the Newton iteration starts from the last step's polynomial. A co-simulation step is one such
    call (generator/fmu). `active` is 0 before the first call (and after a failed one, or beamgen_resume_clear): the
-   call then starts as BG(integrate) does. The caller owns the struct and frees it with beamgen_resume_clear. */
+   call then starts as BG(integrate) does. The caller owns the struct and frees it with beamgen_resume_clear.
+
+   Look-ahead (the caller sets lookahead, bounded, t_stop and rollback before each call). With lookahead, the steps
+   do not end on t_out[n_out-1]: the loop keeps its own step sizes, writes the rows from the collocation polynomial
+   of the step that holds them (as for any output time), and keeps the step that passes the last one: the loop is
+   then "ahead", t > t_out[n_out-1]. A call that starts inside the kept step (t_out[0] < t) goes on from it without
+   a new rhs or Jacobian, and must pass the same motion program: the caller asserts the inputs did not change. Where
+   they did, the caller first makes a call with rollback and the old program, t_out = {tc} (n_out = 1): it redoes,
+   from the start of the kept step (its state, rhs and step control as they were there), steps that end exactly on
+   tc, so that the state there is an end-point value; the next call then starts at tc with the new program. With
+   bounded, no step passes t_stop. */
 typedef struct {
     int active, n;
     void *block;
     radau5_factors fac;
     double h_abs, h_abs_old, error_norm_old, sol_t_old, sol_h;
     int current_jac, lu_valid, have_sol, lu_of_jac;
+    double t;                                       /* the end of the last accepted step */
+    double h_abs_start, h_abs_old_start, error_norm_old_start; /* the step control at the start of that step */
+    int lookahead, bounded, rollback;               /* set by the caller, per call */
+    double t_stop;
 } beamgen_resume;
 
 BEAMGEN_INLINE void beamgen_resume_clear(beamgen_resume *r)

@@ -110,7 +110,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
     BEAMGEN_LOOP_BEGIN
 
     /* ---- one allocation for all work arrays ---- */
-    const size_t n_dbl = 11 * (size_t)n      /* y, y_new, f, f_new, scale, tmp, err, ZE, y_old, fr, spare */
+    const size_t n_dbl = 11 * (size_t)n      /* y, y_new, f, f_new, scale, tmp, err, ZE, y_old, fr, f_old */
                          + 6 * 3 * (size_t)n /* Z, Z0, W, dW, F, Q */
                          + 2 * nn;           /* J, LU_real */
     const int vector = RADAU5_USE_VECTOR_SOLVE(avx2_build, n); /* solve by inverses, not LU */
@@ -138,7 +138,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
     double *ZE = d; d += n;
     double *y_old = d; d += n;
     double *fr = d; d += n;
-    d += n; /* spare */
+    double *f_old = d; d += n; /* f at the start of the last accepted step: a rollback's (beamgen_resume) */
     double *Z = d; d += 3 * n;
     double *Z0 = d; d += 3 * n;
     double *W = d; d += 3 * n;
@@ -162,18 +162,44 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
                                           radau5_TI[1][1] + I * radau5_TI[2][1],
                                           radau5_TI[1][2] + I * radau5_TI[2][2]};
 
-    t = t0;
-    if (!beamgen_loop_start(n, y0, t_out, n_out, y, y_out, &k_out, &code)) goto done;
+    /* look-ahead (beamgen_resume): a call that starts inside the step kept by the call before goes on from it
+       (ahead), or, with rollback, redoes it from its start to end on t_out[0] (redo); steps end on t_clip */
+    const int ahead = resuming && resume->have_sol && resume->t > t0;
+    const int redo = ahead && resume->rollback;
+    const int lookahead = resume && resume->lookahead && !redo;
+    const double t_clip = !lookahead ? t_bound : resume->bounded ? fmax(resume->t_stop, t_bound) : INFINITY;
+    if (redo && !(t0 > resume->sol_t_old && n_out == 1)) { code = RADAU5_BAD_INPUT; goto done; }
+    if (ahead) {
+        t = redo ? resume->sol_t_old : resume->t;
+        if (redo) {
+            memcpy(y, y_old, (size_t)n * sizeof(double));
+            memcpy(f, f_old, (size_t)n * sizeof(double));
+        }
+        for (; k_out < n_out && t_out[k_out] <= t; ++k_out) { /* the rows inside the kept step: its polynomial */
+            double *row = y_out + (size_t)k_out * n;
+            if (t_out[k_out] == t)
+                memcpy(row, y, (size_t)n * sizeof(double));
+            else
+                radau5_dense_eval(n, t_out[k_out], resume->sol_t_old, resume->sol_h, y_old, Q, row);
+        }
+    } else {
+        t = t0;
+        if (!beamgen_loop_start(n, y0, t_out, n_out, y, y_out, &k_out, &code)) goto done;
+        /* ---- scipy Radau.__init__ ---- */
+        BG(fun)(t, y, &mo, par, f);
+        ++nfev;
+    }
 
-    /* ---- scipy Radau.__init__ ---- */
-    BG(fun)(t, y, &mo, par, f);
-    ++nfev;
-
-    double h_abs = resuming ? resume->h_abs
-                   : first_step > 0.0 ? (first_step < t_bound - t0 ? first_step : t_bound - t0) /* self.h_abs */
-                                      : BG(initial_step)(n, 3, t0, t_bound, y, f, rtol, atol, max_step, &mo, par, scale, tmp, f_new, &nfev);
-    double h_abs_old_s = resuming ? resume->h_abs_old : -1.0;           /* self.h_abs_old (None) */
-    double error_norm_old_s = resuming ? resume->error_norm_old : -1.0; /* self.error_norm_old (None) */
+    double h_abs = redo ? resume->h_abs_start : resuming ? resume->h_abs
+                   : first_step > 0.0 ? (first_step < t_clip - t0 ? first_step : t_clip - t0) /* self.h_abs */
+                                      : BG(initial_step)(n, 3, t0, t_clip, y, f, rtol, atol, max_step, &mo, par, scale, tmp, f_new, &nfev);
+    double h_abs_old_s = redo ? resume->h_abs_old_start : resuming ? resume->h_abs_old : -1.0; /* self.h_abs_old (None) */
+    double error_norm_old_s = redo ? resume->error_norm_old_start /* self.error_norm_old (None) */
+                              : resuming ? resume->error_norm_old : -1.0;
+    /* the step control at the start of the last accepted step, for a rollback */
+    double h_abs_start = resuming ? resume->h_abs_start : h_abs, h_abs_old_start = h_abs_old_s,
+           error_norm_old_start = error_norm_old_s;
+    if (resuming) h_abs_old_start = resume->h_abs_old_start, error_norm_old_start = resume->error_norm_old_start;
     const double newton_tol = fmax(10.0 * RADAU5_EPS / rtol, fmin(0.03, sqrt(rtol)));
 
     int current_jac = 1;
@@ -181,7 +207,8 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
     int have_sol = 0;  /* self.sol not None */
     double sol_t_old = t0, sol_h = 1.0;
     int lu_of_jac = 0;      /* resumed runs: the factors are of the current Jacobian (with fac.cr, of which step) */
-    double h_wanted = 0.0;  /* resumed runs: the last accepted step before it was clipped to end on t_bound */
+    double h_wanted = 0.0;  /* resumed runs: the last accepted step before it was clipped to end on t_clip */
+    int clipped = 0;        /* ... and whether it was */
     if (resuming) { /* the Jacobian, its factors and the last step's polynomial of the call before */
         current_jac = resume->current_jac;
         lu_valid = resume->lu_valid;
@@ -189,6 +216,7 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
         sol_t_old = resume->sol_t_old;
         sol_h = resume->sol_h;
         lu_of_jac = resume->lu_of_jac;
+        if (redo) current_jac = lu_valid = 0; /* J and the factors are the kept step's: not of its start */
     } else {
         BG(jacobian)(t, y, &mo, par, J);
         fac.reduced = radau5_second_order(n, J); /* checked once per Jacobian, not per LU */
@@ -221,7 +249,8 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
             }
             h = hs;
             t_new = t + h;
-            if (t_new - t_bound > 0.0) t_new = t_bound;
+            clipped = t_new - t_clip > 0.0;
+            if (clipped) t_new = t_clip;
             h_wanted = h;
             h = t_new - t;
             hs = fabs(h);
@@ -428,12 +457,14 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
             current_jac = 0;
         }
 
+        h_abs_start = h_abs, h_abs_old_start = h_abs_old_s, error_norm_old_start = error_norm_old_s;
         h_abs_old_s = h_abs; /* scipy: self.h_abs_old = self.h_abs (value stored before this step) */
         error_norm_old_s = error_norm;
         h_abs = hs * factor;
 
         memcpy(y_old, y, (size_t)n * sizeof(double));
         memcpy(y, y_new, (size_t)n * sizeof(double));
+        if (resume) memcpy(f_old, f, (size_t)n * sizeof(double));
         memcpy(f, f_new, (size_t)n * sizeof(double));
         const double t_old = t;
         t = t_new;
@@ -456,9 +487,13 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
         resume->n = n;
         resume->block = block;
         resume->fac = fac;
-        /* a last step clipped to end on t_bound says nothing against the step it was to be: the next call
+        /* a last step clipped to end on t_clip says nothing against the step it was to be: the next call
            starts from that (else every communication point would shrink the step sequence) */
-        resume->h_abs = h_wanted > h_abs ? h_wanted : h_abs;
+        resume->h_abs = clipped && h_wanted > h_abs ? h_wanted : h_abs;
+        resume->t = t;
+        resume->h_abs_start = h_abs_start;
+        resume->h_abs_old_start = h_abs_old_start;
+        resume->error_norm_old_start = error_norm_old_start;
         resume->h_abs_old = h_abs_old_s;
         resume->error_norm_old = error_norm_old_s;
         resume->current_jac = current_jac;

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import zipfile
 from ctypes import byref
 
@@ -64,13 +65,32 @@ def _run(path, kind, t_end, **kw):
                              output=["u1", "u2", "hub.angle", "hub.rate"], **kw)
 
 
+def _loop_counts(messages) -> dict:
+    """The FMU's statistics line (logged at terminate with debug logging on): steps, rhs calls, LU factorisations,
+    rollbacks of its Radau IIA loop over the run"""
+    lines = [m for m in messages if "the Radau IIA loop:" in m]
+    assert len(lines) == 1, messages
+    numbers = re.findall(r"(\d+) (steps|rhs calls|LU factorisations|rollbacks)", lines[0])
+    return {what: int(n) for n, what in numbers}
+
+
 @pytest.mark.parametrize("which, t_end", [("cantilever_fmu2", 30.0), ("cantilever_fmu3", 8.0)])
 def test_co_simulation_reproduces_simulate_on_the_cantilever(which, t_end, request):
-    """The Radau IIA loop of simulate, restarted at every 10 ms communication point: within 1e-6 m of one run."""
+    """The Radau IIA loop of simulate, going on across every 10 ms communication point: with the input held, its
+    steps pass the points (look-ahead, beamfmu_model.h's bfm_do_step), so it takes simulate's steps, within 1% in
+    number (the same here), and not at least one per point (3000 in 30 s, where simulate takes 1799); the rows come
+    from the same collocation polynomials: within 1e-6 m of simulate."""
     res = bg.simulate("cantilever", t_end=t_end)
-    r = _run(request.getfixturevalue(which), "CoSimulation", t_end)
+    messages: list = []
+    r = _run(request.getfixturevalue(which), "CoSimulation", t_end, debug_logging=True,
+             logger=lambda *args: messages.append(args[-1].decode()))
     assert np.array_equal(r["time"], res.t)
     assert np.max(np.abs(r["u2"] - res.u2)) < 1e-6 and np.max(np.abs(r["u1"] - res.u1)) < 1e-6
+    counts = _loop_counts(messages)
+    assert counts["rollbacks"] == 0
+    for ours, theirs in (("steps", "n_accepted"), ("rhs calls", "nfev"), ("LU factorisations", "nlu")):
+        assert abs(counts[ours] - res.stats[theirs]) <= 0.01 * res.stats[theirs], (ours, counts, res.stats)
+    assert res.stats["n_accepted"] < 0.7 * len(res.t)  # fewer steps than points: each step passes some
     assert np.min(r["u2"]) < -0.5  # the peak lag is in the stretch compared (0.576 m at 6.8 s)
     # the hub follows Eq. 42: omega3 = Omega_s/T_s (t - T_s/(2 pi) sin(2 pi t/T_s)) up to T_s = 15 s
     t = r["time"]
@@ -153,13 +173,13 @@ def _callbacks(messages: list):
     return cb
 
 
-def _slave(path, messages, name="a"):
+def _slave(path, messages, name="a", logging=False):
     md = read_model_description(str(path))
     unzipped = fmpy.extract(str(path))
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName=name)
     cb = _callbacks(messages)
-    fmu.instantiate(callbacks=cb)
+    fmu.instantiate(callbacks=cb, loggingOn=logging)
     fmu._keep = cb  # the callbacks must outlive the instance
     return md, fmu
 
@@ -174,6 +194,45 @@ def _steps(fmu, vr, n=300, drive=0.0, vr_in=None):
         t += 0.01
         out.append(fmu.getReal([vr])[0])
     return np.array(out)
+
+
+def _stepped_drive(path, change: int, n: int, nudge: bool, h: float = 0.01):
+    """u2 of the cantilever's FMU at each of n communication points h apart, with hub.omega_dot 0 before point
+    `change` and 0.5 rad/s^2 from it on, and the loop's counts. With `nudge` the input before the change alternates
+    between 0 and 1e-300 rad/s^2: no force the beam can feel, but a changed input at every point, so every step
+    there ends on its point (bfm_do_step: after a change the loop does not look ahead)."""
+    messages: list = []
+    md, fmu = _slave(path, messages, logging=True)
+    vr_in, vr_u2 = (next(v.valueReference for v in md.modelVariables if v.name == name)
+                    for name in ("hub.omega_dot", "u2"))
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    u2 = []
+    for k in range(n):
+        fmu.setReal([vr_in], [0.5 if k >= change else 1e-300 * (k % 2) if nudge else 0.0])
+        fmu.doStep(k * h, h)
+        u2.append(fmu.getReal([vr_u2])[0])
+    fmu.terminate()
+    fmu.freeInstance()
+    return np.array(u2), _loop_counts(messages)
+
+
+def test_an_input_changed_after_a_look_ahead_rolls_back_to_the_clipped_steps_answer(cantilever_fmu2):
+    """Held at 0, the input lets the loop's steps pass the points; at 2.34 s it steps to 0.5 rad/s^2 inside a step
+    that already passed that point. The FMU redoes the step from its start to end on 2.34 s under the old input, and
+    goes on from there under the new one: the same response, within 1e-7 m (measured 1.6e-10 m), as a run whose
+    every step up to the change ended on its point (`nudge`), so that the change found no step to undo. Without the
+    rollback the change would act up to one loop step (16.7 ms on average) late: the same change one 10 ms point
+    late is 1.5e-2 m away, so the bound sees a rollback off by much less than a step."""
+    n, change = 400, 234
+    ahead, counts = _stepped_drive(cantilever_fmu2, change, n, nudge=False)
+    clipped, clipped_counts = _stepped_drive(cantilever_fmu2, change, n, nudge=True)
+    late, _ = _stepped_drive(cantilever_fmu2, change + 1, n, nudge=False)
+    assert counts["rollbacks"] == 1  # at the change (the held input looked ahead at every point before)
+    assert clipped_counts["steps"] > counts["steps"] + change // 2  # a step per point before the change, at least
+    assert np.max(np.abs(ahead - clipped)) < 1e-7
+    assert np.max(np.abs(ahead - late)) > 1e-4
 
 
 def test_two_instances_in_one_process_reset_and_free(cantilever_fmu2):

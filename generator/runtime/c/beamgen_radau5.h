@@ -168,7 +168,11 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
     const int redo = ahead && resume->rollback;
     const int lookahead = resume && resume->lookahead && !redo;
     const double t_clip = !lookahead ? t_bound : resume->bounded ? fmax(resume->t_stop, t_bound) : INFINITY;
-    if (redo && !(t0 > resume->sol_t_old && n_out == 1)) { code = RADAU5_BAD_INPUT; goto done; }
+    t = t0;
+    if (ahead && !(redo ? t0 > resume->sol_t_old && n_out == 1 : t0 >= resume->sol_t_old)) { /* not in the step */
+        code = RADAU5_BAD_INPUT;
+        goto done;
+    }
     if (ahead) {
         t = redo ? resume->sol_t_old : resume->t;
         if (redo) {
@@ -183,7 +187,6 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
                 radau5_dense_eval(n, t_out[k_out], resume->sol_t_old, resume->sol_h, y_old, Q, row);
         }
     } else {
-        t = t0;
         if (!beamgen_loop_start(n, y0, t_out, n_out, y, y_out, &k_out, &code)) goto done;
         /* ---- scipy Radau.__init__ ---- */
         BG(fun)(t, y, &mo, par, f);

@@ -136,7 +136,7 @@ def cosim_cost(repeats: int = 5, step: float = 0.01, t_end: float = 30.0) -> dic
             from_python.append((time.perf_counter() - start) / n)
             set_logging = lib.fmi2SetDebugLogging
             start = time.perf_counter()
-            for k in range(n):
+            for _ in range(n):
                 set_logging(c, 0, 0, None)
             call.append((time.perf_counter() - start) / n)
             lib.fmi2Terminate(c)

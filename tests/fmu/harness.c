@@ -55,9 +55,14 @@ int main(int argc, char **argv)
     CHECK(fmi2DoStep(a, 0.0, 0.01, fmi2True) == fmi2Error && logged == before + 1);
     CHECK(start(a) && start(b));
     double first[100], second[100], value;
-    const double drive = 0.5;
+    const double drive = 0.5, slope = 0.1;
+    const fmi2Integer order = 1;
     for (int k = 0; k < 100; ++k) {
-        CHECK(fmi2SetReal(b, &vr_in, 1, &drive) == fmi2OK);
+        /* b's drive: held (the loop looks ahead), changed at 0.5 s (a rollback), then a ramp from 0.7 s: the input
+           derivative, and the value on the ramp at each point (the ramp holds: look-ahead again) */
+        const double held = k < 50 ? drive : 0.5 * drive, ramp = held + slope * (0.01 * k - 0.7);
+        CHECK(fmi2SetReal(b, &vr_in, 1, k < 70 ? &held : &ramp) == fmi2OK);
+        if (k >= 70) CHECK(fmi2SetRealInputDerivatives(b, &vr_in, 1, &order, &slope) == fmi2OK);
         CHECK(fmi2DoStep(a, 0.01 * k, 0.01, fmi2True) == fmi2OK && fmi2DoStep(b, 0.01 * k, 0.01, fmi2True) == fmi2OK);
         CHECK(fmi2GetReal(a, &vr_u2, 1, &first[k]) == fmi2OK);
     }

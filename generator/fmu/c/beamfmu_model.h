@@ -19,8 +19,10 @@
  * V' = X''_scene(t) + a_in. The kernel's inputs u follow from them as in beamgen_motion.h.
  *
  * Co-simulation integrates each communication step with the kernel's compiled Radau IIA loop: the step's motion
- * program is the scene's, its segments re-expanded about the step's start, plus the offset polynomial of the
- * states and inputs (bfm_step_program). Model exchange exposes the right-hand side and J v (bfm_directional).
+ * program is the scene's from the step's start on, plus the offset polynomial of the states and inputs
+ * (bfm_step_program); while the inputs hold, the loop's steps pass the communication points, and where they change
+ * it rolls back to end on the point (bfm_do_step). Model exchange exposes the right-hand side and J v
+ * (bfm_directional).
  */
 #ifndef BEAMFMU_MODEL_H
 #define BEAMFMU_MODEL_H

@@ -199,10 +199,8 @@ BEAMGEN_INLINE int BG(radau5_run)(int n, int avx2_build, const double *y0, const
     double h_abs_old_s = redo ? resume->h_abs_old_start : resuming ? resume->h_abs_old : -1.0; /* self.h_abs_old (None) */
     double error_norm_old_s = redo ? resume->error_norm_old_start /* self.error_norm_old (None) */
                               : resuming ? resume->error_norm_old : -1.0;
-    /* the step control at the start of the last accepted step, for a rollback */
-    double h_abs_start = resuming ? resume->h_abs_start : h_abs, h_abs_old_start = h_abs_old_s,
-           error_norm_old_start = error_norm_old_s;
-    if (resuming) h_abs_old_start = resume->h_abs_old_start, error_norm_old_start = resume->error_norm_old_start;
+    /* the step control at the start of the last accepted step, kept for a rollback (set with each step) */
+    double h_abs_start = 0.0, h_abs_old_start = 0.0, error_norm_old_start = 0.0;
     const double newton_tol = fmax(10.0 * RADAU5_EPS / rtol, fmin(0.03, sqrt(rtol)));
 
     int current_jac = 1;

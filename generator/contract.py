@@ -244,13 +244,18 @@ def loop_build_seconds(states: int | None, portable: bool = False) -> float:
     return t0 + (t1 - t0) * (states - s0) / (s1 - s0)
 
 
+#: The longest kernel name (the runtime's build refuses longer ones: they name files and C symbols)
+KERNEL_NAME_MAX = 64
+
+
 def kernel_name(method: str, counts, scene: str | None = None, form: str = "auto",
                 features: Features = NO_FEATURES) -> str:
     """e.g. mixed_5_5_5_5; the strain counts nu1, nu2 exist only for the mixed methods (nnc_5_5). Each derivation
     feature adds its suffix (:data:`FEATURES`): a tip body's rotary inertia ``_J`` (mixed_5_5_5_5_J).
 
     The form adds a suffix: ``_tables`` (mixed_20_20_20_20_tables) or ``_quad`` (exact_5_5_5_5_quad); a kernel
-    specialised to a scene carries its tag (:func:`scene_tag`) after a double underscore.
+    specialised to a scene carries its tag (:func:`scene_tag`) after a double underscore, its name shortened
+    where the whole would pass :data:`KERNEL_NAME_MAX` characters.
     """
     counts = [int(c) for c in counts]
     strain = method in STRAIN_COUNT_METHODS
@@ -259,7 +264,13 @@ def kernel_name(method: str, counts, scene: str | None = None, form: str = "auto
         base += "_3d_" + "_".join(str(c) for c in (counts[4:] if strain else counts[4:6]))
     base += "".join(f.suffix for name, f in FEATURES.items() if name in features)
     base += FORM_SUFFIX[resolve_form(method, counts, form)]
-    return base if scene is None else f"{base}__{scene.replace('-', '_').replace('.', '_')}"
+    if scene is None:
+        return base
+    tag = scene.replace("-", "_").replace(".", "_")
+    room = KERNEL_NAME_MAX - len(base) - 2
+    if len(tag) > room:  # a long 3-D base: the scene's name gives way, its fingerprint (the last 10) stays
+        tag = f"{tag[:-11][:max(room - 11, 0)]}_{tag[-10:]}"
+    return f"{base}__{tag}"
 
 
 def scene_tag(scene) -> str:

@@ -150,3 +150,16 @@ def test_hamza_cherif_flap_and_chord_rows_from_one_3d_scene():
     np.testing.assert_allclose(lam3[:, 1], rows["flap"], atol=1e-4, rtol=0)
     np.testing.assert_allclose(lam3[:, 0], lam2[:, 0], rtol=1e-9)
     assert np.all(lam3[:, 0] - np.array(rows["chord"]) < 2e-4)
+
+
+def test_a_specialised_3d_kernel_name_fits_the_runtime_at_any_counts():
+    """A 3-D kernel's name is long (seven counts and the form); specialised to a scene with a long name it gives
+    up letters of the scene's name, never its fingerprint, and stays a name the build accepts."""
+    from generator.contract import KERNEL_NAME_MAX, kernel_name, scene_tag
+    from generator.runtime.build import _NAME_RE
+
+    scene = _blade_scene().replace({"modes.counts": "axial=40,lag=40,flap=40,twist=40"})
+    tag = scene_tag(scene)
+    for method in ("exact", "mixed", "hdv"):
+        name = kernel_name(method, scene.counts.as_tuple(), tag)
+        assert len(name) <= KERNEL_NAME_MAX and _NAME_RE.match(name) and name.endswith(tag[-10:])

@@ -7,6 +7,8 @@ channels, each a piecewise function of time made of polynomial and sinusoidal te
 
 * theta(t), the angle of frame A about a3, whose derivatives give omega3 = theta' and omega3_dot = theta'';
 * X(t), Y(t), the root's position in the inertial frame, where the root translates (none in the paper's scenes);
+* Z(t), the root's position along the spin axis a3 (a 3-D scene's base motion; a3 does not turn, so v3 = Z' and
+  v3_dot = Z'' - gz);
 * a uniform acceleration field (gx, gy) in the inertial frame;
 * the hub radius r: the root sits at r a1 from the spin axis, so its velocity gains omega3 r a2.
 
@@ -33,6 +35,10 @@ PROFILES: tuple[str, ...] = ("spin-up", "constant", "spin-down", "harmonic", "ta
 N_INPUTS = 8
 #: The program format (beamgen_motion.h: BEAMGEN_MOTION_FORMAT) and its limits per segment.
 FORMAT = 3
+#: The format of a program with a Z channel (BEAMGEN_MOTION_FORMAT_Z): format 3's header and the channel's offset
+#: in mp[9]. A program without one keeps format 3 byte for byte (the planar scenes' programs and fingerprints).
+FORMAT_Z = 4
+HEADER, HEADER_Z = 9, 10
 MAX_POLY, MAX_TRIG = 8, 4
 
 
@@ -89,12 +95,15 @@ def _channel(segments: tuple[Segment, ...]) -> tuple[list, list]:
 
 
 def compile_program(theta: tuple[Segment, ...], X: tuple[Segment, ...] = (), Y: tuple[Segment, ...] = (),
-                    field: tuple[float, ...] = (0.0, 0.0), hub_radius: float = 0.0) -> np.ndarray:
-    """The motion program of the channels (X and Y may be empty: the root does not translate). ``hub_radius`` r
-    puts the root at r a1 from the spin axis: it adds omega3 r to v2 (the root's velocity omega3 x r a1)."""
+                    field: tuple[float, ...] = (0.0, 0.0), hub_radius: float = 0.0,
+                    Z: tuple[Segment, ...] = ()) -> np.ndarray:
+    """The motion program of the channels (X, Y and Z may be empty: the root does not translate that way).
+    ``hub_radius`` r puts the root at r a1 from the spin axis: it adds omega3 r to v2 (the root's velocity
+    omega3 x r a1). A Z channel makes the program format 4 (its offset in mp[9]); without one it is format 3."""
     gz = float(field[2]) if len(field) > 2 else 0.0
-    out = [float(FORMAT), 0.0, float(field[0]), float(field[1]), 0.0, 0.0, 0.0, float(hub_radius), gz]
-    for slot, segments in ((4, theta), (5, X), (6, Y)):
+    out = [float(FORMAT_Z if Z else FORMAT), 0.0, float(field[0]), float(field[1]), 0.0, 0.0, 0.0,
+           float(hub_radius), gz] + ([0.0] if Z else [])
+    for slot, segments in ((4, theta), (5, X), (6, Y), (9, Z)):
         if not segments:
             continue
         table, (offsets, records) = _channel(segments)
@@ -117,10 +126,13 @@ class ProgramEvaluator:
         self.field = (mp[2], mp[3])
         self.hub = mp[7]
         self.gz = mp[8]
-        self.channels = [self._read(mp, int(mp[k])) if mp[k] else None for k in (4, 5, 6)]
+        slots = (4, 5, 6, 9) if mp[0] == FORMAT_Z else (4, 5, 6)
+        self.channels = [self._read(mp, int(mp[k])) if mp[k] else None for k in slots]
+        self.channels += [None] * (4 - len(self.channels))
         self.base = (self.channels[1] is not None or self.channels[2] is not None or self.field != (0.0, 0.0)
                      or self.hub != 0.0)
-        self._current = [None, None, None]  # per channel: (lo, hi, record)
+        self.z = self.channels[3] is not None  # the root moves along a3
+        self._current = [None, None, None, None]  # per channel: (lo, hi, record)
 
     @staticmethod
     def _read(mp: list, o: int):
@@ -178,7 +190,7 @@ class ProgramEvaluator:
         return d0, d1, d2, d3
 
     def channel(self, which: int, t: float, need0: bool = True, nd: int = 3) -> tuple[float, float, float, float]:
-        """Channel ``which`` (0: theta, 1: X, 2: Y) and its first three derivatives at t."""
+        """Channel ``which`` (0: theta, 1: X, 2: Y, 3: Z) and its first three derivatives at t."""
         return self._eval(self._segment(which, t), t, need0, nd)
 
     def spin(self, t: float) -> tuple[float, float]:
@@ -203,14 +215,18 @@ class ProgramEvaluator:
         """u (and du/dt with ``rates``) at t, as beamgen_motion_at."""
         nd = 3 if rates else 2
         base = self.base
-        a3 = -self.gz if self.gz else 0.0  # v3_dot: the field along a3 as the opposite acceleration of the root (v3 = 0)
+        a3 = -self.gz if self.gz else 0.0  # v3_dot: the field along a3 as the opposite acceleration of the root
+        v3 = z2 = j3 = 0.0
+        if self.z:  # a3 does not turn: v3 = Z', v3_dot = Z'' - gz; their rates Z'' and Z'(3)
+            _, v3, z2, j3 = self.channel(3, t, False, nd)
+            a3 = z2 - self.gz
         if not base and not rates:
             w, wd = self.spin(t)
-            return [w, wd, 0.0, 0.0, 0.0, 0.0, 0.0, a3]
+            return [w, wd, 0.0, 0.0, 0.0, 0.0, v3, a3]
         th = self._eval(self._segment(0, t), t, base, nd)
         if not base:
-            u = [th[1], th[2], 0.0, 0.0, 0.0, 0.0, 0.0, a3]
-            return u, [th[2], th[3], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+            u = [th[1], th[2], 0.0, 0.0, 0.0, 0.0, v3, a3]
+            return u, [th[2], th[3], 0.0, 0.0, 0.0, 0.0, z2, j3]
         chx, chy = self.channels[1], self.channels[2]
         gx, gy = self.field
         X = self.channel(1, t, False, nd) if chx is not None else (0.0, 0.0, 0.0, 0.0)
@@ -219,13 +235,13 @@ class ProgramEvaluator:
         v1, v2 = c * X[1] + s * Y[1], c * Y[1] - s * X[1]
         ax, ay = X[2] - gx, Y[2] - gy
         a1, a2 = c * ax + s * ay, c * ay - s * ax
-        u = [th[1], th[2], v1, v2 + r * w, a1 + w * v2, (a2 - w * v1) + r * wd, 0.0, a3]
+        u = [th[1], th[2], v1, v2 + r * w, a1 + w * v2, (a2 - w * v1) + r * wd, v3, a3]
         if not rates:
             return u
         j1, j2 = c * X[3] + s * Y[3], c * Y[3] - s * X[3]
         v1d, v2d = (c * X[2] + s * Y[2]) + w * v2, (c * Y[2] - s * X[2]) - w * v1  # no field in v's rates
         ud = [th[2], th[3], v1d, v2d + r * wd, (j1 + w * a2) + wd * v2 + w * v2d,
-              ((j2 - w * a1) - wd * v1 - w * v1d) + r * th[3], 0.0, 0.0]
+              ((j2 - w * a1) - wd * v1 - w * v1d) + r * th[3], z2, j3]
         return u, ud
 
 
@@ -280,15 +296,29 @@ def table_channel(t: tuple[float, ...], x: tuple[float, ...]) -> tuple[Segment, 
             + (Segment(t[-1], t[-1], (x[-1],)),))
 
 
-def _check_table(field: str, rows, width: int) -> None:
-    """The rows of a table built by the API (a scene file's are checked as read: scene.read_table)."""
+def _amplitude(field: str, value: object) -> tuple[float, ...]:
+    """[ax, ay] or [ax, ay, az] (m) of finite numbers, as a tuple of floats; a zero az is left out (a planar base)."""
+    if isinstance(value, (list, tuple)) and len(value) == 3:
+        out = pair(field, value[:2]) + (finite(f"{field}[2]", value[2]),)
+        return out[:2] if out[2] == 0.0 else out
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise InputError(f"{field} must be [ax, ay] or [ax, ay, az] (m), got {show(value)}")
+    return pair(field, value)
+
+
+def _check_table(field: str, rows, widths: int | tuple[int, ...]) -> int:
+    """The rows of a table built by the API (a scene file's are checked as read: scene.read_table), all of one of
+    the ``widths``; returns their width."""
     if not isinstance(rows, tuple) or len(rows) < 2:
         raise InputError(f"{field} must hold at least 2 rows, got {len(rows) if isinstance(rows, tuple) else show(rows)}")
+    widths = (widths,) if isinstance(widths, int) else widths
+    width = len(rows[0]) if isinstance(rows[0], (tuple, list)) and len(rows[0]) in widths else widths[0]
     for k, row in enumerate(rows):
         if len(row) != width or not all(isinstance(v, float) and math.isfinite(v) for v in row):
             raise InputError(f"{field} row {k + 1} must be {width} finite numbers, got {show(row)}")
         if k and not row[0] > rows[k - 1][0]:
             raise InputError(f"{field} row {k + 1}: t must increase, got {row[0]!r} after {rows[k - 1][0]!r}")
+    return width
 
 
 def _check_finite(field: str, profile: str, segments: tuple[Segment, ...], numbers: str) -> None:
@@ -308,20 +338,23 @@ BASE_PROFILES: tuple[str, ...] = ("harmonic", "table")
 class Base:
     """The root's motion in the inertial frame and a uniform acceleration field (scene table ``[base]``).
 
-    ``acceleration`` is the field (gx, gy) in m/s^2: gravity in the plane of motion is (0, -9.81). ``profile`` is
-    None (the root stays at the spin axis), ``"harmonic"`` (X, Y = amplitude sin(2 pi frequency t)) or ``"table"``
-    (``table`` rows t, X, Y; :func:`clamped_spline`). ``file`` is where the table came from, for messages."""
+    ``acceleration`` is the field (gx, gy) in m/s^2: gravity in the plane of motion is (0, -9.81); a third
+    component gz acts along the spin axis a3. ``profile`` is None (the root stays at the spin axis),
+    ``"harmonic"`` (X, Y[, Z] = amplitude sin(2 pi frequency t)) or ``"table"`` (``table`` rows t, X, Y[, Z];
+    :func:`clamped_spline`). ``file`` is where the table came from, for messages. Z is the root's position along
+    a3 (a 3-D scene's): a zero Z amplitude and an all-zero Z column are left out, as a zero gz is, so that a
+    planar base keeps its form."""
 
     acceleration: tuple[float, ...] = (0.0, 0.0)
     profile: str | None = None
-    amplitude: tuple[float, float] = (0.0, 0.0)
+    amplitude: tuple[float, ...] = (0.0, 0.0)
     frequency: float = 0.0
-    table: tuple[tuple[float, float, float], ...] = ()
+    table: tuple[tuple[float, ...], ...] = ()
     file: str = ""
 
-    def __post_init__(self) -> None:  # the pairs are stored as validated tuples of floats (a scene file has lists)
+    def __post_init__(self) -> None:  # the vectors are stored as validated tuples of floats (a scene file has lists)
         object.__setattr__(self, "acceleration", field_vector("base.acceleration", self.acceleration))
-        object.__setattr__(self, "amplitude", pair("base.amplitude", self.amplitude))
+        object.__setattr__(self, "amplitude", _amplitude("base.amplitude", self.amplitude))
         if self.profile is None:
             return
         choice("base.profile", self.profile, BASE_PROFILES)
@@ -329,9 +362,12 @@ class Base:
             number("base.frequency", self.frequency, "a finite number > 0", lambda v: v > 0)
             numbers = f"amplitude = {list(self.amplitude)}, frequency = {self.frequency:g}"
         else:
-            _check_table(f"base.file {self.file}".rstrip(), self.table, 3)
+            field = f"base.file {self.file}".rstrip()
+            if _check_table(field, self.table, (3, 4)) == 4 and not any(r[3] for r in self.table):
+                # an all-zero Z column: a planar base
+                object.__setattr__(self, "table", tuple(r[:3] for r in self.table))
             numbers = f"file {self.file}"
-        for channel in self.channels():
+        for channel in (*self.channels(), self.channel_z()):
             _check_finite("base", self.profile, channel, numbers)
 
     @property
@@ -344,11 +380,26 @@ class Base:
         """True when the root moves (v1, v2 can be nonzero)."""
         return self.profile is not None
 
+    @property
+    def translates_z(self) -> bool:
+        """True when the root moves along the spin axis a3 (v3 can be nonzero: a 3-D scene's)."""
+        if self.profile == "harmonic":
+            return len(self.amplitude) > 2
+        return self.profile == "table" and len(self.table[0]) > 3
+
+    def channel_z(self) -> tuple[Segment, ...]:
+        """The channel Z(t) of the motion program (empty where the root does not move along a3)."""
+        if not self.translates_z:
+            return ()
+        if self.profile == "harmonic":
+            return (Segment(-math.inf, 0.0, (0.0,), ((self.amplitude[2], 0.0, 2.0 * math.pi * self.frequency),)),)
+        return table_channel(tuple(r[0] for r in self.table), tuple(r[3] for r in self.table))
+
     def channels(self) -> tuple[tuple[Segment, ...], tuple[Segment, ...]]:
         """The channels X(t), Y(t) of the motion program (empty where the root does not move that way)."""
         if self.profile == "harmonic":
             w = 2.0 * math.pi * self.frequency
-            return tuple((Segment(-math.inf, 0.0, (0.0,), ((a, 0.0, w),)),) if a else () for a in self.amplitude)
+            return tuple((Segment(-math.inf, 0.0, (0.0,), ((a, 0.0, w),)),) if a else () for a in self.amplitude[:2])
         if self.profile == "table":
             t = tuple(r[0] for r in self.table)
             return tuple(table_channel(t, tuple(r[c] for r in self.table)) for c in (1, 2))
@@ -411,7 +462,7 @@ class Motion:
     def nonzero_inputs(self) -> frozenset[str]:
         """The kernel inputs that can be nonzero in this motion; specialisation drops the others with their
         terms. A hub radius alone gives v2 = omega3 r and v2_dot = omega3_dot r; a field alone gives the rates;
-        a moving root all four."""
+        a root moving in the plane all four; a root moving along a3 v3 and v3_dot."""
         used = {"omega3"} | ({"omega3_dot"} if self.uses_omega_dot else set())
         if self.hub_radius:
             used |= {"v2"} | ({"v2_dot"} if self.uses_omega_dot else set())
@@ -419,8 +470,11 @@ class Motion:
             used |= {"v1_dot", "v2_dot"}
         if self.base is not None and self.base.acceleration_z:
             used |= {"v3_dot"}
-        if self.base is not None and self.base.translates:
-            used |= {"v1", "v2", "v1_dot", "v2_dot"}
+        if self.base is not None and self.base.translates and (
+                not self.base.translates_z or self.base.channels() != ((), ())):  # a root moving along a3 alone
+            used |= {"v1", "v2", "v1_dot", "v2_dot"}                            # keeps v1 = v2 = 0
+        if self.base is not None and self.base.translates_z:
+            used |= {"v3", "v3_dot"}
         return frozenset(used)
 
     def key(self) -> tuple:
@@ -461,7 +515,8 @@ class Motion:
             program = compile_program(self.theta(), hub_radius=self.hub_radius)
         else:
             X, Y = self.base.channels()
-            program = compile_program(self.theta(), X, Y, field=self.base.acceleration, hub_radius=self.hub_radius)
+            program = compile_program(self.theta(), X, Y, field=self.base.acceleration, hub_radius=self.hub_radius,
+                                      Z=self.base.channel_z())
         program.flags.writeable = False
         return program
 
@@ -475,7 +530,7 @@ class Motion:
         from the motion program with the operations of the compiled loops (scalar arithmetic: scipy's
         integrators call this once per right-hand side)."""
         ev = self._evaluator
-        if ev.base:
+        if ev.base or ev.z:
             return np.array(ev.inputs(float(t)))
         out = np.zeros(N_INPUTS)
         out[0], out[1] = ev.spin(float(t))

@@ -250,9 +250,9 @@ class Scene:
     @property
     def spatial(self) -> bool:
         """A 3-D scene: it sets an out-of-plane key (``[beam] precone, pitch``, the out-of-plane ``[section]``
-        keys, a field along the spin axis) or asks for flap or twist modes."""
+        keys, a field along the spin axis, a base motion along it) or asks for flap or twist modes."""
         base = self.motion.base
-        return (self.blade is not None or bool(base is not None and base.acceleration_z)
+        return (self.blade is not None or bool(base is not None and (base.acceleration_z or base.translates_z))
                 or (isinstance(self.counts, Counts) and self.counts.spatial))
 
     @property
@@ -393,16 +393,29 @@ def _check_keys(data: dict) -> None:
                 raise InputError(f"unknown key {show(f'{key}.{sub}')} (known: {', '.join(known)})")
 
 
-def read_table(path: Path, columns: tuple[str, ...], field: str) -> tuple[tuple[float, ...], ...]:
+def read_table(path: Path, columns: tuple[str, ...], field: str,
+               optional: tuple[str, ...] = ()) -> tuple[tuple[float, ...], ...]:
     """The rows of a CSV table file of the named numeric ``columns`` (the first, t or x, must increase by at least
-    MIN_TABLE_STEP from row to row).
+    MIN_TABLE_STEP from row to row), and of the ``optional`` columns that follow them, in that order (a file may
+    stop after any of them). :func:`read_named_table` lets a header line choose the optional columns.
 
     The file is data: comma-separated numbers, one row per line; blank lines and lines starting with ``#`` are
     skipped, and so is a first line that names the columns. Every problem is an InputError naming ``field``, the
     file and the line."""
+    return read_named_table(path, columns, field, optional, named=False)[1]
+
+
+def read_named_table(path: Path, columns: tuple[str, ...], field: str, optional: tuple[str, ...] = (),
+                     named: bool = True) -> tuple[tuple[str, ...], tuple[tuple[float, ...], ...]]:
+    """(the columns' names, the rows) of a table file as :func:`read_table` reads it, except that with ``named``
+    the first line may name the columns: the required ``columns`` first (as the file calls them), then any of the
+    ``optional`` ones in any order, each once. Without such a line the optional columns follow in their order."""
     label = f"{field} {printable(path)}"
     text = read_text(path, label, "table file")
     rows: list[tuple[float, ...]] = []
+    names: tuple[str, ...] = ()
+    widths = f"{len(columns)}" if not optional else f"{len(columns)} to {len(columns) + len(optional)}"
+    expected = f"{widths} numbers ({', '.join(columns + optional)})"
     for number, line in enumerate(text.splitlines(), start=1):
         line = line.strip()
         if not line or line.startswith("#"):
@@ -411,12 +424,14 @@ def read_table(path: Path, columns: tuple[str, ...], field: str) -> tuple[tuple[
         try:
             values = tuple(float(c) for c in cells)
         except ValueError:
-            if not rows and all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_ ]*", c) for c in cells):
-                continue  # a header line naming the columns
-            raise InputError(f"{label} line {number}: expected {len(columns)} numbers ({', '.join(columns)}), "
-                             f"got {show(line)}") from None
-        if len(values) != len(columns):
-            raise InputError(f"{label} line {number}: expected {len(columns)} numbers ({', '.join(columns)}), "
+            if not rows and not names and all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_ ]*", c) for c in cells):
+                names = tuple(cells)  # a header line naming the columns
+                continue
+            raise InputError(f"{label} line {number}: expected {expected}, got {show(line)}") from None
+        if not len(columns) <= len(values) <= len(columns) + len(optional):
+            raise InputError(f"{label} line {number}: expected {expected}, got {len(values)}")
+        if rows and len(values) != len(rows[0]):
+            raise InputError(f"{label} line {number}: expected {len(rows[0])} numbers as on the first row, "
                              f"got {len(values)}")
         if not all(math.isfinite(v) and abs(v) <= MAX_MAGNITUDE for v in values):
             raise InputError(f"{label} line {number}: numbers must be finite, of magnitude at most {MAX_MAGNITUDE:g}")
@@ -428,7 +443,17 @@ def read_table(path: Path, columns: tuple[str, ...], field: str) -> tuple[tuple[
             raise InputError(f"{label}: more than {MAX_TABLE_ROWS} rows")
     if len(rows) < 2:
         raise InputError(f"{label}: needs at least 2 rows of {', '.join(columns)}, got {len(rows)}")
-    return tuple(rows)
+    extra = len(rows[0]) - len(columns)
+    if not named or not names or not extra:
+        return columns + optional[:extra], tuple(rows)
+    chosen = names[len(columns):]
+    if len(names) != len(rows[0]):
+        raise InputError(f"{label}: the header names {len(names)} columns, the rows hold {len(rows[0])}")
+    for k, name in enumerate(chosen):
+        if name not in optional or name in chosen[:k]:
+            raise InputError(f"{label}: column {len(columns) + k + 1} {show(name)} must be one of "
+                             f"{', '.join(optional)}, each once")
+    return columns + chosen, tuple(rows)
 
 
 def _file(section: str, table: dict, base_dir: Path | None) -> Path:
@@ -469,7 +494,7 @@ def _base(table: dict, base_dir: Path | None) -> Base | None:
     _unused("base", table, profile, ("amplitude", "frequency"))
     path = _file("base", table, base_dir)
     return Base(acceleration=acceleration, profile=profile, file=str(table["file"]),
-                table=read_table(path, ("t", "X", "Y"), "base.file"))
+                table=read_table(path, ("t", "X", "Y"), "base.file", optional=("Z",)))
 
 
 def _motion(table: dict, base: Scene, hub_radius: float, base_motion: Base | None, base_dir: Path | None) -> Motion:
@@ -624,7 +649,8 @@ def scene_to_toml(scene: Scene) -> str:
         lines += ["", "[base]", f"acceleration = [{', '.join(repr(float(g)) for g in m.base.acceleration)}]"]
         if m.base.profile == "harmonic":
             a = m.base.amplitude
-            lines += ['profile = "harmonic"', f"amplitude = [{a[0]!r}, {a[1]!r}]", f"frequency = {m.base.frequency!r}"]
+            lines += ['profile = "harmonic"', f"amplitude = [{', '.join(repr(float(c)) for c in a)}]",
+                      f"frequency = {m.base.frequency!r}"]
     if scene.tip is not None:
         lines += ["", "[tip]", f"mass = {scene.tip.mass!r}", f"inertia = {scene.tip.inertia!r}"]
         lines += [f"x = {float(scene.tip.x)!r}"] if scene.tip.x is not None else []

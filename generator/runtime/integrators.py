@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..contract import INPUT_NAMES, ArraySizes
-from ..model.motion import FORMAT as MOTION_FORMAT, MAX_POLY, MAX_TRIG
+from ..model.motion import FORMAT as MOTION_FORMAT, FORMAT_Z as MOTION_FORMAT_Z, MAX_POLY, MAX_TRIG
 from .abi import ADDRESS, address, c_function
 
 RETURN_CODES: dict[int, str] = {
@@ -77,8 +77,10 @@ def _callback(progress: Callable[[float], object], stop: list):
     return PROGRESS(report)
 
 
-#: BEAMGEN_MOTION_HEADER of beamgen_motion.h: the doubles before a program's channels
+#: BEAMGEN_MOTION_HEADER of beamgen_motion.h: the doubles before a program's channels (one more, the Z channel's
+#: offset, in format 4: BEAMGEN_MOTION_HEADER_Z)
 MOTION_HEADER = 9
+MOTION_HEADER_Z = 10
 #: a parameter array for a kernel that has none: the loops read par through a valid pointer
 _NO_PARAMETERS = np.zeros(1)
 _NO_PARAMETERS.flags.writeable = False
@@ -97,13 +99,16 @@ def program_valid(mp: np.ndarray) -> bool:
     """Whether ``mp`` is a well-formed motion program of exactly its size: the checks of
     ``beamgen_motion_valid`` (beamgen_motion.h), one for one, for the entry points that make none."""
     v, n = mp.tolist(), int(mp.size)
-    if n < MOTION_HEADER or v[0] != MOTION_FORMAT or v[1] != n or not all(math.isfinite(v[i]) for i in (2, 3, 7, 8)):
+    z = n > 0 and v[0] == MOTION_FORMAT_Z
+    header = MOTION_HEADER_Z if z else MOTION_HEADER
+    if n < header or v[0] not in (MOTION_FORMAT, MOTION_FORMAT_Z) or v[1] != n or not all(
+            math.isfinite(v[i]) for i in (2, 3, 7, 8)):
         return False
-    return all(_channel_valid(v, n, v[c]) for c in (4, 5, 6) if c == 4 or v[c] != 0.0)
+    return all(_channel_valid(v, n, v[c], header) for c in ((4, 5, 6, 9) if z else (4, 5, 6)) if c == 4 or v[c] != 0.0)
 
 
-def _channel_valid(v: list, n: int, o: float) -> bool:
-    if not (MOTION_HEADER <= o < n) or o != int(o):
+def _channel_valid(v: list, n: int, o: float, header: int) -> bool:
+    if not (header <= o < n) or o != int(o):
         return False
     o = int(o)
     S = v[o]
@@ -114,7 +119,7 @@ def _channel_valid(v: list, n: int, o: float) -> bool:
         start, ro = v[o + 1 + k], v[o + 1 + S + k]
         if math.isnan(start) or (k > 0 and start < v[o + k]):
             return False
-        if not (MOTION_HEADER <= ro < n) or ro != int(ro):
+        if not (header <= ro < n) or ro != int(ro):
             return False
         r = int(ro)
         if r + 3 > n or not math.isfinite(v[r]):

@@ -7,6 +7,8 @@ numpy side and the compiled loops (generator/runtime/c/beamgen_motion.h) evaluat
   including the rotated root velocity and acceleration.
 * Eq. 42 is what the program gives, before, during and after the spin-up.
 * A malformed program is refused by the C check before any loop reads it.
+* The root's motion along the spin axis (a Z channel, format 4) gives v3 = Z' and v3_dot = Z'' - gz, bit for bit
+  in both evaluators; a base without one keeps format 3 byte for byte.
 """
 from __future__ import annotations
 
@@ -18,7 +20,9 @@ import subprocess
 import numpy as np
 import pytest
 
-from generator.model.motion import N_INPUTS, Motion, ProgramEvaluator, Segment, compile_program, spin_up_theta
+from generator.model.motion import (FORMAT, FORMAT_Z, N_INPUTS, Base, Motion, ProgramEvaluator, Segment,
+                                    compile_program, spin_up_theta)
+from generator.runtime.integrators import program_valid
 from generator.paths import runtime_headers
 
 C_EVAL = r"""
@@ -52,13 +56,17 @@ def c_motion(tmp_path_factory):
     return evaluate, lambda program: bool(lib.mt_valid(program.ctypes.data))
 
 
-def everything_program() -> np.ndarray:
+def everything_program(z: bool = False) -> np.ndarray:
     """A spin-up with a harmonic wobble, a root moving on polynomial and sinusoidal pieces, a hub radius and
-    gravity."""
+    gravity; with ``z`` the root moves along a3 too."""
     theta = spin_up_theta(4.0, 3.0)[:2] + (Segment(3.0, 3.0, (6.0, 4.0, 0.01), ((0.2, -0.1, 1.7),)),)
     X = (Segment(-math.inf, 0.0, (0.0, 0.3, -0.05, 0.004)), Segment(2.0, 2.0, (0.3, 0.1), ((0.02, 0.0, 5.0),)))
     Y = (Segment(-math.inf, 0.0, (0.0,), ((0.01, 0.0, 2.0 * math.pi * 2.0),)),)
-    return compile_program(theta, X, Y, field=(0.0, -9.81, -3.5), hub_radius=0.75)
+    Z = (Segment(-math.inf, 0.0, (0.0, -0.2, 0.03, -0.002)), Segment(1.5, 1.5, (0.1, 0.05), ((0.01, 0.02, 3.0),)))
+    return compile_program(theta, X, Y, field=(0.0, -9.81, -3.5), hub_radius=0.75, Z=Z if z else ())
+
+
+Z_ROWS = ((0.0, 0.0, 0.0, 0.0), (0.5, 0.0, 0.0, 0.01), (1.0, 0.0, 0.0, -0.02), (2.0, 0.0, 0.0, 0.005))
 
 
 TIMES = np.concatenate([np.linspace(-1.0, 8.0, 181), [0.0, 2.0, 3.0, 1e-9, 3.0 - 1e-12]])
@@ -74,13 +82,17 @@ def _profiles() -> dict[str, np.ndarray]:
             "harmonic": Motion("harmonic", 0.0, 1.0, Omega_0=6.0, amplitude=0.5, frequency=0.2).program(),
             "table": Motion("table", 0.0, 1.0, table=table).program(),
             "hub-and-base": Motion("spin-up", 6.0, 3.0, base=base, hub_radius=1.0).program(),
-            "every-feature": everything_program()}
+            "every-feature": everything_program(),
+            "z-harmonic": Motion("spin-up", 6.0, 3.0, base=Base(acceleration=(0.0, 0.0, -9.81), profile="harmonic",
+                                                                amplitude=(0.0, 0.0, 0.02), frequency=1.5)).program(),
+            "z-table": Motion("constant", 2.0, 1.0, base=Base(profile="table", table=Z_ROWS)).program(),
+            "every-feature-z": everything_program(z=True)}
 
 
 @pytest.mark.parametrize("program", list(_profiles().values()), ids=list(_profiles()))
 def test_the_numpy_and_the_compiled_evaluator_agree_bit_for_bit(c_motion, program):
     evaluate, valid = c_motion
-    assert valid(program)
+    assert valid(program) and program_valid(program)
     ev = ProgramEvaluator(program)
     for t in TIMES:
         u_c, ud_c = evaluate(t, program)
@@ -89,9 +101,10 @@ def test_the_numpy_and_the_compiled_evaluator_agree_bit_for_bit(c_motion, progra
         assert np.array_equal(u_c, ev.inputs(float(t))), t  # the path of scipy's right-hand sides
 
 
-def test_the_rates_are_the_derivatives_of_the_inputs():
+@pytest.mark.parametrize("z", [False, True])
+def test_the_rates_are_the_derivatives_of_the_inputs(z):
     """du/dt of every input against a central difference of u (h = 1e-6 s), away from the segment joins."""
-    ev = ProgramEvaluator(everything_program())
+    ev = ProgramEvaluator(everything_program(z))
     h = 1e-6
     for t in (0.37, 1.4, 2.6, 4.2, 7.9):
         u, ud = (np.array(v) for v in ev.inputs(t, rates=True))
@@ -197,10 +210,10 @@ def test_the_spin_up_program_is_eq_42():
             assert u[0] == Om and u[1] == 0.0
 
 
-@pytest.mark.parametrize("damage", ["format", "length", "offset", "poly", "nan", "hub"])
+@pytest.mark.parametrize("damage", ["format", "length", "offset", "poly", "nan", "hub", "z-offset", "z-nan"])
 def test_a_malformed_program_is_refused_by_the_compiled_check(c_motion, damage):
     _, valid = c_motion
-    program = everything_program()
+    program = everything_program(z=damage.startswith("z"))
     theta = int(program[4])
     bad = program.copy()
     if damage == "format":
@@ -213,7 +226,54 @@ def test_a_malformed_program_is_refused_by_the_compiled_check(c_motion, damage):
         bad[int(bad[theta + 1 + int(bad[theta])]) + 1] = 99.0  # 99 polynomial coefficients
     elif damage == "hub":
         bad[7] = math.inf
+    elif damage == "z-offset":
+        bad[9] = 5.0  # the Z channel's offset inside the header
+    elif damage == "z-nan":
+        oz = int(bad[9])
+        bad[int(bad[oz + 1 + int(bad[oz])]) + 3] = math.nan  # the Z channel's first coefficient
     else:
         bad[int(bad[theta + 1 + int(bad[theta])]) + 3] = math.nan
-    assert valid(program)
-    assert not valid(bad)
+    assert valid(program) and program_valid(program)
+    assert not valid(bad) and not program_valid(bad)
+
+
+def test_the_root_moving_along_the_spin_axis_gives_v3_and_its_rate():
+    """Z = az sin(2 pi f t) with gz = -9.81 under a spin-up: v3 = Z', v3_dot = Z'' - gz (a3 does not turn, so no
+    term of omega3 enters), and the in-plane inputs stay zero (a root moving along a3 alone)."""
+    az, f, gz = 0.02, 1.5, -9.81
+    m = Motion("spin-up", 6.0, 3.0, base=Base(acceleration=(0.0, 0.0, gz), profile="harmonic",
+                                             amplitude=(0.0, 0.0, az), frequency=f))
+    w = 2 * math.pi * f
+    assert m.program()[0] == FORMAT_Z and m.nonzero_inputs == {"omega3", "omega3_dot", "v3", "v3_dot"}
+    for t in np.linspace(-1.0, 5.0, 61):
+        u = m.inputs(t)
+        assert u[6] == pytest.approx(az * w * math.cos(w * t), rel=1e-14, abs=1e-15)
+        assert u[7] == pytest.approx(-az * w * w * math.sin(w * t) - gz, rel=1e-14)
+        assert u[2:6].tolist() == [0.0] * 4
+
+
+def test_a_base_without_z_motion_keeps_its_format_3_program_byte_for_byte():
+    """A zero Z amplitude or an all-zero Z column is the planar base: the same program (format 3) as without it,
+    so planar scenes keep their programs and fingerprints."""
+    planar = Base(profile="harmonic", amplitude=(0.0, 0.01), frequency=2.0)
+    zero = Base(profile="harmonic", amplitude=(0.0, 0.01, 0.0), frequency=2.0)
+    rows3 = tuple(r[:3] for r in Z_ROWS[:2]) + ((1.0, 0.01, 0.0), (2.0, 0.0, 0.02))
+    rows4 = tuple((*r, 0.0) for r in rows3)
+    for a, b in ((planar, zero), (Base(profile="table", table=rows3), Base(profile="table", table=rows4))):
+        pa, pb = (Motion("spin-up", 6.0, 3.0, base=x).program() for x in (a, b))
+        assert a == b and pa.tobytes() == pb.tobytes() and pa[0] == FORMAT
+        assert not b.translates_z
+
+
+@pytest.mark.parametrize("base, message", [
+    (dict(profile="harmonic", amplitude=(0.0, 0.0, math.nan), frequency=1.0), r"base.amplitude\[2\]"),
+    (dict(profile="harmonic", amplitude=(0.0, 0.0, 0.0, 1.0), frequency=1.0), r"base.amplitude must be \[ax, ay\]"),
+    (dict(profile="table", table=((0.0, 0.0, 0.0, 0.0), (1.0, 0.0, 0.0))), "row 2 must be 4 finite numbers"),
+    (dict(profile="table", table=((0.0, 0.0, 0.0, 0.0), (1.0, 0.0, 0.0, math.inf))), "row 2 must be 4 finite"),
+])
+def test_bad_z_motion_is_a_one_line_input_error(base, message):
+    from generator.errors import InputError
+
+    with pytest.raises(InputError, match=message) as info:
+        Base(**base)
+    assert "\n" not in str(info.value)

@@ -10,6 +10,9 @@
  *          X, Y (the root's position in the inertial frame, m), 0 where the root does not translate
  *   mp[7]  the hub radius r (m): the root sits at r a1 from the spin axis
  *   mp[8]  gz: the field's component along the spin axis a3 (the 3-D beam's inputs v3 = 0, v3_dot = -gz)
+ *   mp[9]  format 4 only (BEAMGEN_MOTION_FORMAT_Z, header of 10): the offset of the channel Z, the root's position
+ *          along a3 (m). a3 does not turn, so v3 = Z' and v3_dot = Z'' - gz. A program without a Z channel is
+ *          format 3, header 9 (every planar scene's, byte for byte as before the Z channel)
  *   channel at o:  mp[o] = S segments; mp[o+1 .. o+S] their start times (non-decreasing; before the first
  *          start the first segment applies); mp[o+S+1 .. o+2S] the offsets of their records
  *   record at r:   mp[r] origin t0, mp[r+1] P polynomial coefficients (1..8), mp[r+2] K sinusoids (0..4),
@@ -30,6 +33,8 @@
 
 #define BEAMGEN_MOTION_FORMAT 3
 #define BEAMGEN_MOTION_HEADER 9
+#define BEAMGEN_MOTION_FORMAT_Z 4
+#define BEAMGEN_MOTION_HEADER_Z 10
 /* the inputs u of every kernel: a planar kernel reads the first six (docs/architecture.md) */
 #define BEAMGEN_INPUTS 8
 #define BEAMGEN_MOTION_MAX_POLY 8
@@ -111,8 +116,8 @@ BEAMGEN_INLINE void beamgen_channel_eval(const beamgen_segment *seg, double t, i
 /* The prescribed motion of one integration: the program and the segment in use of each channel */
 typedef struct {
     const double *mp;
-    beamgen_segment theta, X, Y;
-    int o_theta, ox, oy, base; /* base: the root translates or sits off the axis, or a field acts */
+    beamgen_segment theta, X, Y, Z;
+    int o_theta, ox, oy, oz, base; /* base: the root translates in the plane or sits off the axis, or a field acts */
     double gx, gy, gz, hub;
 } beamgen_motion;
 
@@ -122,13 +127,14 @@ BEAMGEN_INLINE void beamgen_motion_init(beamgen_motion *m, const double *mp)
     m->o_theta = (int)mp[4];
     m->ox = (int)mp[5];
     m->oy = (int)mp[6];
+    m->oz = mp[0] == BEAMGEN_MOTION_FORMAT_Z ? (int)mp[9] : 0;
     m->gx = mp[2];
     m->gy = mp[3];
     m->hub = mp[7];
     m->gz = mp[8];
     m->base = m->ox != 0 || m->oy != 0 || m->gx != 0.0 || m->gy != 0.0 || m->hub != 0.0;
     const beamgen_segment none = {NAN, NAN, NULL, 0.0, 0, 0}; /* an empty range: found on first use */
-    m->theta = m->X = m->Y = none;
+    m->theta = m->X = m->Y = m->Z = none;
 }
 
 BEAMGEN_INLINE void beamgen_channel_at(const double *mp, int o, beamgen_segment *seg, double t, int need0, int nd,
@@ -152,6 +158,16 @@ BEAMGEN_INLINE void beamgen_motion_at(beamgen_motion *m, double t, double *u, do
         udot[0] = th[2];
         udot[1] = th[3];
         udot[2] = udot[3] = udot[4] = udot[5] = udot[6] = udot[7] = 0.0;
+    }
+    if (m->oz) { /* a3 does not turn: v3 = Z', v3_dot = Z'' - gz, their rates Z'' and Z(3) */
+        double Z[4];
+        beamgen_channel_at(m->mp, m->oz, &m->Z, t, 0, nd, Z);
+        u[6] = Z[1];
+        u[7] = Z[2] - m->gz;
+        if (udot) {
+            udot[6] = Z[2];
+            udot[7] = Z[3];
+        }
     }
     if (!m->base) return;
     double X[4] = {0.0, 0.0, 0.0, 0.0}, Y[4] = {0.0, 0.0, 0.0, 0.0};
@@ -185,14 +201,15 @@ BEAMGEN_INLINE void beamgen_motion_eval(double t, const double *mp, double *u, d
 
 BEAMGEN_NOINLINE int beamgen_channel_valid(const double *mp, int len, int o)
 {
-    if (o < BEAMGEN_MOTION_HEADER || o >= len) return 0;
+    const int header = mp[0] == BEAMGEN_MOTION_FORMAT_Z ? BEAMGEN_MOTION_HEADER_Z : BEAMGEN_MOTION_HEADER;
+    if (o < header || o >= len) return 0;
     const double S_ = mp[o];
     if (!(S_ >= 1.0 && S_ <= 1e6) || S_ != (int)S_ || o + 1 + 2 * (int)S_ > len) return 0;
     const int S = (int)S_;
     for (int k = 0; k < S; ++k) {
         const double st = mp[o + 1 + k], ro = mp[o + 1 + S + k];
         if (isnan(st) || (k > 0 && st < mp[o + k])) return 0;
-        if (!(ro >= BEAMGEN_MOTION_HEADER && ro < len) || ro != (int)ro) return 0;
+        if (!(ro >= header && ro < len) || ro != (int)ro) return 0;
         const int r = (int)ro;
         if (r + 3 > len || !isfinite(mp[r])) return 0;
         const double P = mp[r + 1], K = mp[r + 2];
@@ -211,14 +228,17 @@ BEAMGEN_NOINLINE int beamgen_channel_valid(const double *mp, int len, int o)
    inlined into both loops' builds it grew them enough to slow their step (6 %, side by side). */
 BEAMGEN_NOINLINE int beamgen_motion_valid(const double *mp)
 {
-    if (!mp || mp[0] != BEAMGEN_MOTION_FORMAT || !(mp[1] >= BEAMGEN_MOTION_HEADER && mp[1] <= 1e8)
-        || mp[1] != (int)mp[1]) return 0;
+    if (!mp || (mp[0] != BEAMGEN_MOTION_FORMAT && mp[0] != BEAMGEN_MOTION_FORMAT_Z)) return 0;
+    const int z = mp[0] == BEAMGEN_MOTION_FORMAT_Z;
+    const int header = z ? BEAMGEN_MOTION_HEADER_Z : BEAMGEN_MOTION_HEADER;
+    if (!(mp[1] >= header && mp[1] <= 1e8) || mp[1] != (int)mp[1]) return 0;
     const int len = (int)mp[1];
     if (!isfinite(mp[2]) || !isfinite(mp[3]) || !isfinite(mp[7]) || !isfinite(mp[8])) return 0;
-    for (int c = 4; c <= 6; ++c) { /* theta always; X and Y where present (offset 0: absent) */
+    for (int c = 4; c <= (z ? 9 : 6); ++c) { /* theta always; X, Y and Z where present (offset 0: absent) */
+        if (c == 7 || c == 8) continue; /* the hub radius and gz */
         const double o = mp[c];
         if (c > 4 && o == 0.0) continue;
-        if (!(o >= BEAMGEN_MOTION_HEADER && o < len) || o != (int)o || !beamgen_channel_valid(mp, len, (int)o)) return 0;
+        if (!(o >= header && o < len) || o != (int)o || !beamgen_channel_valid(mp, len, (int)o)) return 0;
     }
     return 1;
 }

@@ -9,7 +9,8 @@ psi0 = pitch + twist(x), and the sections' mass moments (generator/symbolic/blad
   GJ,  Ip = j_c + j_n,  Jq = j_c sin^2 + j_n cos^2,  Jds2 = (j_c - j_n) sin 2psi0,  Jdc2 = (j_c - j_n) cos 2psi0.
 
 Each property is the beam's value (EI_flap and EI_lag default to E I, so planar scene files keep their meaning),
-or a polynomial in x/L like the other ``[section]`` coefficients; the twist is in degrees.
+a polynomial in x/L like the other ``[section]`` coefficients, or a column of the section's table file, linear
+between its rows as rho, EA and EI are (generator/model/section.py says why); the twist is in degrees.
 """
 from __future__ import annotations
 
@@ -47,7 +48,8 @@ def _poly(coefficients, xi: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class Blade:
     """Precone and pitch (degrees) and the out-of-plane section properties: None (the default: EI for the bending
-    stiffnesses, none for the rest) or polynomial coefficients in x/L."""
+    stiffnesses, none for the rest), polynomial coefficients in x/L, or the ``columns`` of ``table`` (rows x/L,
+    then one value per column, linear between rows; ``file`` names it, for messages)."""
 
     precone: float = 0.0
     pitch: float = 0.0
@@ -57,24 +59,37 @@ class Blade:
     flap_inertia: tuple[float, ...] | None = None
     edge_inertia: tuple[float, ...] | None = None
     twist: tuple[float, ...] | None = None
+    columns: tuple[str, ...] = ()
+    table: tuple[tuple[float, ...], ...] = ()
+    file: str = ""
 
     def key(self) -> tuple:
-        return (self.precone, self.pitch, self.EI_flap, self.EI_lag, self.GJ, self.flap_inertia, self.edge_inertia,
-                self.twist)
+        key = (self.precone, self.pitch, self.EI_flap, self.EI_lag, self.GJ, self.flap_inertia, self.edge_inertia,
+               self.twist)
+        return key + ((self.columns, self.table),) if self.table else key  # polynomial blades keep their keys
+
+    def sets(self, name: str) -> bool:
+        """Whether the scene gives the property ``name`` (:data:`SECTION_KEYS`), as coefficients or a column."""
+        return getattr(self, name) is not None or name in self.columns
 
     @property
     def has_twist_inertia(self) -> bool:
-        return self.flap_inertia is not None or self.edge_inertia is not None
+        return self.sets("flap_inertia") or self.sets("edge_inertia")
 
     def property(self, name: str, xi: np.ndarray, EI: np.ndarray) -> np.ndarray:
+        if name in self.columns:
+            column = self.columns.index(name) + 1
+            return np.interp(xi, [r[0] for r in self.table], [r[column] for r in self.table])
         value = getattr(self, name)
         if value is None:
+            if name == "twist":
+                return 0.0 * xi
             return EI if name in ("EI_flap", "EI_lag") else np.zeros_like(xi)
         return _poly(value, xi)
 
     def weight(self, name: str, xi: np.ndarray, EI: np.ndarray) -> np.ndarray:
         """The weight ``name`` (:data:`WEIGHTS`) at the points xi = x/L, given the beam's EI there."""
-        psi0 = np.radians(self.pitch + (_poly(self.twist, xi) if self.twist is not None else 0.0 * xi))
+        psi0 = np.radians(self.pitch + self.property("twist", xi, EI))
         c, s = np.cos(psi0), np.sin(psi0)
         if name in ("EI22", "EI33", "EI23"):
             lag, flap = self.property("EI_lag", xi, EI), self.property("EI_flap", xi, EI)
@@ -87,9 +102,9 @@ class Blade:
                 "Jdc2": (jc - jn) * np.cos(2 * psi0)}[name]
 
     def varies(self) -> bool:
-        """Whether any weight varies along the beam (a pre-twist or a polynomial of degree > 0)."""
-        return any(v is not None and len(v) > 1 for v in (self.twist, self.EI_flap, self.EI_lag, self.GJ,
-                                                          self.flap_inertia, self.edge_inertia))
+        """Whether any weight varies along the beam (a pre-twist, a polynomial of degree > 0 or a table column)."""
+        return bool(self.columns) or any(v is not None and len(v) > 1 for v in (
+            self.twist, self.EI_flap, self.EI_lag, self.GJ, self.flap_inertia, self.edge_inertia))
 
 
 def _coefficients(key: str, value) -> tuple[float, ...]:
@@ -121,11 +136,28 @@ def _angle(key: str, value) -> float:
     return float(value)
 
 
-def blade_from(beam: dict, section: dict) -> Blade | None:
-    """The Blade of a scene's ``[beam]`` and ``[section]`` tables, or None where they set no out-of-plane key."""
+def _check_columns(columns: tuple[str, ...], rows: tuple[tuple[float, ...], ...]) -> None:
+    """The checks of :func:`_coefficients` on a table's columns (the reader has checked that they are finite)."""
+    for k, row in enumerate(rows):
+        for name, value in zip(columns, row[1:], strict=True):
+            if name in POSITIVE and not value > 0:
+                raise InputError(f"section.file row {k + 1}: {name} must be > 0, got {value!r}")
+            if name in NON_NEGATIVE and not value >= 0:
+                raise InputError(f"section.file row {k + 1}: {name} must be >= 0, got {value!r}")
+
+
+def blade_from(beam: dict, section: dict, columns: tuple[str, ...] = (), rows: tuple[tuple[float, ...], ...] = (),
+               file: str = "") -> Blade | None:
+    """The Blade of a scene's ``[beam]`` and ``[section]`` tables and of the out-of-plane ``columns`` of its section
+    file (``rows``: x/L, then the columns), or None where they set no out-of-plane key."""
     given = {k: section[k] for k in SECTION_KEYS if k in section}
     angles = {k: beam[k] for k in ("precone", "pitch") if k in beam}
-    if not given and not angles:
+    if not given and not angles and not columns:
         return None
+    for k in given:
+        if k in columns:
+            raise InputError(f"section.{k}: give it as coefficients or as a column of section.file, not both")
     values = {k: _coefficients(k, v) for k, v in given.items()}
-    return Blade(**{k: _angle(k, v) for k, v in angles.items()}, **values)
+    _check_columns(columns, rows)
+    table = dict(columns=columns, table=rows, file=file) if columns else {}
+    return Blade(**{k: _angle(k, v) for k, v in angles.items()}, **values, **table)

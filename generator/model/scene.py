@@ -25,6 +25,7 @@ import os
 import re
 import tomllib
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 from .blade import SECTION_KEYS as BLADE_KEYS, Blade, blade_from
@@ -184,7 +185,7 @@ class Scene:
         if self.blade is not None and not isinstance(self.blade, Blade):
             raise InputError(f"blade must be a Blade, got {type_name(self.blade)}")
         if self.spatial and isinstance(self.counts, Counts) and not self.counts.spatial:
-            twist = DEFAULT_TWIST_MODES if self.blade is not None and self.blade.GJ is not None else 0
+            twist = DEFAULT_TWIST_MODES if self.blade is not None and self.blade.sets("GJ") else 0
             object.__setattr__(self, "counts", self.counts.spatial_counts(twist))
         for field, cls in (("beam", Beam), ("motion", Motion), ("counts", Counts)):
             if not isinstance(getattr(self, field), cls):
@@ -536,12 +537,21 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     counts = (counts_from(counts_v, "modes.counts") if named else Counts(*check_counts("modes.counts", counts_v)))
     output_x = _table(data, "output").get("x", default_output_x(supports, beam.L))
     tip = _tip(_table(data, "tip"))
+
+    @cache
+    def section_file() -> tuple[tuple[str, ...], tuple[tuple[float, ...], ...]]:
+        """(the out-of-plane columns, the rows) of section.file: x, rho, EA, EI, then any of the 3-D beam's
+        columns that a header line names (or, without one, that follow in the order of BLADE_KEYS)."""
+        names, rows = read_named_table(_file("section", _table(data, "section"), base_dir), ("x", "rho", "EA", "EI"),
+                                       "section.file", optional=tuple(BLADE_KEYS))
+        return names[4:], rows
     section_t = _table(data, "section")
     planar_section = {k: v for k, v in section_t.items() if k not in BLADE_KEYS}
-    section = section_from(planar_section, beam.L, lambda: read_table(_file("section", section_t, base_dir),
-                                                                      ("x", "rho", "EA", "EI"), "section.file")
+    section = section_from(planar_section, beam.L, lambda: tuple(r[:4] for r in section_file()[1])
                            ) if planar_section else None
-    blade = blade_from(beam_t, section_t)
+    columns, rows = section_file() if "file" in section_t else ((), ())
+    blade = blade_from(beam_t, section_t, columns, tuple((r[0] / beam.L, *r[4:]) for r in rows) if columns else (),
+                       str(section_t.get("file", "")))
     if blade is not None and tip is not None and tip.inertia:
         raise InputError("tip.inertia: a 3-D scene takes a tip mass only (the tip body's rotary inertia is planar)")
     axial = modes_t.get("axial")

@@ -148,6 +148,12 @@ def general_cannot_run(form: str, scene) -> str | None:
 QUADRATURE_ABOVE = 16
 
 
+#: ``auto`` keeps a 3-D polynomial kernel unrolled up to this many coordinates mu1 + mu2 + mu3 + mu4, the tables
+#: form above: at 5, 5, 5 and 3 twist modes (18) the unrolled run costs 2.8x (mixed) and 1.8x (hdv) the planar
+#: one at 5, 5, the tables run 7.7x and 4.7x (generator/studies/bench/blade_cost.py, docs/benchmarks.md)
+SPATIAL_UNROLLED_MAX = 20
+
+
 #: Methods whose strain energy is no polynomial: they exist in the quadrature form only
 QUADRATURE_ONLY = ("exact",)
 #: Methods with strain counts nu1, nu2 (the mixed-variable ones)
@@ -157,8 +163,8 @@ FORM_SUFFIX = {"unrolled": "", "tables": "_tables", "quadrature": "_quad"}
 
 def resolve_form(method: str, counts, form: str = "auto") -> str:
     """The form a kernel is emitted in: ``auto`` becomes quadrature for the exact method (planar or 3-D) and where
-    mu1 + mu2 > QUADRATURE_ABOVE, else unrolled; a 3-D kernel of another method becomes tables above the same
-    number of coordinates (its mu1 + mu2 + mu3 + mu4), and has no quadrature form (the 3-D pointwise model is the
+    mu1 + mu2 > QUADRATURE_ABOVE, else unrolled; a 3-D kernel of another method becomes tables above
+    SPATIAL_UNROLLED_MAX coordinates (its mu1 + mu2 + mu3 + mu4), and has no quadrature form (the 3-D pointwise model is the
     exact method's alone, symbolic/pointwise.py). A form the method cannot have is an InputError (an unknown
     form name a ValueError)."""
     if form not in FORMS:
@@ -175,7 +181,7 @@ def resolve_form(method: str, counts, form: str = "auto") -> str:
         if form != "auto":
             return form
         n = sum(int(c) for i, c in enumerate(counts) if i in (0, 1, 4, 5))
-        return "tables" if n > QUADRATURE_ABOVE else "unrolled"
+        return "tables" if n > SPATIAL_UNROLLED_MAX else "unrolled"
     if form != "auto":
         return form
     mu1, mu2 = (int(c) for c in list(counts)[:2])

@@ -11,7 +11,7 @@ import json
 import warnings
 from typing import Callable
 
-from .contract import (as_features, build_seconds, check_fits, general_cannot_run, kernel_name, resolve_form,
+from .contract import (as_features, build_seconds, check_fits, general_cannot_run, is_spatial, kernel_name, resolve_form,
                        scene_features, scene_tag, with_hashes)
 from .errors import BeamgenWarning, InputError
 from .names import DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, check_choice
@@ -100,8 +100,10 @@ def kernel_sources(method: str = "mixed", modes=None, *, counts=None, scene=None
         from .codegen.emit import generate as _generate
 
         if form == "unrolled" and resolve_form(method, counts) != "unrolled":
+            faster = ("the tables form builds in seconds" if is_spatial(counts) else
+                      "the quadrature form builds in seconds and runs faster")
             warnings.warn(f"generating the unrolled form of {name}; above this many coordinates it takes minutes "
-                          "(the quadrature form builds in seconds and runs faster)", BeamgenWarning, stacklevel=2)
+                          f"({faster})", BeamgenWarning, stacklevel=2)
         _FRESH[name] = with_hashes(_generate(method, counts, scene=scene if specialize else None, form=form,
                                              on_c_source=on_c_source, features=features).files)
     files = _FRESH[name]

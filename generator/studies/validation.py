@@ -271,8 +271,8 @@ def figure_3d(v: Validation, path: Path, formats=DEFAULT_FORMATS) -> list[Path]:
     precone = v.scene.blade.precone if v.scene.blade is not None else 0.0
     a2.set_title(f"{v.scene.name}: {m.profile} to {m.Omega_s:g} rad/s"
                  + (f" in {m.T_s:g} s" if m.profile == "spin-up" else "")
-                 + f", gravity {m.base.acceleration_z:g} m/s² along the spin axis, precone {precone:g}°, modes "
-                 f"{short_counts(v.scene.counts.as_tuple())}", fontsize=9, pad=30)
+                 + f", gravity {m.base.acceleration_z:g} m/s² along the spin axis,\nprecone {precone:g}°, modes "
+                 f"{short_counts(v.scene.counts.as_tuple())}", fontsize=9, pad=36)
     a2.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=8.5, frameon=False, handlelength=3.6,
               borderaxespad=0.2)
     for a in (a2, a3, axe):

@@ -96,7 +96,9 @@ def cable3d_section(directory: Path | None = None) -> list[str]:
     lines += markdown_table(["scene", "precone (deg)", "finest level", "error u2", "error u3",
                              "change of peak \\|u2\\|", "change of peak \\|u3\\|", "peak \\|u2\\| (m)",
                              "peak \\|u3\\| (m)", "last ratios u2, u3", "ladder CPU (s)"], rows)
-    lines += ["", "![3-D references](figures/validation_blade-gravity.png)", "", "### Torsion", "", TORSION_NOTE, ""]
+    lines += ["", "![3-D references](figures/validation_blade-gravity.png)", "",
+              "The 3-D beam's methods against these curves: [blade.md](blade.md) (`python -m generator demo --study "
+              "blade`).", "", "### Torsion", "", TORSION_NOTE, ""]
     return lines
 
 

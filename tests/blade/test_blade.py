@@ -75,7 +75,8 @@ def test_a_3d_kernel_of_a_polynomial_method_is_unrolled_or_tables():
     assert resolve_form("hdv", (3, 3, 0, 0, 3, 0, 0)) == "unrolled"
     assert resolve_form("hdv", (12, 12, 0, 0, 12, 0, 0)) == "tables"
     assert resolve_form("mixed", (4, 4, 4, 4, 4, 3, 4)) == "unrolled"
-    assert resolve_form("mixed", (5, 5, 5, 5, 5, 3, 5)) == "tables"
+    assert resolve_form("mixed", (5, 5, 5, 5, 5, 3, 5)) == "unrolled"
+    assert resolve_form("mixed", (6, 6, 6, 6, 6, 3, 6)) == "tables"
     with pytest.raises(InputError, match="form quadrature"):
         resolve_form("hdv", (3, 3, 0, 0, 3, 0, 0), "quadrature")
     assert resolve_form("exact", (3, 3, 3, 3, 3, 0, 3)) == "quadrature"

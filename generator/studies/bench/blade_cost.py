@@ -1,12 +1,14 @@
 """The 3-D beam's cost against the planar beam's: compiled runs side by side (issue 27's bar: a 3-D run at 5 modes
 per bending field and 3 twist modes costs at most 3x the planar run at the same bending counts).
 
-The planar run is the paper's cantilever at (5, 5, 5, 5). The 3-D run is the same beam with flap and twist: the
-blade-gravity scene (docs/validation/scenes; gravity along the spin axis swings it in flap), given a torsional
-stiffness and section inertias so that the twist field is on (axial=5, lag=5, flap=5, twist=3). Each method runs
-both interleaved, ``repeats`` times, through ``pipeline.simulate`` with the kernels loaded first (each specialised
-to its scene), and the study reports median CPU times and their ratio. ``python -m
-generator.studies.bench.blade_cost`` prints the table.
+The planar run is the paper's cantilever at (5, 5, 5, 5). The 3-D run is the same spin-up with the section turned
+out of the plane: pitch 20 degrees with EI_flap = EI/2 (EI_lag = EI, the planar beam's), so the spin-up drives flap
+through the pitch coupling, and a torsional stiffness and section inertias, so the twist field is on (axial=5,
+lag=5, flap=5, twist=3). Each method runs both interleaved, ``repeats`` times, through ``pipeline.simulate`` with
+the kernels loaded first (each specialised to its scene), and the study reports median CPU times, their ratio and
+the steps. The gravity scene (docs/validation/scenes/blade-gravity.toml, released straight at t = 0) is harsher:
+the release excites every flap mode, which the step size must follow (docs/benchmarks.md gives its cost).
+``python -m generator.studies.bench.blade_cost`` prints the table.
 """
 from __future__ import annotations
 
@@ -20,17 +22,30 @@ METHODS = ("mixed", "hdv")
 TWIST_SECTION = {"section.GJ": 2.0e3, "section.flap_inertia": 1.0e-5, "section.edge_inertia": 1.6e-4}
 
 
+COUNTS = "axial=5,lag=5,flap=5,twist=3"
+
+
 def scenes():
-    """(planar, spatial): the paper's cantilever and the twisting gravity blade."""
+    """(planar, spatial): the paper's cantilever, and the same spin-up with a pitched, twisting section."""
     from ...model.scene import builtin
+
+    planar = builtin("cantilever")
+    EI = planar.beam.E * planar.beam.I
+    spatial = planar.replace({**TWIST_SECTION, "beam.pitch": 20.0, "section.EI_lag": EI, "section.EI_flap": 0.5 * EI,
+                              "modes.counts": COUNTS})
+    return planar, spatial
+
+
+def gravity_scene():
+    """The gravity scene with the twisting section (precone 0; docs/validation/scenes/blade-gravity.toml)."""
     from ..validation import scene_by_name
 
-    spatial = scene_by_name("blade-gravity").replace({**TWIST_SECTION, "modes.counts": "axial=5,lag=5,flap=5,twist=3"})
-    return builtin("cantilever"), spatial
+    return scene_by_name("blade-gravity").replace({**TWIST_SECTION, "modes.counts": COUNTS})
 
 
 def study(repeats: int = 7, methods=METHODS, rtol: float = 1e-6) -> list[dict]:
-    """Rows {method, planar_cpu_s, spatial_cpu_s, ratio}: median CPU seconds of whole runs (0-30 s)."""
+    """Rows {method, planar_cpu_s, spatial_cpu_s, ratio, planar_steps, spatial_steps}: median CPU seconds of
+    whole runs (0-30 s) and their step counts."""
     from ...pipeline import kernel_for_run, simulate
 
     planar, spatial = scenes()
@@ -39,6 +54,7 @@ def study(repeats: int = 7, methods=METHODS, rtol: float = 1e-6) -> list[dict]:
         cases = {"planar": (planar, kernel_for_run(planar, m, specialize=True)),
                  "spatial": (spatial, kernel_for_run(spatial, m, specialize=True))}
         cpu: dict[str, list[float]] = {k: [] for k in cases}
+        steps: dict[str, int] = {}
         for _ in range(max(repeats, 1)):
             for k, (scene, kernel) in cases.items():  # interleaved: both see the same machine state
                 start = time.process_time()
@@ -46,9 +62,11 @@ def study(repeats: int = 7, methods=METHODS, rtol: float = 1e-6) -> list[dict]:
                 cpu[k].append(time.process_time() - start)
                 if not result.ok:
                     raise RuntimeError(f"{scene.name} {m}: {result.message}")
+                steps[k] = int(result.stats["n_accepted"])
         med = {k: statistics.median(v) for k, v in cpu.items()}
         rows.append({"method": m, "planar_cpu_s": med["planar"], "spatial_cpu_s": med["spatial"],
-                     "ratio": med["spatial"] / med["planar"], "repeats": repeats})
+                     "ratio": med["spatial"] / med["planar"], "repeats": repeats, "form": cases["spatial"][1].meta["form"],
+                     "planar_steps": steps["planar"], "spatial_steps": steps["spatial"]})
     return rows
 
 
@@ -76,9 +94,10 @@ def table(rows: list[dict]) -> str:
     from ..common import markdown_table
 
     return "\n".join(markdown_table(
-        ["method", "planar 5,5 (ms CPU)", "3-D 5,5,5 + 3 twist (ms CPU)", "3-D / planar"],
-        [(r["method"], fmt(1e3 * r["planar_cpu_s"]), fmt(1e3 * r["spatial_cpu_s"]), f"{r['ratio']:.2f}")
-         for r in rows]))
+        ["method", "planar 5,5 (ms CPU)", "3-D 5,5,5 + 3 twist (ms CPU)", "3-D / planar", "steps planar, 3-D",
+         "3-D form"],
+        [(r["method"], fmt(1e3 * r["planar_cpu_s"]), fmt(1e3 * r["spatial_cpu_s"]), f"{r['ratio']:.2f}",
+          f"{r['planar_steps']}, {r['spatial_steps']}", r["form"]) for r in rows]))
 
 
 if __name__ == "__main__":

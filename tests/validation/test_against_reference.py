@@ -99,3 +99,27 @@ def test_a_hub_and_a_tip_mass_against_the_reference_need_the_tip_mass_rod_modes(
     assert five.completed and five.rel_u2 < 5e-4  # measured 3.2e-4
     assert seven.rel_u2 < five.rel_u2
     assert free_rod.rel_u2 > 10 * five.rel_u2  # the wrong rod modes against the right ones: measured 3.7e-2
+
+
+@pytest.mark.parametrize("name", ["blade-gravity", "blade-gravity-precone"])
+def test_the_3d_exact_method_follows_the_3d_reference_under_gravity(name):
+    """The 3-D beam released straight under gravity along the spin axis (tip swing 2.1 m), against Exudyn's 3-D
+    cable over the first 8 s, at the committed general kernels' 5 modes per field: exact within 1e-3 of the peaks of
+    u2 and u3 (measured 3.9e-4, 3.2e-4 without precone; 6.8e-4, 3.8e-4 with 5 degrees), the paper's mixed method
+    ten times farther at least (measured 7 % to 22 %: its von Karman strains at slopes near 0.3). At 10 modes and
+    over the whole 30 s, exact is within 0.07 % (docs/blade.md)."""
+    import generator
+    from generator.validation.compare import deviation
+
+    full = scene_by_name(name)
+    reference, source = find_reference(full, "committed")
+    assert source == "committed" and reference.u3 is not None
+    scene = full.replace({"run.t_end": 8.0})
+    dev = {}
+    for method in ("exact", "mixed"):
+        kernel = generator.kernel(method, scene.counts.as_tuple())  # generated/ holds it
+        r = generator.simulate(scene, method=method, kernel=kernel, rtol=1e-8, atol=1e-10, dt_out=0.01)
+        assert r.ok
+        dev[method] = deviation(method, scene.counts.as_tuple(), r.t, r.u1, r.u2, reference, u3=r["u3"])
+    assert dev["exact"].rel_u2 < 1e-3 and dev["exact"].rel_u3 < 1e-3
+    assert min(dev["mixed"].rel_u2, dev["mixed"].rel_u3) > 10 * max(dev["exact"].rel_u2, dev["exact"].rel_u3)

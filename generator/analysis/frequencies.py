@@ -42,6 +42,7 @@ class Dynamics:
     #: the 3-D beam's flap and twist coordinates after q1, q2 (mu3 + mu4), and its field along the spin axis
     out_of_plane: int = 0
     field_z: float = 0.0
+    twist: int = 0  # mu4, the last of the out-of-plane coordinates
 
     def inputs(self, Omega: float):
         """The kernel inputs at the constant spin rate Omega (:func:`spin_inputs`; a 3-D kernel's eight)."""
@@ -101,7 +102,8 @@ def kernel_dynamics(kernel, scene) -> Dynamics:
     base = scene.motion.base
     return Dynamics(counts[0], counts[1], rhs, jac, out, f"kernel ({kernel.backend})", kernel, par,
                     hub_radius=scene.hub_radius, out_of_plane=extra,
-                    field_z=base.acceleration_z if base is not None else 0.0)
+                    field_z=base.acceleration_z if base is not None else 0.0,
+                    twist=int(counts[5]) if len(counts) == 7 else 0)
 
 
 def hand_dynamics(scene, method: str, counts) -> Dynamics:
@@ -183,10 +185,18 @@ def newton(dyn: Dynamics, Omega: float, q0, free=None, max_iter: int = 60, tol: 
 
 
 def straight_state(dyn: Dynamics, Omega: float):
-    """The stretched straight state: q2 = 0 and the axial equations alone solved for q1 (Newton from 0)."""
+    """The stretched straight state: q2 = 0 and the axial equations alone solved for q1 (Newton from 0).
+
+    A 3-D beam's adds its static twist (the propeller moment twists a pitched section whose two inertias differ;
+    the twist moves no bending at a straight axis), and under a field along the spin axis its sag: then every
+    coordinate is solved for, from the stretched straight state."""
     import numpy as np
 
     q, ok = newton(dyn, Omega, np.zeros(dyn.n), free=np.arange(dyn.mu1))
+    if ok and dyn.field_z:
+        q, ok = newton(dyn, Omega, q)
+    elif ok and dyn.twist:
+        q, ok = newton(dyn, Omega, q, free=np.r_[np.arange(dyn.mu1), np.arange(dyn.n - dyn.twist, dyn.n)])
     if not ok:
         raise RuntimeError(f"the axial equations did not converge at Omega = {Omega:g} rad/s")
     return q

@@ -17,7 +17,7 @@ from generator.model.scene import load_scene, scene_to_toml
 from generator.runtime.params import parameter_values
 from generator.symbolic.derive import derive
 from generator.symbolic.lagranges_method import lagranges_method
-from tests.oracles.blade_eigen import HAMZA_CHERIF_TABLE2, coupled_flap_lag
+from tests.oracles.blade_eigen import HAMZA_CHERIF_TABLE2, coupled_flap_lag, static_twist, torsion_frequencies
 
 
 @pytest.mark.parametrize("method, counts", [("cl", (1, 1, 0, 0, 1, 1, 0)), ("hdv", (1, 1, 0, 0, 1, 1, 0)),
@@ -164,3 +164,45 @@ def test_a_specialised_3d_kernel_name_fits_the_runtime_at_any_counts():
     for method in ("exact", "mixed", "hdv"):
         name = kernel_name(method, scene.counts.as_tuple(), tag)
         assert len(name) <= KERNEL_NAME_MAX and _NAME_RE.match(name) and name.endswith(tag[-10:])
+
+
+TORSION = {"GJ": 1.0, "flap_inertia": 1e-5, "edge_inertia": 1.6e-4}  # N m^2, kg m: the propeller term moves
+SPIN = 6.0                                                                # omega_1^2 by 22 % at 6 rad/s
+
+
+def _torsion_scene(pitch: float, twist_modes: int):
+    return load_scene("cantilever").replace({"beam.pitch": pitch, "modes.counts": f"axial=2,lag=2,flap=2,twist={twist_modes}",
+                                             **{f"section.{k}": v for k, v in TORSION.items()}})
+
+
+@pytest.mark.parametrize("pitch", [0.0, 45.0, 90.0])
+def test_torsional_frequencies_with_the_propeller_moment_are_the_closed_form(pitch):
+    """A uniform blade at a steady 6 rad/s: omega_k^2 = (GJ/j_p)((2k-1) pi/2L)^2 + Omega^2 (j_n - j_c) cos 2 theta / j_p
+    (tests/oracles/blade_eigen.py). The fixed-free twist modes are the uniform blade's own, so the first three
+    are exact: each is in the 3-D model's spectrum to 1e-12 (measured 1.6e-15), about the steady state with its
+    static twist; at 45 degrees the propeller term vanishes and at 0 and 90 it stiffens and softens."""
+    scene = _torsion_scene(pitch, 3)
+    got = np.array(generator.frequencies(scene, omega=[SPIN], method="hdv", count=20)["frequencies"]).ravel()
+    want = torsion_frequencies(scene.beam.L, TORSION["GJ"], TORSION["flap_inertia"], TORSION["edge_inertia"], SPIN,
+                               pitch, 3)
+    for w in want:
+        assert np.min(np.abs(got / w - 1.0)) < 1e-12, (w, got)
+
+
+def test_the_propeller_moment_twists_a_pitched_blade_as_the_closed_form_says():
+    """At a pitch of 30 degrees the propeller moment -1/2 Omega^2 (j_n - j_c) sin 2 theta twists the blade: the
+    steady state's tip twist against the solution of GJ phi'' - k phi = -m0 (static_twist). The twist modes do
+    not hold the uniform load's solution exactly, so it converges with their count: measured 2.3e-3 at 3 modes
+    and 1.4e-4 at 8."""
+    from generator.analysis.frequencies import kernel_dynamics, steady_state
+    from generator.pipeline import kernel_for_run
+
+    want = static_twist(10.0, 10.0, TORSION["GJ"], TORSION["flap_inertia"], TORSION["edge_inertia"], SPIN, 30.0)
+    error = {}
+    for modes in (3, 8):
+        scene = _torsion_scene(30.0, modes)
+        dyn = kernel_dynamics(kernel_for_run(scene, "hdv", specialize=False), scene)
+        state = steady_state(dyn, SPIN, scene.beam.L)
+        tip = dyn.out(dyn.full_state(state.q), dyn.inputs(SPIN))[3]
+        error[modes] = abs(tip / want - 1.0)
+    assert error[3] < 5e-3 and error[8] < 3e-4 and error[8] < 0.1 * error[3]

@@ -32,6 +32,13 @@ def is_spatial(counts) -> bool:
     return len(counts) == 7
 
 
+def field_counts(counts) -> tuple[int, int, int, int]:
+    """The displacement fields' mode counts (mu1 axial, mu2 lag, mu3 flap, mu4 twist) of any counts, in the order
+    of the coordinates q = (q1, q2, q3, q4); a planar beam's mu3 = mu4 = 0."""
+    c = [int(v) for v in counts]
+    return (c[0], c[1], c[4], c[5]) if is_spatial(c) else (c[0], c[1], 0, 0)
+
+
 def output_names(meta: dict) -> tuple[str, ...]:
     """The names of a kernel's out entries (:data:`OUTPUTS_PLANAR` or :data:`OUTPUTS_3D`)."""
     return OUTPUTS_3D if is_spatial(meta["counts"]) else OUTPUTS_PLANAR
@@ -180,8 +187,7 @@ def resolve_form(method: str, counts, form: str = "auto") -> str:
                              f"{method} kernel has the unrolled and tables forms")
         if form != "auto":
             return form
-        n = sum(int(c) for i, c in enumerate(counts) if i in (0, 1, 4, 5))
-        return "tables" if n > SPATIAL_UNROLLED_MAX else "unrolled"
+        return "tables" if sum(field_counts(counts)) > SPATIAL_UNROLLED_MAX else "unrolled"
     if form != "auto":
         return form
     mu1, mu2 = (int(c) for c in list(counts)[:2])

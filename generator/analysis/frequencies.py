@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from typing import Callable
+
+from ..contract import field_counts
 #: Relative size (to the largest |eigenvalue|) below which a real or imaginary part counts as zero.
 EIG_TOL = 1e-9
 #: Start amplitudes (times L) of Newton along the unstable eigenvector for the deflected state.
@@ -98,12 +100,11 @@ def kernel_dynamics(kernel, scene) -> Dynamics:
     def out(y, u):
         return kernel.out(np.ascontiguousarray(y, dtype=float), u, par, np.empty(kernel.sizes.outputs)).copy()
 
-    extra = int(counts[4]) + int(counts[5]) if len(counts) == 7 else 0
+    _, _, flap, twist = field_counts(counts)
     base = scene.motion.base
     return Dynamics(counts[0], counts[1], rhs, jac, out, f"kernel ({kernel.backend})", kernel, par,
-                    hub_radius=scene.hub_radius, out_of_plane=extra,
-                    field_z=base.acceleration_z if base is not None else 0.0,
-                    twist=int(counts[5]) if len(counts) == 7 else 0)
+                    hub_radius=scene.hub_radius, out_of_plane=flap + twist,
+                    field_z=base.acceleration_z if base is not None else 0.0, twist=twist)
 
 
 def hand_dynamics(scene, method: str, counts) -> Dynamics:

@@ -18,6 +18,14 @@ SPATIAL_METHODS = ("mixed", "hdv", "exact")
 INIT_TEXT = '''"""Committed kernels of the paper's scenes and the 3-D gravity scene. Do not edit: `python -m generator generate --update` rewrites them."""\n'''
 
 
+def spatial_scene():
+    """The 3-D scene whose general kernels generated/ holds (:data:`SPATIAL_SCENE`, docs/validation/scenes)."""
+    from ..model.scene import load_scene
+    from ..paths import REPO_DOCS
+
+    return load_scene(str(REPO_DOCS / "validation" / "scenes" / f"{SPATIAL_SCENE}.toml"))
+
+
 def kernels_for(scene, methods=None, specialize: bool = True) -> list[tuple[str, tuple, object]]:
     """(method, counts, scene or None) of the kernels a scene's runs use: general, and specialised if asked."""
     out = []
@@ -83,15 +91,13 @@ def generate_all(progress=None) -> dict[str, str]:
     """Everything generated/ holds: both paper scenes, all five methods (the paper's four and exact), default
     counts; each kernel once (the scenes share general kernels); and the 3-D gravity scene's general kernels
     (:data:`SPATIAL_METHODS`). ``progress`` as for :func:`generate_for`."""
-    from ..model.scene import builtin, load_scene
-    from ..paths import REPO_DOCS
+    from ..model.scene import builtin
 
     jobs: dict[str, tuple] = {}
     for name in PAPER_SCENES:
         for kernel, job in _jobs(builtin(name)).items():
             jobs.setdefault(kernel, job)
-    spatial = load_scene(str(REPO_DOCS / "validation" / "scenes" / f"{SPATIAL_SCENE}.toml"))
-    jobs.update(_jobs(spatial, SPATIAL_METHODS, specialize=False))
+    jobs.update(_jobs(spatial_scene(), SPATIAL_METHODS, specialize=False))
     files = {"__init__.py": INIT_TEXT, **_generate_jobs(jobs, progress)}
     return dict(sorted(files.items()))
 

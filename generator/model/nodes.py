@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..contract import field_counts
 from .modal import gram_key, ModalEvaluator, scene_family, stable_inverse, weight_profile, weight_value
 
 #: What each local value is in modes: (modal field, x-derivative) -- a = phi1 q1 differentiated once, b = phi2 q2
@@ -73,9 +74,8 @@ def coordinate_range(values, mu1: int, mu2: int) -> tuple[int, int]:
 def coordinate_blocks(counts) -> list[tuple[str, int, int]]:
     """(field, lo, count) of each coordinate block of q = (q1, q2, q3, q4) for counts (mu1, mu2, nu1, nu2[, mu3,
     mu4, nu3])."""
-    sizes = [int(counts[0]), int(counts[1])] + ([int(counts[4]), int(counts[5])] if len(counts) == 7 else [0, 0])
     out, lo = [], 0
-    for fld, size in zip(BLOCK_FIELDS, sizes, strict=True):
+    for fld, size in zip(BLOCK_FIELDS, field_counts(counts), strict=True):
         out.append((fld, lo, size))
         lo += size
     return out

@@ -636,6 +636,11 @@ def load_scene(spec: str | Path) -> Scene:
     return load_file(spec)
 
 
+def _toml_list(values) -> str:
+    """A TOML array of floats that read back to the same doubles."""
+    return f"[{', '.join(repr(float(v)) for v in values)}]"
+
+
 def scene_to_toml(scene: Scene) -> str:
     """The scene as a TOML file that :func:`load_scene` reads back to an equal Scene."""
     b, m = scene.beam, scene.motion
@@ -656,10 +661,10 @@ def scene_to_toml(scene: Scene) -> str:
     if m.profile == "harmonic":
         lines += [f"Omega_0 = {m.Omega_0!r}", f"amplitude = {m.amplitude!r}", f"frequency = {m.frequency!r}"]
     if m.base is not None:
-        lines += ["", "[base]", f"acceleration = [{', '.join(repr(float(g)) for g in m.base.acceleration)}]"]
+        lines += ["", "[base]", f"acceleration = {_toml_list(m.base.acceleration)}"]
         if m.base.profile == "harmonic":
             a = m.base.amplitude
-            lines += ['profile = "harmonic"', f"amplitude = [{', '.join(repr(float(c)) for c in a)}]",
+            lines += ['profile = "harmonic"', f"amplitude = {_toml_list(a)}",
                       f"frequency = {m.base.frequency!r}"]
     if scene.tip is not None:
         lines += ["", "[tip]", f"mass = {scene.tip.mass!r}", f"inertia = {scene.tip.inertia!r}"]
@@ -669,7 +674,7 @@ def scene_to_toml(scene: Scene) -> str:
         polynomials += [(k, getattr(blade, k)) for k in BLADE_KEYS]
     polynomials = [(k, v) for k, v in polynomials if v is not None]
     if polynomials:
-        lines += ["", "[section]"] + [f"{k} = [{', '.join(repr(float(c)) for c in v)}]" for k, v in polynomials]
+        lines += ["", "[section]"] + [f"{k} = {_toml_list(v)}" for k, v in polynomials]
     lines += ["", "[modes]", f"counts = {counts}"]
     lines += [f'axial = "{scene.axial_modes}"'] if scene.axial_modes else []
     lines += [f'bending = "{scene.bending_modes}"'] if scene.bending_modes else []

@@ -12,6 +12,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..contract import is_spatial
 from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS
 from .abi import ADDRESS, address, c_function
@@ -44,7 +45,7 @@ def batchable(kernel: RuntimeKernel, integrator: str) -> bool:
     """Whether runs of ``kernel`` with ``integrator`` can go through BG(batch): a C kernel and a compiled loop,
     and not the 3-D exact kernel, whose slope limit takes both slopes (simulate.first_steep; BG(batch) checks
     u2,x alone), so its runs go one by one."""
-    spatial_limit = len(kernel.meta["counts"]) == 7 and bool((kernel.meta.get("quadrature") or {}).get("slope_limit"))
+    spatial_limit = is_spatial(kernel.meta["counts"]) and bool((kernel.meta.get("quadrature") or {}).get("slope_limit"))
     return (kernel.backend == "c" and kernel.library is not None and integrator in COMPILED_INTEGRATORS
             and not spatial_limit)
 

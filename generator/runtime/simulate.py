@@ -22,7 +22,7 @@ import numpy as np
 from ..checks import MAX_ATOL, MAX_ROWS, MAX_T_END, option_at_most, option_number
 from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS, check_choice
-from ..contract import output_names
+from ..contract import field_counts, is_spatial, output_names
 from .abi import ADDRESS, address, c_function
 from .integrators import LOOPS
 from .kernel import RuntimeKernel
@@ -273,7 +273,7 @@ def slope_table(meta: dict, scene, field: str = "phi2") -> np.ndarray | None:
 
     x, _ = node_positions(scene, quad["rule"])
     fam = scene_family(scene, field)
-    modes = int(meta["counts"][1 if field == "phi2" else 4])
+    modes = field_counts(meta["counts"])[1 if field == "phi2" else 2]
     return np.stack([fam(i, x, 1) for i in range(1, modes + 1)], axis=1)
 
 
@@ -294,10 +294,9 @@ def first_steep(meta: dict, scene, rows: np.ndarray) -> tuple[int | None, float]
     D = slope_table(meta, scene)
     if D is None or not len(rows):
         return None, 0.0
-    counts = meta["counts"]
-    mu1, mu2 = int(counts[0]), int(counts[1])
+    mu1, mu2, mu3, _ = field_counts(meta["counts"])
     u2x = _node_slopes(rows, mu1, D)
-    if len(counts) == 7 and int(counts[4]):
+    if mu3:
         u3x = _node_slopes(rows, mu1 + mu2, slope_table(meta, scene, "phi3"))
         slopes = np.max(np.sqrt(u2x * u2x + u3x * u3x), axis=1)
     else:
@@ -314,13 +313,11 @@ def diverged_message(bound: float) -> str:
 def slope_message(meta: dict, slope: float, steep: bool) -> str:
     """Why a run stopped at the slope limit: ``steep`` if a row passed it, else a failed run that came near."""
     limit = meta["quadrature"]["slope_limit"]
-    if len(meta["counts"]) == 7:
-        return (f"the slope sqrt(u2,x^2 + u3,x^2) reached {max(slope, limit) if steep else slope:.3g}: a model that "
-                "describes the beam by u2(x), u3(x) holds where it is below 1 only, and the "
-                f"{meta['method']} method stops at {limit:g} (docs/physics.md §10, §11)")
-    return (f"the slope |u2,x| reached {max(slope, limit) if steep else slope:.3g}: a model that describes the "
-            f"beam by u2(x) holds for |u2,x| < 1 only, and the {meta['method']} method stops at {limit:g} "
-            f"(docs/physics.md §10)")
+    slope_of, fields, where = (("sqrt(u2,x^2 + u3,x^2)", "u2(x), u3(x)", "§10, §11") if is_spatial(meta["counts"])
+                               else ("|u2,x|", "u2(x)", "§10"))
+    return (f"the slope {slope_of} reached {max(slope, limit) if steep else slope:.3g}: a model that describes the "
+            f"beam by {fields} holds for {slope_of} < 1 only, and the {meta['method']} method stops at {limit:g} "
+            f"(docs/physics.md {where})")
 
 
 def first_diverged(table: np.ndarray, bound: float) -> int | None:

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from ..checks import NAMED_COUNTS
+from ..contract import field_counts, is_spatial
 from ..errors import InputError
 from ..files import write_atomic
 from ..formatting import sig
@@ -129,10 +131,10 @@ def _pct(x) -> str:
 def short_counts(counts) -> str:
     """Mode counts as a table shows them: the planar four as they are, a 3-D beam's as its displacement fields'
     counts (axial, lag, flap and twist; its strain bases' counts are the scene's)."""
-    if len(counts) == 4:
+    if not is_spatial(counts):
         return ",".join(map(str, counts))
-    return ",".join(f"{k}={c}" for k, c in zip(("axial", "lag", "flap", "twist"), (counts[0], counts[1], counts[4],
-                                                                                    counts[5]), strict=True) if c)
+    names = [NAMED_COUNTS[i] for i in (0, 1, 4, 5)]  # the displacement fields'
+    return ",".join(f"{k}={c}" for k, c in zip(names, field_counts(counts), strict=True) if c)
 
 
 def table(v: Validation) -> str:
@@ -160,6 +162,19 @@ def table(v: Validation) -> str:
                               "completed"], rows)]
     notes = [f"- {LABELS.get(m, m)}: {r.deviation.message}" for m, r in v.runs.items() if r.deviation.message]
     return "\n".join(lines + ([""] + notes if notes else [])) + "\n"
+
+
+def _motion_title(scene) -> str:
+    """The start of a validation figure's title: the scene and its spin."""
+    m = scene.motion
+    return f"{scene.name}: {m.profile} to {m.Omega_s:g} rad/s" + (f" in {m.T_s:g} s" if m.profile == "spin-up" else "")
+
+
+def _spin_up_end(ax, motion) -> list:
+    """A dashed line where a spin-up ends (none for other profiles): the lines drawn."""
+    if motion.profile != "spin-up":
+        return []
+    return [ax.axvline(motion.T_s, color="0.6", linewidth=0.8, linestyle=(0, (4, 3)), zorder=0)]
 
 
 def figure(v: Validation, path: Path, formats=DEFAULT_FORMATS) -> list[Path]:
@@ -206,9 +221,7 @@ def figure(v: Validation, path: Path, formats=DEFAULT_FORMATS) -> list[Path]:
     ax.set_ylabel(f"u2 (m) at the {where}, x = {v.scene.output_x:g} m\ntransverse deflection in the rotating frame A")
     m = v.scene.motion
     counts = sorted({",".join(map(str, r.deviation.counts)) for r in v.runs.values()})
-    ax.set_title(f"{v.scene.name}: {m.profile} to {m.Omega_s:g} rad/s"
-                 + (f" in {m.T_s:g} s" if m.profile == "spin-up" else "")
-                 + (f", modes {counts[0]}" if len(counts) == 1 else "") + ", against the reference",
+    ax.set_title(_motion_title(v.scene) + (f", modes {counts[0]}" if len(counts) == 1 else "") + ", against the reference",
                  fontsize=10, pad=40)
     ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=8.5, frameon=False,
               handlelength=3.6, columnspacing=1.6, borderaxespad=0.3)
@@ -218,8 +231,7 @@ def figure(v: Validation, path: Path, formats=DEFAULT_FORMATS) -> list[Path]:
     marks = []
     for a in (ax, axe):
         a.grid(True, linewidth=0.4, alpha=0.5)
-        if m.profile == "spin-up":
-            marks.append(a.axvline(m.T_s, color="0.6", linewidth=0.8, linestyle=(0, (4, 3)), zorder=0))
+        marks += _spin_up_end(a, m)
     fig.tight_layout()
     if leaves:  # one label inside the axes, in the free spot nearest the first exit
         def when(t: float) -> str:
@@ -269,16 +281,13 @@ def figure_3d(v: Validation, path: Path, formats=DEFAULT_FORMATS) -> list[Path]:
     axe.set_xlabel("t (s)")
     axe.set_ylim(1e-7, 1.0)
     precone = v.scene.blade.precone if v.scene.blade is not None else 0.0
-    a2.set_title(f"{v.scene.name}: {m.profile} to {m.Omega_s:g} rad/s"
-                 + (f" in {m.T_s:g} s" if m.profile == "spin-up" else "")
-                 + f", gravity {m.base.acceleration_z:g} m/s² along the spin axis,\nprecone {precone:g}°, modes "
+    a2.set_title(_motion_title(v.scene) + f", gravity {m.base.acceleration_z:g} m/s² along the spin axis,\nprecone {precone:g}°, modes "
                  f"{short_counts(v.scene.counts.as_tuple())}", fontsize=9, pad=36)
     a2.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, fontsize=8.5, frameon=False, handlelength=3.6,
               borderaxespad=0.2)
     for a in (a2, a3, axe):
         a.grid(True, linewidth=0.4, alpha=0.5)
-        if m.profile == "spin-up":
-            a.axvline(m.T_s, color="0.6", linewidth=0.8, linestyle=(0, (4, 3)), zorder=0)
+        _spin_up_end(a, m)
     a2.set_xlim(0.0, float(ref.t[-1]))
     fig.tight_layout()
     return save(fig, path, formats=formats)

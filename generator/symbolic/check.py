@@ -17,7 +17,7 @@ import sympy as sp
 
 from .check_result import CheckResult
 from .derive import DerivedSystem, derive
-from ..contract import NO_FEATURES
+from ..contract import NO_FEATURES, STRAIN_COUNT_METHODS
 from .hand import hand_equations
 from .lagranges_method import lagranges_method
 from ..names import PAPER_METHODS as METHODS
@@ -26,11 +26,6 @@ from .symbols import INPUTS
 EXACT_COUNTS = [(1, 1, 1, 1), (2, 2, 2, 2), (2, 3, 3, 2), (2, 2, 3, 2)]  # (2,2,3,2): nu1 = mu1 + 1, as with the constant
 NUMERIC_COUNTS = [(5, 5, 5, 5), (10, 10, 10, 10)]
 LAGRANGE_COUNTS = [(1, 1, 1, 1), (2, 2, 2, 2)]
-#: The 3-D beam (generator/symbolic/blade.py) has no hand form: its check is the LagrangesMethod route on one
-#: mode per field (mu1, mu2, nu1, nu2, mu3 flap, mu4 twist, nu3), which holds every 3-D term (flap, twist,
-#: precone, the propeller moment, the twist-bending couplings, gravity's potential).
-SPATIAL_COUNTS = {"mixed": (1, 1, 1, 1, 1, 1, 1)}
-SPATIAL_DEFAULT = (1, 1, 0, 0, 1, 1, 0)
 NUMERIC_RTOL = 1e-12
 
 
@@ -89,6 +84,14 @@ def compare_lagranges_method(method: str, counts, rotary: bool = False) -> Check
     return CheckResult("LagrangesMethod", method, tuple(counts), ok, detail + (ROTARY_NOTE if rotary else ""))
 
 
+def spatial_lagrange_counts(method: str) -> tuple[int, ...]:
+    """The 3-D beam (generator/symbolic/blade.py) has no hand form: its check is the LagrangesMethod route on one
+    mode per field (mu1, mu2, nu1, nu2, mu3 flap, mu4 twist, nu3; the strain counts for the mixed methods only),
+    which holds every 3-D term (flap, twist, precone, the propeller moment, the twist couplings, gravity)."""
+    strain = 1 if method in STRAIN_COUNT_METHODS else 0
+    return (1, 1, strain, strain, 1, 1, strain)
+
+
 def _long(job) -> bool:
     fn, args = job
     return fn is compare_numeric and max(args[1]) >= 10
@@ -129,7 +132,7 @@ def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None,
         jobs += [(compare_exact, (method, (2, 2, 2, 2), True)), (compare_lagranges_method, (method, (1, 1, 1, 1), True))]
         jobs += [(compare_partials, (method,)), (compare_quadrature_lagranges, (method,))]
         if not quick:  # (tests/blade/test_blade.py runs the same four in the test suite)
-            jobs.append((compare_lagranges_method, (method, SPATIAL_COUNTS.get(method, SPATIAL_DEFAULT))))
+            jobs.append((compare_lagranges_method, (method, spatial_lagrange_counts(method))))
     workers = min(len(jobs), os.cpu_count() or 1) if workers is None else workers
     results = []
     with contextlib.ExitStack() as stack:

@@ -120,14 +120,12 @@ def reference_files(reference: Reference) -> dict[str, str]:
     """{file name: text} of a reference: the curve (t, u1, u2 and a 3-D reference's u3, with 13 significant
     digits) and its record."""
     text = io.StringIO()
-    if reference.u3 is None:
-        text.write("t,u1,u2\n")
-        for t, a, b in zip(reference.t, reference.u1, reference.u2, strict=True):
-            text.write(f"{t:.2f},{a:.12e},{b:.12e}\n")
-    else:
-        text.write("t,u1,u2,u3\n")
-        for t, a, b, c in zip(reference.t, reference.u1, reference.u2, reference.u3, strict=True):
-            text.write(f"{t:.2f},{a:.12e},{b:.12e},{c:.12e}\n")
+    names, curves = ["u1", "u2"], [reference.u1, reference.u2]
+    if reference.u3 is not None:
+        names, curves = names + ["u3"], curves + [reference.u3]
+    text.write(",".join(["t", *names]) + "\n")
+    for t, *u in zip(reference.t, *curves, strict=True):
+        text.write(f"{t:.2f}," + ",".join(f"{v:.12e}" for v in u) + "\n")
     record = json.dumps(reference.record, indent=1, sort_keys=True) + "\n"
     return {f"{reference.name}.csv": text.getvalue(), f"{reference.name}.json": record}
 

@@ -11,22 +11,23 @@ import pytest
 import sympy as sp
 
 import generator
+from generator.checks import NAMED_COUNTS
 from generator.contract import resolve_form
 from generator.errors import InputError
 from generator.model.scene import load_scene, scene_to_toml
 from generator.runtime.params import parameter_values
+from generator.symbolic.check import spatial_lagrange_counts
 from generator.symbolic.derive import derive
 from generator.symbolic.lagranges_method import lagranges_method
 from tests.oracles.blade_eigen import HAMZA_CHERIF_TABLE2, coupled_flap_lag, static_twist, torsion_frequencies
 
 
-@pytest.mark.parametrize("method, counts", [("cl", (1, 1, 0, 0, 1, 1, 0)), ("hdv", (1, 1, 0, 0, 1, 1, 0)),
-                                            ("nnc", (1, 1, 0, 0, 1, 1, 0)), ("mixed", (1, 1, 1, 1, 1, 1, 1))])
-def test_the_3d_equations_are_lagranges_equations_of_their_energies(method, counts):
+@pytest.mark.parametrize("method", ["cl", "hdv", "nnc", "mixed"])
+def test_the_3d_equations_are_lagranges_equations_of_their_energies(method):
     """M and f of the 3-D derivation (flap, twist, precone, the propeller moment and the twist couplings) are
     what sympy.physics.mechanics.LagrangesMethod forms from the same T - V: the derivation's own Lagrange step
     (sparse polynomials, the chain rule of Eqs. 19-20 for the mixed method) adds nothing and drops nothing."""
-    s = derive(method, counts)
+    s = derive(method, spatial_lagrange_counts(method))
     M, f = lagranges_method(s.coords, s.T - s.substituted_V())
     fd = s.substituted_f()
     assert all(sp.expand(M[i, j] - s.M[i, j]) == 0 for i in range(s.n) for j in range(s.n))
@@ -102,8 +103,7 @@ def test_the_3d_tables_form_is_the_unrolled_form(method, counts):
 
 
 def _named(counts) -> dict[str, int]:
-    names = ("axial", "lag", "stretch", "lag_strain", "flap", "twist", "flap_strain")
-    return {n: c for n, c in zip(names, counts, strict=True) if c}
+    return {n: c for n, c in zip(NAMED_COUNTS, counts, strict=True) if c}
 
 
 def _blade_scene():

@@ -100,13 +100,12 @@ def test_a_read_only_out_is_refused_and_a_right_call_gives_the_same_numbers_on_b
 def test_the_parameter_length_is_the_one_the_parameter_binding_fills_for_every_committed_kernel():
     """contract.array_sizes (the scalar parameters and a quadrature kernel's data blocks) against what
     params.parameter_values actually builds, for each kernel in generated/ and the scene it serves."""
-    from generator.codegen.golden import SPATIAL_SCENE
+    from generator.codegen.golden import spatial_scene
     from generator.contract import array_sizes, is_spatial, scene_tag
-    from generator.model.scene import load_scene
 
     scenes = {name: builtin(name) for name in ("cantilever", "simply-supported")}
     tags = {scene_tag(s): s for s in scenes.values()}
-    spatial = load_scene(str(GENERATED.parent / "docs" / "validation" / "scenes" / f"{SPATIAL_SCENE}.toml"))
+    spatial = spatial_scene()
     checked = set()
     for path in sorted(GENERATED.glob("*.json")):
         meta = json.loads(path.read_text())

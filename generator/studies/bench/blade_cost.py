@@ -12,16 +12,15 @@ the release excites every flap mode, which the step size must follow (docs/bench
 """
 from __future__ import annotations
 
-import statistics
 import sys
-import time
+from functools import partial
+
+from .interleaved import median_runs
 
 METHODS = ("mixed", "hdv")
 #: the twist field's section: the mass moments (kg m) of a 40 mm x 10 mm strip of the beam's density (3000 kg/m^3),
 #: and a GJ that puts the first twist frequency at (pi / 2L) sqrt(GJ / Ip) = 540 rad/s, near the axial ones
 TWIST_SECTION = {"section.GJ": 2.0e3, "section.flap_inertia": 1.0e-5, "section.edge_inertia": 1.6e-4}
-
-
 COUNTS = "axial=5,lag=5,flap=5,twist=3"
 
 
@@ -36,13 +35,6 @@ def scenes():
     return planar, spatial
 
 
-def gravity_scene():
-    """The gravity scene with the twisting section (precone 0; docs/validation/scenes/blade-gravity.toml)."""
-    from ..validation import scene_by_name
-
-    return scene_by_name("blade-gravity").replace({**TWIST_SECTION, "modes.counts": COUNTS})
-
-
 def study(repeats: int = 7, methods=METHODS, rtol: float = 1e-6) -> list[dict]:
     """Rows {method, planar_cpu_s, spatial_cpu_s, ratio, planar_steps, spatial_steps}: median CPU seconds of
     whole runs (0-30 s) and their step counts."""
@@ -51,22 +43,14 @@ def study(repeats: int = 7, methods=METHODS, rtol: float = 1e-6) -> list[dict]:
     planar, spatial = scenes()
     rows = []
     for m in methods:
-        cases = {"planar": (planar, kernel_for_run(planar, m, specialize=True)),
-                 "spatial": (spatial, kernel_for_run(spatial, m, specialize=True))}
-        cpu: dict[str, list[float]] = {k: [] for k in cases}
-        steps: dict[str, int] = {}
-        for _ in range(max(repeats, 1)):
-            for k, (scene, kernel) in cases.items():  # interleaved: both see the same machine state
-                start = time.process_time()
-                result = simulate(scene, method=m, kernel=kernel, rtol=rtol, atol=rtol * 1e-3)
-                cpu[k].append(time.process_time() - start)
-                if not result.ok:
-                    raise RuntimeError(f"{scene.name} {m}: {result.message}")
-                steps[k] = int(result.stats["n_accepted"])
-        med = {k: statistics.median(v) for k, v in cpu.items()}
+        kernels = {"planar": kernel_for_run(planar, m, specialize=True),
+                   "spatial": kernel_for_run(spatial, m, specialize=True)}
+        med, last = median_runs({k: partial(simulate, scene, method=m, kernel=kernels[k], rtol=rtol, atol=rtol * 1e-3)
+                                 for k, scene in (("planar", planar), ("spatial", spatial))}, repeats, what=f"{m} ")
         rows.append({"method": m, "planar_cpu_s": med["planar"], "spatial_cpu_s": med["spatial"],
-                     "ratio": med["spatial"] / med["planar"], "repeats": repeats, "form": cases["spatial"][1].meta["form"],
-                     "planar_steps": steps["planar"], "spatial_steps": steps["spatial"]})
+                     "ratio": med["spatial"] / med["planar"], "repeats": repeats, "form": kernels["spatial"].meta["form"],
+                     "planar_steps": int(last["planar"].stats["n_accepted"]),
+                     "spatial_steps": int(last["spatial"].stats["n_accepted"])})
     return rows
 
 

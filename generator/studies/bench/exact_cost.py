@@ -6,8 +6,9 @@ kernels loaded first, and reports the median CPU time of each and their ratio.
 """
 from __future__ import annotations
 
-import statistics
-import time
+from functools import partial
+
+from .interleaved import median_runs
 
 SCENES = ("cantilever", "simply-supported")
 RTOLS = (1e-6, 1e-8)
@@ -23,15 +24,8 @@ def study(repeats: int = 7, scenes=SCENES, rtols=RTOLS) -> list[dict]:
         scene = builtin(name)
         kernels = {m: kernel_for_run(scene, m) for m in ("mixed", "exact")}
         for rtol in rtols:
-            cpu: dict[str, list[float]] = {m: [] for m in kernels}
-            for _ in range(max(repeats, 1)):
-                for m, k in kernels.items():  # interleaved: both see the same machine state
-                    start = time.process_time()
-                    result = simulate(scene, method=m, kernel=k, rtol=rtol, atol=rtol * 1e-3)
-                    cpu[m].append(time.process_time() - start)
-                    if not result.ok:
-                        raise RuntimeError(f"{name} {m} rtol {rtol:g}: {result.message}")
-            med = {m: statistics.median(v) for m, v in cpu.items()}
+            med, _ = median_runs({m: partial(simulate, scene, method=m, kernel=k, rtol=rtol, atol=rtol * 1e-3)
+                                  for m, k in kernels.items()}, repeats, what=f"{name} rtol {rtol:g} ")
             rows.append({"scene": name, "rtol": rtol, "mixed_cpu_s": med["mixed"], "exact_cpu_s": med["exact"],
                          "ratio": med["exact"] / med["mixed"]})
     return rows

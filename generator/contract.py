@@ -40,8 +40,24 @@ def field_counts(counts) -> tuple[int, int, int, int]:
 
 
 def output_names(meta: dict) -> tuple[str, ...]:
-    """The names of a kernel's out entries (:data:`OUTPUTS_PLANAR` or :data:`OUTPUTS_3D`)."""
-    return OUTPUTS_3D if is_spatial(meta["counts"]) else OUTPUTS_PLANAR
+    """The names of a kernel's out entries (:data:`OUTPUTS_PLANAR` or :data:`OUTPUTS_3D`; a driven hub's kernel adds
+    :data:`OUTPUTS_HUB`)."""
+    names = OUTPUTS_3D if is_spatial(meta["counts"]) else OUTPUTS_PLANAR
+    return names + OUTPUTS_HUB if "driven" in meta else names
+
+
+#: A driven hub's outputs after the beam's: the hub angle (rad) and rate (rad/s)
+OUTPUTS_HUB: tuple[str, ...] = ("theta", "omega")
+#: The drive's scalars at the end of a driven kernel's parameters (generator/runtime/c/beamgen_driven.h)
+DRIVE_SCALARS: tuple[str, ...] = ("hub_inertia", "damping", "hub_radius", "kp", "kd", "max_torque", "controller")
+#: The suffix of a driven hub's kernel, after its base kernel's name (before a scene's tag)
+DRIVEN_SUFFIX = "_hub"
+
+
+def driven_name(base: str) -> str:
+    """The driven hub's kernel over the kernel ``base``: mixed_5_5_5_5_hub, mixed_5_5_5_5_hub__cantilever_<tag>."""
+    head, sep, tag = base.partition("__")
+    return f"{head}{DRIVEN_SUFFIX}{sep}{tag}"
 
 #: The kernel functions and what each computes.
 FUNCTIONS: dict[str, str] = {
@@ -76,6 +92,9 @@ def array_sizes(meta: dict) -> ArraySizes:
     ``runtime.params.parameter_values`` fills."""
     blocks = sum(math.prod(int(d) for d in b["shape"]) for b in meta.get("blocks", ()))
     spatial = is_spatial(meta["counts"])
+    if "driven" in meta:  # the base's array, the hub terms', M^-1 and the drive's (beamgen_driven.h); 8 inputs
+        return ArraySizes(str(meta["kernel"]), int(meta["states"]), int(meta["driven"]["parameter_count"]),
+                          len(INPUT_NAMES), len(output_names(meta)))
     return ArraySizes(str(meta["kernel"]), int(meta["states"]), len(meta["parameters"]) + blocks,
                       len(INPUT_NAMES) if spatial else PLANAR_INPUT_COUNT, len(output_names(meta)))
 
@@ -126,6 +145,10 @@ def check_fits(meta: dict, scene) -> None:
     if meta.get("scene") not in (None, scene_tag(scene)):
         raise InputError(f"kernel: {meta['kernel']} is specialised to the scene {meta['scene']}, not to "
                          f"{scene_tag(scene)}; generate it for this scene, or use a general kernel")
+    if ("driven" in meta) != (getattr(scene, "drive", None) is not None):
+        raise InputError(f"kernel: {meta['kernel']} is " + ("a driven hub's kernel, and the scene " f"{scene.name} "
+                         "prescribes its motion" if "driven" in meta else "a prescribed-motion kernel, and the scene "
+                         f"{scene.name} drives its hub ([hub], [drive])"))
     if "counts" in meta and is_spatial(meta["counts"]) != bool(getattr(scene, "spatial", False)):
         kind = "3-D" if is_spatial(meta["counts"]) else "planar"
         raise InputError(f"kernel: {meta['kernel']} is a {kind} kernel, and the scene {scene.name} is "
@@ -298,6 +321,8 @@ def scene_tag(scene) -> str:
         extra += (("section",) + scene.section.key(),)
     if scene.axial_modes or scene.bending_modes:
         extra += (("modes", scene.axial_family, scene.bending_family),)
+    if getattr(scene, "drive", None) is not None:  # the inputs a driven hub keeps (its drive is not folded in)
+        extra += (("driven", tuple(sorted(scene.kernel_inputs))),)
     if getattr(scene, "spatial", False):  # the 3-D beam's data (a planar scene keeps its tag)
         blade = scene.blade.key() if scene.blade is not None else ()
         extra += (("3d", m.base.acceleration_z if m.base is not None else 0.0) + blade,)

@@ -11,7 +11,7 @@ import json
 import warnings
 from typing import Callable
 
-from .contract import (as_features, build_seconds, check_fits, general_cannot_run, is_spatial, kernel_name, resolve_form,
+from .contract import (as_features, build_seconds, check_fits, driven_name, general_cannot_run, is_spatial, kernel_name, resolve_form,
                        scene_features, scene_tag, with_hashes)
 from .errors import BeamgenWarning, InputError
 from .names import DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, check_choice
@@ -115,6 +115,41 @@ def kernel_sources(method: str = "mixed", modes=None, *, counts=None, scene=None
     return json.loads(files[f"{name}.json"]), {"c": files[f"{name}.c"], "py": files[f"{name}.py"]}, "fresh"
 
 
+def driven_sources(base_meta: dict, base_sources: dict[str, str]) -> tuple[dict, dict[str, str], str]:
+    """(meta, sources, where) of the driven hub's kernel over a base kernel (``kernel_sources``'s result), found
+    as any kernel is or generated now (the hub row's derivation, generator/codegen/emit_driven.py) and cached."""
+    from .runtime import cache
+
+    name = driven_name(base_meta["kernel"])
+    found = cache.find_sources(name)
+    if found is not None and found[0].get("driven", {}).get("base", {}).get("sha256") == base_meta.get("sha256"):
+        return found
+    if name not in _FRESH:
+        build_notice(f"building kernel {name} (first use: derive the hub row and compile", 5.0)
+        from .codegen.emit_driven import generate_driven
+
+        _FRESH[name] = with_hashes(generate_driven(base_meta, base_sources["c"]))
+    files = _FRESH[name]
+    try:
+        cache.store(name, files)
+    except OSError as exc:
+        warnings.warn(f"cannot write the kernel source cache {cache.source_cache_dir()}: {exc.strerror}",
+                      BeamgenWarning, stacklevel=2)
+    return json.loads(files[f"{name}.json"]), {"c": files[f"{name}.c"], "py": files[f"{name}.py"]}, "fresh"
+
+
+def driven_kernel(method: str = "mixed", modes=None, *, counts=None, scene=None, specialize: bool = False,
+                  backend: str = "c", form: str = "auto", features=()):
+    """The driven hub's kernel over the kernel :func:`kernel` gives for the same arguments (docs/physics.md §12)."""
+    from .runtime.kernel import load as _load
+
+    check_choice("backend", backend)
+    base_meta, base_sources, _ = kernel_sources(method, modes, counts=counts, scene=scene, specialize=specialize,
+                                                form=form, features=features)
+    meta, sources, _ = driven_sources(base_meta, base_sources)
+    return _load(meta, sources, backend)
+
+
 def kernel(method: str = "mixed", modes=None, *, counts=None, scene=None, specialize: bool = False,
            backend: str = "c", form: str = "auto", features=(), on_generate: Callable[[str], None] | None = None):
     """The kernel of ``method`` at ``modes`` (mu1, mu2, nu1, nu2; default: the scene's; ``counts`` is another name
@@ -216,15 +251,21 @@ def kernel_for_run(scene, method: str = "mixed", modes=None, *, counts=None, bac
 
     check_choice("backend", backend)
     specialize = choose_specialize(scene, method, mode_counts(method, modes, counts)[0], form, specialize)
+
+    def get(backend: str):
+        if scene.drive is not None:  # the hub angle a coordinate: the driven kernel over the same one
+            return driven_kernel(method, modes, counts=counts, scene=scene, specialize=specialize, backend=backend,
+                                 form=form)
+        return kernel(method, modes, counts=counts, scene=scene, specialize=specialize, backend=backend, form=form,
+                      on_generate=on_generate)
+
     if backend == "c":
         try:
-            return kernel(method, modes, counts=counts, scene=scene, specialize=specialize, backend="c", form=form,
-                          on_generate=on_generate)
+            return get("c")
         except BuildError as exc:
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             warnings.warn(f"C backend unavailable ({first}); falling back to numpy", BeamgenWarning, stacklevel=2)
-    return kernel(method, modes, counts=counts, scene=scene, specialize=specialize, backend="numpy", form=form,
-                  on_generate=on_generate)
+    return get("numpy")
 
 
 def kernels_for_runs(jobs, *, backend: str = "c") -> list[tuple[object, float]]:

@@ -117,7 +117,7 @@ def specialize(system: DerivedSystem, scene) -> tuple[DerivedSystem, list[str]]:
     """The system with the scene's numbers folded in and the inputs it lacks removed; also what was dropped."""
     vals = _Values(system, scene)
     values = dict(vals.values)
-    nonzero = scene.motion.nonzero_inputs
+    nonzero = scene.kernel_inputs
     absent = [s for s in (omega_dot, v1, v2, v1_dot, v2_dot, v3, v3_dot) if s.name not in nonzero]
     values.update({register(s): 0.0 for s in absent})
     keep_inputs = [register(s) for s in system.inputs if s not in absent]

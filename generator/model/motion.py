@@ -211,6 +211,15 @@ class ProgramEvaluator:
             d2 -= (w * w) * (a * sn + b * cs)
         return d1, d2
 
+    def driven_inputs(self, t: float) -> list[float]:
+        """A driven hub's inputs at t, as beamgen_driven_motion_at: [drive channel, its rate, X', Y', X'' - gx,
+        Y'' - gy, Z', Z'' - gz] (the channels as they stand; the kernel turns the base into frame A)."""
+        th = self.channel(0, t, True, 2)
+        X, Y, Z = (self.channel(k, t, False, 2) if self.channels[k] is not None else (0.0, 0.0, 0.0, 0.0)
+                   for k in (1, 2, 3))
+        gx, gy = self.field
+        return [th[0], th[1], X[1], Y[1], X[2] - gx, Y[2] - gy, Z[1], Z[2] - self.gz]
+
     def inputs(self, t: float, rates: bool = False):
         """u (and du/dt with ``rates``) at t, as beamgen_motion_at."""
         nd = 3 if rates else 2

@@ -25,7 +25,7 @@ import os
 import re
 import tomllib
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from pathlib import Path
 
 from .blade import SECTION_KEYS as BLADE_KEYS, Blade, blade_from
@@ -41,6 +41,7 @@ from .modes import (
     check_strain_basis,
     default_strain_bases,
 )
+from .drive import Drive, DrivenMotion, drive_from
 from .motion import BASE_PROFILES, PROFILES, Base, Motion
 from .section import Section, section_from
 
@@ -57,6 +58,9 @@ SCHEMA: dict[str, tuple[str, ...] | None] = {
     "run": ("t_end",),
     "tip": ("mass", "inertia", "x"),
     "section": ("rho", "EA", "EI", "file") + tuple(BLADE_KEYS),
+    "hub": ("inertia", "damping"),
+    "drive": ("controller", "torque", "value", "T_s", "offset", "amplitude", "frequency", "steps", "file", "kp", "kd",
+              "max_torque"),
 }
 """Top-level keys of a scene file; a tuple lists the keys of a table, None marks a plain value."""
 
@@ -179,9 +183,14 @@ class Scene:
     section: Section | None = None
     #: the 3-D beam's precone, pitch and out-of-plane section (generator/model/blade.py); None: planar data
     blade: Blade | None = None
+    #: a motor-driven hub (``[hub]``, ``[drive]``; generator/model/drive.py): the hub angle is then a coordinate,
+    #: and ``motion`` is the PD controller's reference (or, for a torque profile, carries the base alone)
+    drive: Drive | None = None
 
     def __post_init__(self) -> None:
         _check_name(self.name)
+        if self.drive is not None and not isinstance(self.drive, Drive):
+            raise InputError(f"drive must be a Drive, got {type_name(self.drive)}")
         if self.blade is not None and not isinstance(self.blade, Blade):
             raise InputError(f"blade must be a Blade, got {type_name(self.blade)}")
         if self.spatial and isinstance(self.counts, Counts) and not self.counts.spatial:
@@ -247,6 +256,29 @@ class Scene:
     def hub_radius(self) -> float:
         """r (m): the root's distance from the spin axis, along the undeformed beam (``[beam] hub_radius``)."""
         return float(self.motion.hub_radius)
+
+    @property
+    def driven(self) -> bool:
+        """A motor-driven hub: the hub angle is a coordinate (``[hub]``, ``[drive]``)."""
+        return self.drive is not None
+
+    @property
+    def kernel_inputs(self) -> frozenset[str]:
+        """The kernel inputs that can be nonzero in a run of this scene (specialisation drops the others): the
+        motion's, and with a driven hub the hub's rate of change (and the hub radius's r omega_dot in v2_dot)."""
+        used = self.motion.nonzero_inputs
+        if self.drive is not None:
+            used |= {"omega3", "omega3_dot"} | ({"v2", "v2_dot"} if self.motion.hub_radius else set())
+        return used
+
+    def program(self):
+        """The motion program a run of this scene reads: the prescribed motion's, or a driven hub's (its drive
+        channel and the base's channels as they stand: generator/model/drive.py)."""
+        return self.motion.program() if self.drive is None else self._driven_program
+
+    @cached_property
+    def _driven_program(self):
+        return DrivenMotion(self.drive, self.motion).program()
 
     @property
     def spatial(self) -> bool:
@@ -531,6 +563,14 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     beam_t, motion_t, modes_t = _table(data, "beam"), _table(data, "motion"), _table(data, "modes")
     beam = Beam(**{k: positive(f"beam.{k}", beam_t.get(k, getattr(base.beam, k))) for k in Beam.FIELDS})
     hub_radius = non_negative("beam.hub_radius", beam_t.get("hub_radius", 0.0))
+    hub_t, drive_t = _table(data, "hub"), _table(data, "drive")
+    drive = drive_from(hub_t, drive_t, lambda section: read_table(_file(section, drive_t, base_dir), ("t", "torque"),
+                                                                  f"{section}.file"))
+    if drive is not None and drive.controller == "torque" and motion_t:
+        raise InputError("motion: a hub driven by a torque profile has no prescribed motion; leave [motion] out, or "
+                         "track it with [drive] controller = \"pd\"")
+    if drive is not None and drive.controller == "torque":
+        motion_t = {"profile": "constant", "Omega_s": 0.0}
     motion = _motion(motion_t, base, hub_radius, _base(_table(data, "base"), base_dir), base_dir)
     counts_v = modes_t.get("counts", list(base.counts.as_tuple()))
     named = isinstance(counts_v, dict) or (isinstance(counts_v, str) and "=" in counts_v)
@@ -576,6 +616,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         bending_modes=bending,
         section=section,
         blade=blade,
+        drive=drive,
     )
 
 

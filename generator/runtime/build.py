@@ -122,11 +122,12 @@ ISA_FLAGS: dict[str, tuple[str, ...]] = {"avx2": ("-DBEAMGEN_AVX2_ONLY",), "base
 #: source defining another (RADAU5_SCIPY_CONTROLLER, ...) before the include is compiled all in one, as written;
 #: flags (-D...) reach the loop objects too.
 LINKABLE_MACROS = frozenset({"BEAMGEN_PREFIX", "BEAMGEN_FIXED_STATES", "BEAMGEN_NO_AVX2", "BEAMGEN_HAVE_RHS_STAGES",
-                             "BEAMGEN_RHS_STAGES_WORK", "BEAMGEN_OUTPUTS"})
+                             "BEAMGEN_RHS_STAGES_WORK", "BEAMGEN_OUTPUTS", "BEAMGEN_DRIVEN"})
 _INTEGRATORS_RE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"beamgen_integrators\.h"', re.MULTILINE)
 _LOOP_MACRO_RE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+((?:BEAMGEN|RADAU5|RODAS5P)_\w+)", re.MULTILINE)
 _STATES_RE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+BEAMGEN_FIXED_STATES[ \t]+(\d+)\b", re.MULTILINE)
 _NO_AVX2_RE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+BEAMGEN_NO_AVX2\b", re.MULTILINE)
+_DRIVEN_RE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+BEAMGEN_DRIVEN\b", re.MULTILINE)
 
 #: Longest compiler stderr quoted in a BuildError (the first errors are the useful ones).
 MAX_STDERR_CHARS = 4000
@@ -425,6 +426,8 @@ class _Loops:
 
     states: int | None
     no_avx2: bool
+    #: a driven hub's kernel (beamgen_driven.h): its loops read the motion program's channels as they stand
+    driven: bool = False
 
 
 def _loops_of(source: str, include_dirs: Sequence[pathlib.Path]) -> _Loops | None:
@@ -436,8 +439,9 @@ def _loops_of(source: str, include_dirs: Sequence[pathlib.Path]) -> _Loops | Non
         return None
     if not set(_LOOP_MACRO_RE.findall(source)) <= LINKABLE_MACROS:
         return None
-    states = _STATES_RE.search(source)
-    return _Loops(int(states.group(1)) if states else None, bool(_NO_AVX2_RE.search(source)))
+    states = _STATES_RE.findall(source)  # the last: a driven kernel's source holds its base kernel's before its own
+    return _Loops(int(states[-1]) if states else None, bool(_NO_AVX2_RE.search(source)),
+                  bool(_DRIVEN_RE.search(source)))
 
 
 _cpu_avx2: list[bool] = []
@@ -498,13 +502,15 @@ def loop_objects(loops: _Loops, isa: str, cc: str, identity: str, flags: Sequenc
                 lines.append(f"#define BEAMGEN_FIXED_STATES {loops.states}")
             if loops.no_avx2:
                 lines.append("#define BEAMGEN_NO_AVX2 1")
+            if loops.driven:
+                lines.append("#define BEAMGEN_DRIVEN 1")
             lines.append(f"#define BEAMGEN_LOOP_{loop.upper()} 1")
             if build == "avx2":
                 lines.append("#define BEAMGEN_LOOP_AVX2 1")
             lines.append(f'#include "{LOOPS_HEADER}"')
             source = "\n".join(lines) + "\n"
             key = cache_key(source, identity, (*own, "-c"), headers)
-            label = f"n{n}-{loop}-{build}"
+            label = f"n{n}-{loop}-{build}" + ("-driven" if loops.driven else "")
             objects.append(LoopObject(label, source, own, key, cache_dir() / LOOPS_DIR / f"{label}-{key[:16]}"))
     return objects
 

@@ -94,9 +94,35 @@ class Binder:
         raise ValueError(f"unknown parameter kind {kind!r}")
 
 
+def hub_values(meta: dict, scene) -> np.ndarray:
+    """A driven hub's kernel's hub-term coefficients and M^-1 (generator/runtime/c/beamgen_driven.h) for ``scene``."""
+    driven = meta["driven"]
+    binder = Binder(scene, meta["counts"])
+    try:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            hub = np.array([binder.value(spec, driven["mass"]) for _, spec in driven["hub_parameters"]],
+                           dtype=np.float64)
+            minv = binder.mass_inverse(driven["mass"]).ravel()
+    except (OverflowError, ZeroDivisionError, np.linalg.LinAlgError) as exc:
+        raise InputError(f"beam: {_numbers(scene)} are beyond double precision's reach: {exc}") from None
+    return np.concatenate([hub, minv])
+
+
+def drive_values(scene) -> np.ndarray:
+    """The drive's scalars (contract.DRIVE_SCALARS); a scene without a drive (a prescribed run's root loads) has a
+    free hub of no inertia."""
+    if scene.drive is not None:
+        return scene.drive.scalars(scene.hub_radius)
+    return np.array([0.0, 0.0, scene.hub_radius, 0.0, 0.0, 0.0, 0.0])
+
+
 def parameter_values(meta: dict, scene) -> np.ndarray:
     """The parameter array of a kernel (its ``meta`` as written by ``emit``) for ``scene``: its scalar
-    parameters, then (quadrature kernels) its data blocks (generator/model/nodes.py)."""
+    parameters, then (quadrature kernels) its data blocks (generator/model/nodes.py); a driven hub's kernel's:
+    its base kernel's, the hub terms', M^-1 and the drive's."""
+    if "driven" in meta:
+        return np.concatenate([parameter_values(meta["driven"]["base"], scene), hub_values(meta, scene),
+                               drive_values(scene)])
     cannot = general_cannot_run(meta.get("form", "unrolled"), scene) if meta.get("scene") is None else None
     if cannot is not None:
         raise InputError(cannot)
@@ -132,15 +158,24 @@ def kernel_parameters(meta: dict, scene) -> np.ndarray:
     computes them (``cache.generator_fingerprint``), the kernel (its name and its sources' hashes) and what of the
     scene a specialised kernel folds in (``contract.scene_tag``). A damaged entry is computed again; values whose
     computation warned (a nearly dependent strain basis) are not kept, so that the warning comes on every run."""
+    if "driven" in meta:  # the base's and the hub terms' kept as a general kernel's are, the drive's as they stand
+        return np.concatenate([kernel_parameters(meta["driven"]["base"], scene),
+                               _kept(dict(meta, kernel=meta["kernel"] + "-hub"), scene, lambda: hub_values(meta, scene),
+                                     len(meta["driven"]["hub_parameters"]) + (meta["n"] - 1) ** 2),
+                               drive_values(scene)])
     if meta.get("scene") is not None:  # a specialised kernel folds the values in: its parameters are few
         return parameter_values(meta, scene)
+    return _kept(meta, scene, lambda: parameter_values(meta, scene), array_sizes(meta).parameters)
+
+
+def _kept(meta: dict, scene, compute, size: int) -> np.ndarray:
+    """``compute()``, kept on disk under the kernel's name and sources and the scene's tag (:func:`kernel_parameters`)."""
     from .build import cache_dir
     from .cache import generator_fingerprint
     from ..files import write_atomic
 
     key = json.dumps([generator_fingerprint(), meta["kernel"], meta.get("sha256"), scene_tag(scene)])
     path = cache_dir() / PARAMS_DIR / f"{meta['kernel']}-{hashlib.sha256(key.encode()).hexdigest()[:32]}.npy"
-    size = array_sizes(meta).parameters
     try:
         kept = np.load(path, allow_pickle=False)
         if kept.dtype == np.float64 and kept.shape == (size,) and np.all(np.isfinite(kept)):
@@ -149,7 +184,7 @@ def kernel_parameters(meta: dict, scene) -> np.ndarray:
         pass  # none yet, or damaged: computed again below
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        values = parameter_values(meta, scene)
+        values = compute()
     for warning in caught:
         warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
     if not caught:

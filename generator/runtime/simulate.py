@@ -177,13 +177,16 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
             raise InputError(f"integrator: {integrator} is compiled into C kernels; this kernel is "
                              f"{kernel.backend} (no working C compiler, or the numpy backend was chosen)")
         solver = _bound(kernel, integrator, lambda: LOOPS[integrator](kernel.library, kernel.prefix, kernel.sizes))
-        code, rows, info = solver.integrate(y0, t_out, rtol, atol, motion.program(), par, max_steps=max_steps,
+        code, rows, info = solver.integrate(y0, t_out, rtol, atol, scene.program(), par, max_steps=max_steps,
                                             progress=progress)
         if code == 0 and np.all(np.isfinite(rows)):
             return Integration(True, "ok", None, rows, info)
         return Integration(False, info["message"], info["t_reached"], rows, info)
     if integrator not in SCIPY_INTEGRATORS:
         check_choice("integrator", integrator)
+    if "driven" in kernel.meta:
+        raise InputError(f"integrator: a driven hub runs on the compiled integrators ({', '.join(COMPILED_INTEGRATORS)})"
+                         f", not {integrator}")
     from scipy.integrate import solve_ivp
 
     rhs, jac = kernel.rhs, kernel.jac
@@ -227,8 +230,8 @@ def sample(kernel: RuntimeKernel, scene, par: np.ndarray, t: np.ndarray, rows: n
     InputError where the rows, times or parameters do not fit the kernel (checked once, for the whole run)."""
     names = output_names(kernel.meta)
     k_out = len(names)
-    if k_out == 4 and int(kernel.meta["counts"][5]) == 0:
-        names = names[:3]  # no twist modes: phi is zero, and not a column
+    keep = [k for k, name in enumerate(names) if not (name == "phi" and int(kernel.meta["counts"][5]) == 0)]
+    names = tuple(names[k] for k in keep)  # no twist modes: phi is zero, and not a column
     columns = ["t", *names] + (["T", "V", "h"] if energy else [])
     nc = len(names)
     owner = f"{kernel.name} sample"
@@ -242,21 +245,25 @@ def sample(kernel: RuntimeKernel, scene, par: np.ndarray, t: np.ndarray, rows: n
         # one call for the whole run (beamgen_integrators.h): the inputs from the motion program, then out/energy
         sample_rows = _bound(kernel, "sample", lambda: c_function(kernel.library, f"{kernel.prefix}_sample",
                                                                   [ctypes.c_int, ctypes.c_int] + [ADDRESS] * 6))
-        mp = scene.motion.program()  # compiled by model.motion (compile_program), well-formed
+        mp = scene.program()  # compiled by model.motion (compile_program), well-formed
         out = np.empty((len(rows), k_out))
         en = np.empty((len(rows), 3)) if energy else None
         sample_rows(y.shape[1], len(rows), t.ctypes.data, y.ctypes.data, mp.ctypes.data, par.ctypes.data,
                     out.ctypes.data, en.ctypes.data if energy else None)
-        table[:, 0], table[:, 1:1 + nc] = t, out[:, :nc]
+        table[:, 0], table[:, 1:1 + nc] = t, out[:, keep]
         if energy:
             table[:, 1 + nc:4 + nc] = en
         return columns, table
     out2, e3 = np.empty(k_out), np.empty(3)
     inputs, n_u = scene.motion.inputs, kernel.sizes.inputs
+    if "driven" in kernel.meta:
+        from ..model.motion import ProgramEvaluator
+
+        inputs = ProgramEvaluator(scene.program()).driven_inputs
     for k, (tk, yk) in enumerate(zip(t, y, strict=True)):  # rows of a C-contiguous array: each one contiguous
-        u = inputs(tk)[:n_u]
+        u = np.asarray(inputs(tk), dtype=np.float64)[:n_u]
         table[k, 0] = tk
-        table[k, 1:1 + nc] = kernel.out(yk, u, par, out2)[:nc]
+        table[k, 1:1 + nc] = kernel.out(yk, u, par, out2)[keep]
         if energy:
             table[k, 1 + nc:4 + nc] = kernel.energy(yk, u, par, e3)
     return columns, table

@@ -144,9 +144,46 @@ BEAMGEN_INLINE void beamgen_channel_at(const double *mp, int o, beamgen_segment 
     beamgen_channel_eval(seg, t, need0, nd, d);
 }
 
+#ifdef BEAMGEN_DRIVEN
+/* A driven hub's kernel (beamgen_driven.h) turns the base into frame A with its own angle, a state: its inputs
+   are the program's channels as they stand, ud = [drive channel, its rate, X', Y', X'' - gx, Y'' - gy, Z',
+   Z'' - gz] (the drive channel: the integral of the torque profile, or the PD controller's reference angle) */
+BEAMGEN_INLINE void beamgen_driven_motion_at(beamgen_motion *m, double t, double *u, double *udot)
+{
+    double th[4], X[4] = {0.0, 0.0, 0.0, 0.0}, Y[4] = {0.0, 0.0, 0.0, 0.0}, Z[4] = {0.0, 0.0, 0.0, 0.0};
+    const int nd = udot ? 3 : 2;
+    beamgen_channel_at(m->mp, m->o_theta, &m->theta, t, 1, nd, th);
+    if (m->ox) beamgen_channel_at(m->mp, m->ox, &m->X, t, 0, nd, X);
+    if (m->oy) beamgen_channel_at(m->mp, m->oy, &m->Y, t, 0, nd, Y);
+    if (m->oz) beamgen_channel_at(m->mp, m->oz, &m->Z, t, 0, nd, Z);
+    u[0] = th[0];
+    u[1] = th[1];
+    u[2] = X[1];
+    u[3] = Y[1];
+    u[4] = X[2] - m->gx;
+    u[5] = Y[2] - m->gy;
+    u[6] = Z[1];
+    u[7] = Z[2] - m->gz;
+    if (udot) {
+        udot[0] = th[1];
+        udot[1] = th[2];
+        udot[2] = X[2];
+        udot[3] = Y[2];
+        udot[4] = X[3];
+        udot[5] = Y[3];
+        udot[6] = Z[2];
+        udot[7] = Z[3];
+    }
+}
+#endif
+
 /* u = [omega3, omega3_dot, v1, v2, v1_dot, v2_dot, v3, v3_dot] at t, and, unless udot is NULL, du/dt */
 BEAMGEN_INLINE void beamgen_motion_at(beamgen_motion *m, double t, double *u, double *udot)
 {
+#ifdef BEAMGEN_DRIVEN
+    beamgen_driven_motion_at(m, t, u, udot);
+    return;
+#endif
     double th[4];
     const int nd = udot ? 3 : 2;
     beamgen_channel_at(m->mp, m->o_theta, &m->theta, t, m->base, nd, th); /* theta itself: to rotate the root's */

@@ -145,7 +145,7 @@ def check_fits(meta: dict, scene) -> None:
     if meta.get("scene") not in (None, scene_tag(scene)):
         raise InputError(f"kernel: {meta['kernel']} is specialised to the scene {meta['scene']}, not to "
                          f"{scene_tag(scene)}; generate it for this scene, or use a general kernel")
-    if ("driven" in meta) != (getattr(scene, "drive", None) is not None):
+    if ("driven" in meta) != bool(getattr(scene, "driven", False)):
         raise InputError(f"kernel: {meta['kernel']} is " + ("a driven hub's kernel, and the scene " f"{scene.name} "
                          "prescribes its motion" if "driven" in meta else "a prescribed-motion kernel, and the scene "
                          f"{scene.name} drives its hub ([hub], [drive])"))
@@ -321,7 +321,7 @@ def scene_tag(scene) -> str:
         extra += (("section",) + scene.section.key(),)
     if scene.axial_modes or scene.bending_modes:
         extra += (("modes", scene.axial_family, scene.bending_family),)
-    if getattr(scene, "drive", None) is not None:  # the inputs a driven hub keeps (its drive is not folded in)
+    if getattr(scene, "driven", False):  # the inputs a driven hub keeps (its drive is not folded in)
         extra += (("driven", tuple(sorted(scene.kernel_inputs))),)
     if getattr(scene, "spatial", False):  # the 3-D beam's data (a planar scene keeps its tag)
         blade = scene.blade.key() if scene.blade is not None else ()

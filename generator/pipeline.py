@@ -150,6 +150,26 @@ def driven_kernel(method: str = "mixed", modes=None, *, counts=None, scene=None,
     return _load(meta, sources, backend)
 
 
+def hub_kernel_for(run_kernel):
+    """The driven kernel whose hub terms give the root loads of a run of ``run_kernel``: itself when driven, else
+    the driven kernel over it (derived and compiled on first use, then cached)."""
+    from .runtime import cache
+    from .runtime.kernel import load as _load
+
+    if "driven" in run_kernel.meta:
+        return run_kernel
+    found = cache.find_sources(run_kernel.name)
+    if found is None:
+        files = _FRESH.get(run_kernel.name)
+        if files is None:
+            raise InputError(f"kernel {run_kernel.name}: its sources are not in generated/ or the source cache, which "
+                             "the root loads need")
+        found = (json.loads(files[f"{run_kernel.name}.json"]),
+                 {"c": files[f"{run_kernel.name}.c"], "py": files[f"{run_kernel.name}.py"]}, "fresh")
+    meta, sources, _ = driven_sources(found[0], found[1])
+    return _load(meta, sources, run_kernel.backend)
+
+
 def kernel(method: str = "mixed", modes=None, *, counts=None, scene=None, specialize: bool = False,
            backend: str = "c", form: str = "auto", features=(), on_generate: Callable[[str], None] | None = None):
     """The kernel of ``method`` at ``modes`` (mu1, mu2, nu1, nu2; default: the scene's; ``counts`` is another name
@@ -253,7 +273,7 @@ def kernel_for_run(scene, method: str = "mixed", modes=None, *, counts=None, bac
     specialize = choose_specialize(scene, method, mode_counts(method, modes, counts)[0], form, specialize)
 
     def get(backend: str):
-        if scene.drive is not None:  # the hub angle a coordinate: the driven kernel over the same one
+        if scene.driven:  # the hub angle a coordinate: the driven kernel over the same one
             return driven_kernel(method, modes, counts=counts, scene=scene, specialize=specialize, backend=backend,
                                  form=form)
         return kernel(method, modes, counts=counts, scene=scene, specialize=specialize, backend=backend, form=form,
@@ -313,7 +333,7 @@ def simulate(scene, *, method: str | None = None, modes=None, counts=None, backe
              dt_out: float = DEFAULT_DT_OUT, t_end: float | None = None, energy: bool = False,
              specialize: bool | str = "auto", form: str = "auto", max_deflection: float | None = None, kernel=None,
              progress: Callable[[float], bool | None] | None = None,
-             on_generate: Callable[[str], None] | None = None):
+             on_generate: Callable[[str], None] | None = None, loads: bool = False):
     """Integrate ``scene`` (a Scene, a built-in name or a TOML path) from rest and sample the output point every
     ``dt_out`` seconds with ``method`` (default mixed) at ``modes`` (mu1, mu2, nu1, nu2; default: the scene's;
     ``counts`` is another name for it), or with a ``kernel`` of the caller's (then its method and counts).
@@ -332,7 +352,10 @@ def simulate(scene, *, method: str | None = None, modes=None, counts=None, backe
     (native, rodas) after every 256th accepted step (a few milliseconds apart at the default counts), by scipy's at
     every right-hand side. With a compiled integrator, a true return or Ctrl-C stops the run there: it returns
     ``ok=False``, message ``interrupted``, ``t_failed`` the time reached and the rows so far. The results are the
-    same bits with or without a callback."""
+    same bits with or without a callback.
+
+    ``loads`` adds the root loads (runtime/loads.py): ``tau``, the torque about the spin axis that the drive
+    supplies (for a prescribed motion: must supply), and the root's axial force, shear and moment."""
     from .model.scene import counts_from, with_counts
     from .runtime.simulate import check_run, run
 
@@ -358,8 +381,23 @@ def simulate(scene, *, method: str | None = None, modes=None, counts=None, backe
         kernel = kernel_for_run(scene, method, backend=backend, specialize=specialize, form=form,
                                 on_generate=on_generate)
     check_fits(kernel.meta, scene)  # specialised to this scene (if at all), and derived with what it needs
-    return run(kernel, scene, integrator=integrator, rtol=rtol, atol=atol, dt_out=dt_out, t_end=t_end,
-               energy=energy, progress=progress, max_deflection=max_deflection)
+    result = run(kernel, scene, integrator=integrator, rtol=rtol, atol=atol, dt_out=dt_out, t_end=t_end,
+                 energy=energy, progress=progress, max_deflection=max_deflection)
+    if loads:
+        with_loads(result, kernel, scene)
+    return result
+
+
+def with_loads(result, kernel, scene) -> None:
+    """Add the root loads' columns (runtime/loads.py: tau and the root's force and moment) to a run's result."""
+    from .runtime.loads import root_loads
+    from .runtime.params import kernel_parameters
+
+    hub = hub_kernel_for(kernel)
+    par_run = kernel_parameters(kernel.meta, scene)
+    par_hub = par_run if hub is kernel else kernel_parameters(hub.meta, scene)
+    columns = root_loads(kernel, hub, scene, result.t, result.states, par_run, par_hub)
+    result.add_columns(columns)
 
 
 def frequencies(scene, *, omega, method: str = "mixed", modes=None, counts=None, count: int | None = None,

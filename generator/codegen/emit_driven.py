@@ -15,8 +15,8 @@ import sympy as sp
 
 from ..contract import DRIVE_SCALARS, array_sizes, driven_name, output_names
 from ..symbolic import integrals as ig
-from ..symbolic.hub import HUB_INPUTS, HubTerms, hub_terms
-from ..symbolic.symbols import coordinates
+from ..symbolic.hub import HUB_INPUTS, HubTerms, accelerations, hub_terms
+from ..symbolic.symbols import INPUTS, coordinates
 from ..version import __version__
 from .printing import KernelCPrinter, cse_assignments
 from .templating import environment
@@ -44,7 +44,7 @@ def derived_hub(method: str, counts: tuple, features: frozenset) -> tuple[HubTer
 
 
 def _hub_parameters(hub: HubTerms) -> list[sp.Symbol]:
-    exprs = hub.rhs_exprs() + hub.jac_exprs()
+    exprs = hub.rhs_exprs() + hub.jac_exprs() + hub.F
     syms: set[sp.Symbol] = set()
     for e in exprs:
         syms |= sp.sympify(e).free_symbols
@@ -74,9 +74,16 @@ def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
     symbols.update({s: f"d[{k}]" for k, s in enumerate(HUB_INPUTS)})
     symbols.update({s: f"hp[{k}]" for k, s in enumerate(params)})
     printer = KernelCPrinter(symbols)
+    # the root force reads the prescribed inputs u and the accelerations: d = [u (8), qddot (n)]
+    force_symbols = {s: f"y[{k}]" for k, s in enumerate(c.y)}
+    force_symbols.update({s: f"d[{k}]" for k, s in enumerate(INPUTS)})
+    force_symbols.update({s: f"d[{len(INPUTS) + k}]" for k, s in enumerate(accelerations(n))})
+    force_symbols.update({s: f"hp[{k}]" for k, s in enumerate(params)})
     functions = [_function("rhs", hub.rhs_exprs(), printer, "the hub row's terms: J, r, h_1..h_n"),
                  _function("jac", hub.jac_exprs(), printer,
-                           "their partials and the beam rows' d f/d omega, d f/d theta (beamgen_driven.h's layout)")]
+                           "their partials and the beam rows' d f/d omega, d f/d theta (beamgen_driven.h's layout)"),
+                 _function("force", hub.F, KernelCPrinter(force_symbols),
+                           "the hub's force on the beam at the root, frame A (F1, F2, F3): d = [u, qddot]")]
     base_par = array_sizes(base_meta).parameters
     name = driven_name(base_meta["kernel"])
     if base_c.count(INTEGRATORS_INCLUDE) != 1:
@@ -102,7 +109,7 @@ def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
         },
         "parameters": [],
         "mass": [],
-        "ops": {"hub_rhs": functions[0]["ops"], "hub_jac": functions[1]["ops"]},
+        "ops": {"hub_rhs": functions[0]["ops"], "hub_jac": functions[1]["ops"], "root_force": functions[2]["ops"]},
     }
     offsets = meta["driven"]["offsets"]
     text = environment().get_template("c/kernel/driven.c.j2").render(
@@ -110,7 +117,7 @@ def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
         base=base_meta["kernel"], base_source=base_source, prefix=f"bg_{name}", base_prefix=f"bg_{base_meta['kernel']}",
         states=2 * n + 2, outputs=len(output_names(base_meta)) + 2, n=n, base_outputs=len(output_names(base_meta)),
         hub_offset=offsets["hub"], minv_offset=offsets["minv"], drive_offset=offsets["drive"],
-        parameters=meta["driven"]["parameter_count"], hub_ops=functions[0]["ops"] + functions[1]["ops"],
+        parameters=meta["driven"]["parameter_count"], hub_ops=sum(f["ops"] for f in functions),
         functions=functions)
     py = _numpy_source(name, hub, params, c.y, meta)
     return {f"{name}.c": text, f"{name}.py": py, f"{name}.json": json.dumps(meta, sort_keys=True, indent=1) + "\n"}
@@ -129,8 +136,9 @@ def _numpy_source(name: str, hub: HubTerms, params: list[sp.Symbol], ysyms, meta
 
     args = [*ysyms, *HUB_INPUTS, *params]
     functions = []
-    for fname, exprs in (("hub_rhs", hub.rhs_exprs()), ("hub_jac", hub.jac_exprs())):
-        source, _ = _lambdified(fname, args, [sp.sympify(e) for e in exprs])
+    for fname, exprs, fargs in (("hub_rhs", hub.rhs_exprs(), args), ("hub_jac", hub.jac_exprs(), args),
+                                ("hub_force", hub.F, [*ysyms, *INPUTS, *accelerations(hub.n), *params])):
+        source, _ = _lambdified(fname, fargs, [sp.sympify(e) for e in exprs])
         functions.append({"name": fname, "source": source, "size": len(exprs)})
     return environment().get_template("numpy/driven.py.j2").render(
         name=name, version=__version__, functions=functions,

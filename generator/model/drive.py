@@ -27,8 +27,10 @@ from .motion import (Motion, Segment, _check_finite, _check_table, compile_progr
 
 #: The torque profiles of ``[drive] torque``
 TORQUE_PROFILES: tuple[str, ...] = ("constant", "ramp", "steps", "harmonic", "table")
-#: The controllers of ``[drive] controller``
+#: The controllers of ``[drive] controller``; "prescribed" is a hub without a drive table, moved as ``[motion]``
+#: says (its inertia and damping enter the torque the drive must supply: ``simulate --loads``)
 CONTROLLERS: tuple[str, ...] = ("torque", "pd")
+PRESCRIBED = "prescribed"
 #: At most this many steps in a ``steps`` profile (the program is bounded before work starts)
 MAX_STEPS = 10_000
 
@@ -58,6 +60,8 @@ class Drive:
     def __post_init__(self) -> None:
         non_negative("hub.inertia", self.hub_inertia)
         non_negative("hub.damping", self.damping)
+        if self.controller == PRESCRIBED:
+            return
         if self.controller not in CONTROLLERS:
             raise InputError(f"drive.controller must be one of {', '.join(CONTROLLERS)}, got {show(self.controller)}")
         if self.controller == "pd":
@@ -105,8 +109,15 @@ class Drive:
             t_prev, tau_prev = t, tau
         return tuple(segments)
 
+    @property
+    def drives(self) -> bool:
+        """Whether the hub angle is a coordinate (a torque profile or a controller), not a prescribed motion."""
+        return self.controller != PRESCRIBED
+
     def key(self) -> tuple:
         """What the drive is, for fingerprints and the reference curves' match."""
+        if self.controller == PRESCRIBED:
+            return (PRESCRIBED, self.hub_inertia, self.damping)
         if self.controller == "pd":
             return ("pd", self.hub_inertia, self.damping, self.kp, self.kd, self.max_torque)
         return ("torque", self.hub_inertia, self.damping, self.torque, self.value, self.T_s, self.offset,
@@ -149,13 +160,12 @@ def drive_from(hub_t: dict, drive_t: dict, table_reader) -> Drive | None:
     if not hub_t and not drive_t:
         return None
     if "inertia" not in hub_t:
-        raise InputError("hub.inertia (kg m^2) is required with [drive]" if drive_t else
-                         "hub.inertia (kg m^2) is required: a [hub] table makes the hub angle a coordinate")
-    if not drive_t:
-        raise InputError("drive: a driven hub needs a [drive] table (torque = ... or controller = \"pd\")")
+        raise InputError("hub.inertia (kg m^2) is required with [hub] or [drive]")
     controller = drive_t.get("controller", "torque")
     common = dict(hub_inertia=_number("hub.inertia", hub_t["inertia"]),
                   damping=_number("hub.damping", hub_t.get("damping", 0.0)))
+    if not drive_t:  # a hub moved as [motion] says: its inertia and damping count in the torque --loads reports
+        return Drive(controller=PRESCRIBED, **common)
     if controller == "pd":
         _unused(drive_t, "controller = \"pd\"", ("torque", "value", "T_s", "offset", "amplitude", "frequency",
                                                 "steps", "file"))

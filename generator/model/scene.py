@@ -259,22 +259,23 @@ class Scene:
 
     @property
     def driven(self) -> bool:
-        """A motor-driven hub: the hub angle is a coordinate (``[hub]``, ``[drive]``)."""
-        return self.drive is not None
+        """A motor-driven hub: the hub angle is a coordinate (``[hub]`` and ``[drive]``; a ``[hub]`` alone is moved
+        as ``[motion]`` prescribes)."""
+        return self.drive is not None and self.drive.drives
 
     @property
     def kernel_inputs(self) -> frozenset[str]:
         """The kernel inputs that can be nonzero in a run of this scene (specialisation drops the others): the
         motion's, and with a driven hub the hub's rate of change (and the hub radius's r omega_dot in v2_dot)."""
         used = self.motion.nonzero_inputs
-        if self.drive is not None:
+        if self.driven:
             used |= {"omega3", "omega3_dot"} | ({"v2", "v2_dot"} if self.motion.hub_radius else set())
         return used
 
     def program(self):
         """The motion program a run of this scene reads: the prescribed motion's, or a driven hub's (its drive
         channel and the base's channels as they stand: generator/model/drive.py)."""
-        return self.motion.program() if self.drive is None else self._driven_program
+        return self._driven_program if self.driven else self.motion.program()
 
     @cached_property
     def _driven_program(self):

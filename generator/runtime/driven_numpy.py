@@ -132,3 +132,16 @@ def assemble(meta: dict, hub_rhs: Callable, hub_jac: Callable):
         return e
 
     return rhs, jac, out, energy
+
+
+def extras(meta: dict, hub_rhs: Callable, hub_force: Callable):
+    """(hub_terms, root_force) as the C kernel's BG(hub_terms) and BG(root_force): f(y, d, par) -> array."""
+    off = meta["driven"]["offsets"]
+
+    def hub_terms(y, d, par):
+        return hub_rhs(y, d, par[off["hub"]:off["minv"]])
+
+    def root_force(y, d, par):
+        return hub_force(y, d, par[off["hub"]:off["minv"]])
+
+    return hub_terms, root_force

@@ -50,6 +50,8 @@ class RuntimeKernel:
     energy: Callable
     library: object = None
     prefix: str = ""
+    #: a numpy kernel's module (a driven kernel's hub functions live there: runtime/loads.py)
+    module: object = None
     #: the library's other entry points (time loops, sampler), bound once (runtime.simulate)
     bound: dict = field(default_factory=dict, repr=False, compare=False)
     #: the lengths of the arrays its functions and loops take (contract.array_sizes)
@@ -138,7 +140,8 @@ def _load_numpy(meta: dict, source: str) -> RuntimeKernel:
     module = importlib.util.module_from_spec(spec)
     exec(compile(source, f"<beamgen kernel {name}>", "exec"), module.__dict__)  # generated code, hash-checked
     sizes = array_sizes(meta)
-    return RuntimeKernel(meta, "numpy", *(_checked(sizes, f, getattr(module, f), False) for f in FUNCTION_NAMES))
+    return RuntimeKernel(meta, "numpy", *(_checked(sizes, f, getattr(module, f), False) for f in FUNCTION_NAMES),
+                         module=module)
 
 
 def _load_c(meta: dict, source: str) -> RuntimeKernel:

@@ -122,6 +122,15 @@ class SimResult:
         lines.append("cost: " + ", ".join(cost + [f"{self.wall_s:.3g} s wall"]))
         return "\n".join(lines)
 
+    def add_columns(self, columns: dict[str, np.ndarray]) -> None:
+        """Append columns (one value per row) to the table, in order."""
+        for name, values in columns.items():
+            if name in self.columns:
+                raise ValueError(f"column {name} exists")
+            values = np.asarray(values, dtype=np.float64).reshape(len(self.t), 1)
+            self.table = np.hstack([self.table, values])
+            self.columns = [*self.columns, name]
+
     def __getitem__(self, name: str) -> np.ndarray:
         try:
             return self.table[:, self.columns.index(name)]

@@ -23,6 +23,7 @@ per evaluation, with the constant M^-1 of the prescribed kernels unchanged (docs
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import sympy as sp
 
@@ -70,6 +71,9 @@ class HubTerms:
     dr_qd: list[sp.Expr]
     dr_omega: sp.Expr
     dr_theta: sp.Expr
+    #: the force of the hub on the beam at the root, frame-A components (F1, F2, F3), in (q, qdot, qddot) and the
+    #: prescribed inputs u: the rate of the beam's momentum p = dT/dv less the field's pull (root loads)
+    F: list[sp.Expr] = field(default_factory=list)
     polys: dict = field(default_factory=dict, repr=False)
 
     def rhs_exprs(self) -> list[sp.Expr]:
@@ -81,6 +85,30 @@ class HubTerms:
         dh (n x n, row-major: dh_i/dq_j at i n + j)]."""
         return [*self.g_omega, *self.g_theta, *self.dJ, *self.dr_q, *self.dr_qd, self.dr_omega, self.dr_theta,
                 *(e for row in self.dh for e in row)]
+
+
+@lru_cache(maxsize=None)
+def accelerations(n: int) -> tuple[sp.Symbol, ...]:
+    """The symbols qddot_1..qddot_n of the root force's expressions (the beam's accelerations, from the kernel)."""
+    return tuple(sp.Symbol(f"qdd_{i}", real=True) for i in range(1, n + 1))
+
+
+def root_force(T: SPoly, c: Coordinates) -> list[SPoly]:
+    """The hub's force on the beam at the root in frame A: F = dp/dt with p_k = dT/dv_k the beam's momentum (its
+    frame-A components; a1, a2 turn, so F1 = p1' - omega p2, F2 = p2' + omega p1, F3 = p3'). The inputs' rates
+    carry the field (dv/dt = R^T (X'' - g) + ..., beamgen_motion.h), so F holds the field's pull: F = dp/dt - m g."""
+    q, qd = [_n(s) for s in c.q], [_n(s) for s in c.qd]
+    qdd = accelerations(len(q))
+    rates = {_n(s): SPoly.of(r) for s, r in INPUT_RATES.items()}
+    W = SPoly.of(omega)
+    p = [T.diff(_n(v)) for v in (v1, v2, v3)]
+    dp = []
+    for pk in p:
+        grad = pk.gradient(q + qd + list(rates))
+        rate = SPoly.total([grad[qj] * SPoly.of(c.qd[j]) for j, qj in enumerate(q)])
+        rate = rate + SPoly.total([grad[qdj] * SPoly.of(qdd[j]) for j, qdj in enumerate(qd)])
+        dp.append(rate + SPoly.total([grad[s] * r for s, r in rates.items()]))
+    return [dp[0] - W * p[1], dp[1] + W * p[0], dp[2]]
 
 
 def _beam_rows(T: SPoly, c: Coordinates) -> list[SPoly]:
@@ -140,7 +168,7 @@ def hub_terms(T: SPoly, c: Coordinates) -> HubTerms:
         g_omega=[ex(x) for x in g_omega], g_theta=[ex(x) for x in g_theta],
         dJ=[ex(grad_J[s]) for s in q], dh=[[ex(x) for x in row] for row in dh],
         dr_q=[ex(grad_r[s]) for s in q], dr_qd=[ex(grad_r[s]) for s in qd], dr_omega=ex(grad_r[_n(omega)]),
-        dr_theta=ex(turn(r)), polys={"J": J, "h": h, "r": r, "P": P},
+        dr_theta=ex(turn(r)), F=[ex(x) for x in root_force(T, c)], polys={"J": J, "h": h, "r": r, "P": P},
     )
 
 

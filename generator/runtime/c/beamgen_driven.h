@@ -248,4 +248,12 @@ void BG(hub_terms)(const double *restrict y, const double *restrict d, const dou
     bgd_hub_rhs(y, d, par + BGD_HUB_PAR, out);
 }
 
+/* The hub's force on the beam at the root, frame A [F1, F2, F3], at a base state y, with d = [u (the prescribed
+   inputs, 8), qddot (n)] */
+void BG(root_force)(const double *restrict y, const double *restrict d, const double *restrict par,
+                    double *restrict out)
+{
+    bgd_hub_force(y, d, par + BGD_HUB_PAR, out);
+}
+
 #endif /* BEAMGEN_DRIVEN_H */

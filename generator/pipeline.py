@@ -170,6 +170,73 @@ def hub_kernel_for(run_kernel):
     return _load(meta, sources, run_kernel.backend)
 
 
+def base_kernel_of(hub_kernel):
+    """The prescribed-motion kernel a driven kernel holds (its sources found as any kernel's are), loaded on the
+    same backend."""
+    from .runtime import cache
+    from .runtime.kernel import load as _load
+
+    name = hub_kernel.meta["driven"]["base"]["kernel"]
+    found = cache.find_sources(name)
+    if found is None:
+        files = _FRESH.get(name)
+        if files is None:
+            raise InputError(f"kernel {hub_kernel.name}: its base kernel {name} is not in generated/ or the cache")
+        found = (json.loads(files[f"{name}.json"]), {"c": files[f"{name}.c"], "py": files[f"{name}.py"]}, "fresh")
+    return _load(found[0], found[1], hub_kernel.backend)
+
+
+def linearize(scene, *, about: str = "rest", omega: float | None = None, inputs=None, outputs=None,
+              method: str = "mixed", modes=None, counts=None, backend: str = "c", specialize: bool | str = "auto",
+              form: str = "auto"):
+    """A, B, C, D of ``scene`` about the rest state or the steady spin (``about="steady"`` at ``omega`` rad/s, by
+    default a constant profile's Omega_s): ``generator.analysis.linearize.LinearModel``, whose
+    ``state_space()`` is a ``scipy.signal.StateSpace`` and ``control()`` a named ``control.StateSpace``. Inputs and
+    outputs by name (analysis/linearize.py; default: all outputs, and the torque or omega_dot with the base's
+    acceleration). The Jacobians are the generated kernels' (docs/control.md)."""
+    from .analysis.frequencies import kernel_dynamics, steady_state
+    from .analysis.linearize import ABOUT, linear_model
+    from .checks import finite
+    from .model.scene import counts_from, with_counts
+    from .runtime.params import kernel_parameters
+
+    scene = _scene(scene)
+    method = check_choice("method", method)
+    if about not in ABOUT:
+        raise InputError(f"about: {about!r} is not one of {', '.join(ABOUT)}")
+    counts, _ = mode_counts(method, modes, counts)
+    if counts is not None:
+        scene = with_counts(scene, counts_from(counts))
+    if about == "steady":
+        if omega is None:
+            if scene.motion.profile != "constant" or scene.driven:
+                raise InputError("omega: --about steady needs the spin rate (--omega W), or a scene whose [motion] "
+                                 "profile is constant")
+            omega = scene.motion.Omega_s
+        omega = finite("omega", omega)
+    elif omega is not None:
+        raise InputError("omega: the rest state has no spin rate; use --about steady with --omega")
+    run_kernel = kernel_for_run(scene, method, backend=backend, specialize=specialize, form=form)
+    if scene.driven:
+        hub, base = run_kernel, None
+        prescribed = base_kernel_of(hub) if about == "steady" else None
+        par_base = None
+    else:
+        hub, base = hub_kernel_for(run_kernel), run_kernel
+        prescribed = base
+        par_base = kernel_parameters(base.meta, scene)
+    par_hub = kernel_parameters(hub.meta, scene)
+    steady_q = None
+    if about == "steady":
+        from dataclasses import replace
+
+        plain = replace(scene, drive=None)  # the steady state of the beam at the spin rate, a prescribed motion's
+        state = steady_state(kernel_dynamics(prescribed, plain), omega, scene.beam.L)
+        steady_q = state.q
+    return linear_model(hub, scene, par_hub, base=base, par_base=par_base, about=about, omega=omega,
+                        steady_q=steady_q, inputs=inputs, outputs=outputs)
+
+
 def kernel(method: str = "mixed", modes=None, *, counts=None, scene=None, specialize: bool = False,
            backend: str = "c", form: str = "auto", features=(), on_generate: Callable[[str], None] | None = None):
     """The kernel of ``method`` at ``modes`` (mu1, mu2, nu1, nu2; default: the scene's; ``counts`` is another name

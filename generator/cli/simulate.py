@@ -19,7 +19,10 @@ def epilog() -> str:
         ("u1", "axial displacement in m of the scene's output point, along a1"),
         ("u2", "transverse (lateral) displacement in m of the output point, along a2"),
         ("u3, phi", "a 3-D scene's flap displacement in m along b3 and, with twist modes, its twist in rad"),
-        ("T, V, h", "with --energy: the kinetic and strain energy and the Jacobi integral, in J")), 9)
+        ("theta, omega", "a driven hub's ([hub], [drive]) angle in rad and rate in rad/s"),
+        ("T, V, h", "with --energy: the kinetic and strain energy and the Jacobi integral, in J (a driven hub: "
+                    "T with the hub's, and h = T + V)"),
+        ("N_root, ...", "with --loads: the root loads and the drive's torque (see --loads)")), 9)
     return "\n\n".join((
         "output: CSV with one header row, then one row per output time\n" + columns + "\n" + paragraph(
             "u1 and u2 are components in the rotating frame A: a1 along the undeformed beam, a2 normal to it in "
@@ -59,6 +62,11 @@ def add(sub) -> None:
                    help="time integrator: native (compiled Radau IIA), rodas (compiled Rodas5P), or scipy's radau, "
                         "bdf, lsoda, rk45, dop853 (default: native with the C backend, radau with numpy; see below)")
     p.add_argument("--energy", action="store_true", help="add the columns T, V and the Jacobi integral h (J)")
+    p.add_argument("--loads", action="store_true",
+                   help="add the root loads: N_root (axial force, tension positive, N), V_root (shear in the plane, N), "
+                        "M_root (moment about the spin axis, N m) and, in 3-D, V3_root and M3_root (flap shear and "
+                        "moment); then torque, the torque the drive supplies (for a prescribed motion: must "
+                        "supply), N m (docs/cli.md, 'Root loads')")
     p.add_argument("--kernel", type=choice("kernel", "--kernel"), default="auto",
                    help="which kernel runs: specialised (to the scene's numbers; built on first use), general (one "
                         "per method and counts, the scene's numbers as parameters), or auto (default: the "
@@ -91,7 +99,7 @@ def main(args) -> int:
         result = simulate(scene, method=args.method, backend=args.backend, integrator=args.integrator,
                           rtol=args.rtol, atol=args.atol, dt_out=args.dt_out, t_end=t_end, energy=args.energy,
                           specialize=specialize, form=args.form, max_deflection=args.max_deflection,
-                          progress=bar.update)
+                          progress=bar.update, loads=args.loads)
         if len(result.t):
             bar.update(result.t[-1])  # the compiled loops report every 256 steps: end on the time reached
     notice(f"kernel: {result.stats['kernel']} ({result.stats['kernel_kind']})")

@@ -15,7 +15,7 @@ import sympy as sp
 
 from ..contract import DRIVE_SCALARS, array_sizes, driven_name, output_names
 from ..symbolic import integrals as ig
-from ..symbolic.hub import HUB_INPUTS, HubTerms, accelerations, hub_terms
+from ..symbolic.hub import HUB_INPUTS, HubTerms, accelerations, hub_r, hub_terms
 from ..symbolic.symbols import INPUTS, coordinates
 from ..version import __version__
 from .printing import KernelCPrinter, cse_assignments
@@ -25,8 +25,8 @@ INTEGRATORS_INCLUDE = '#include "beamgen_integrators.h"'
 
 
 @lru_cache(maxsize=8)
-def derived_hub(method: str, counts: tuple, features: frozenset) -> tuple[HubTerms, list]:
-    """(the hub terms, the mass matrix's specs) of a method at counts (the general M, whose inverse the driven
+def derived_hub(method: str, counts: tuple, features: frozenset) -> tuple[HubTerms, list, object]:
+    """(the hub terms, the mass matrix's specs, the derived system) of a method at counts (the general M, whose inverse the driven
     kernel takes as a parameter block: a specialised base has its own folded in, out of reach)."""
     from ..symbolic import blade
     from ..symbolic.derive import kinetic_energy
@@ -40,15 +40,15 @@ def derived_hub(method: str, counts: tuple, features: frozenset) -> tuple[HubTer
         T = kinetic_energy(method, c, "tip_inertia" in features)
     mass = [[_spec(system.M[i, j], system) if system.M[i, j] != 0 else None for j in range(system.n)]
             for i in range(system.n)]
-    return hub_terms(T, c), mass
+    return hub_terms(T, c, system.output_exprs()), mass, system
 
 
 def _hub_parameters(hub: HubTerms) -> list[sp.Symbol]:
-    exprs = hub.rhs_exprs() + hub.jac_exprs() + hub.F
+    exprs = hub.rhs_exprs() + hub.jac_exprs() + hub.F + hub.lin
     syms: set[sp.Symbol] = set()
     for e in exprs:
         syms |= sp.sympify(e).free_symbols
-    return sorted((s for s in syms if ig.is_coefficient(s)), key=lambda s: s.name)
+    return sorted((s for s in syms if ig.is_coefficient(s) or ig.point_spec(s) is not None), key=lambda s: s.name)
 
 
 def _function(name: str, exprs: list[sp.Expr], printer, doc: str) -> dict:
@@ -66,7 +66,7 @@ def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
 
     method, counts = base_meta["method"], tuple(int(c) for c in base_meta["counts"])
     features = frozenset(base_meta.get("features", ()))
-    hub, mass = derived_hub(method, counts, features)
+    hub, mass, system = derived_hub(method, counts, features)
     params = _hub_parameters(hub)
     n = hub.n
     c = coordinates(*_field_counts(counts))
@@ -83,7 +83,9 @@ def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
                  _function("jac", hub.jac_exprs(), printer,
                            "their partials and the beam rows' d f/d omega, d f/d theta (beamgen_driven.h's layout)"),
                  _function("force", hub.F, KernelCPrinter(force_symbols),
-                           "the hub's force on the beam at the root, frame A (F1, F2, F3): d = [u, qddot]")]
+                           "the hub's force on the beam at the root, frame A (F1, F2, F3): d = [u, qddot]"),
+                 _function("lin", hub.lin, KernelCPrinter({**force_symbols, hub_r: f"d[{len(INPUTS) + n}]"}),
+                           "the linear models' partials (generator/symbolic/hub.py, linear_terms): d = [u, qddot, r]")]
     base_par = array_sizes(base_meta).parameters
     name = driven_name(base_meta["kernel"])
     if base_c.count(INTEGRATORS_INCLUDE) != 1:
@@ -101,7 +103,7 @@ def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
         **({"features": base_meta["features"]} if base_meta.get("features") else {}),
         "driven": {
             "base": base_meta,
-            "hub_parameters": [[s.name, _spec(s, None)] for s in params],
+            "hub_parameters": [[s.name, _spec(s, system)] for s in params],
             "mass": mass,
             "drive": list(DRIVE_SCALARS),
             "offsets": {"hub": base_par, "minv": base_par + len(params), "drive": base_par + len(params) + n * n},
@@ -109,7 +111,9 @@ def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
         },
         "parameters": [],
         "mass": [],
-        "ops": {"hub_rhs": functions[0]["ops"], "hub_jac": functions[1]["ops"], "root_force": functions[2]["ops"]},
+        "ops": {"hub_rhs": functions[0]["ops"], "hub_jac": functions[1]["ops"], "root_force": functions[2]["ops"],
+                "linear": functions[3]["ops"]},
+        "linear_outputs": len(system.output_exprs()),
     }
     offsets = meta["driven"]["offsets"]
     text = environment().get_template("c/kernel/driven.c.j2").render(
@@ -137,7 +141,8 @@ def _numpy_source(name: str, hub: HubTerms, params: list[sp.Symbol], ysyms, meta
     args = [*ysyms, *HUB_INPUTS, *params]
     functions = []
     for fname, exprs, fargs in (("hub_rhs", hub.rhs_exprs(), args), ("hub_jac", hub.jac_exprs(), args),
-                                ("hub_force", hub.F, [*ysyms, *INPUTS, *accelerations(hub.n), *params])):
+                                ("hub_force", hub.F, [*ysyms, *INPUTS, *accelerations(hub.n), *params]),
+                                ("hub_lin", hub.lin, [*ysyms, *INPUTS, *accelerations(hub.n), hub_r, *params])):
         source, _ = _lambdified(fname, fargs, [sp.sympify(e) for e in exprs])
         functions.append({"name": fname, "source": source, "size": len(exprs)})
     return environment().get_template("numpy/driven.py.j2").render(

@@ -5,10 +5,11 @@ drive is a torque profile, or a PD controller that tracks the scene's ``[motion]
 
     tau = kp (theta_ref - theta) + kd (omega_ref - omega), limited to |tau| <= max_torque where one is given.
 
-A torque profile takes the spin profiles' forms (generator/model/motion.py) with a torque (N m) for the rate:
-``constant`` (``value``), ``ramp`` (Eq. 42's smooth rise from 0 to ``value`` over ``T_s``), ``steps``
-(``steps = [[t0, tau0], [t1, tau1], ...]``: tau_k from t_k on, 0 before t0), ``harmonic`` (``offset``,
-``amplitude``, ``frequency``) and ``table`` (``file``: a CSV of t, torque; a clamped cubic spline). Its motion
+A torque profile (``[drive] profile``) takes the spin profiles' forms (generator/model/motion.py) with a torque
+(N m) for the rate: ``constant`` (``torque``), ``spin-up`` (Eq. 42's smooth rise from 0 to ``torque`` over
+``T_s``), ``steps`` (``steps = [[t0, tau0], [t1, tau1], ...]``: tau_k from t_k on, 0 before t0), ``harmonic``
+(``torque`` + ``amplitude`` sin(2 pi ``frequency`` t)) and ``table`` (``file``: a CSV of t, torque; a clamped
+cubic spline). Its motion
 program's angle channel holds the integral of the torque, so the channel's rate is the torque
 (generator/runtime/c/beamgen_motion.h, BEAMGEN_DRIVEN).
 """
@@ -25,8 +26,11 @@ from ..errors import InputError
 from .motion import (Motion, Segment, _check_finite, _check_table, compile_program, constant_theta, harmonic_theta,
                      spin_up_theta, table_theta)
 
-#: The torque profiles of ``[drive] torque``
-TORQUE_PROFILES: tuple[str, ...] = ("constant", "ramp", "steps", "harmonic", "table")
+#: The torque profiles of ``[drive] profile``, and the keys each reads (``torque``: the constant, final or mean
+#: value in N m)
+TORQUE_PROFILES: tuple[str, ...] = ("constant", "spin-up", "steps", "harmonic", "table")
+TORQUE_KEYS: dict[str, tuple[str, ...]] = {"constant": ("torque",), "spin-up": ("torque", "T_s"), "steps": ("steps",),
+                                           "harmonic": ("torque", "amplitude", "frequency"), "table": ("file",)}
 #: The controllers of ``[drive] controller``; "prescribed" is a hub without a drive table, moved as ``[motion]``
 #: says (its inertia and damping enter the torque the drive must supply: ``simulate --loads``)
 CONTROLLERS: tuple[str, ...] = ("torque", "pd")
@@ -47,7 +51,6 @@ class Drive:
     torque: str = "constant"
     value: float = 0.0
     T_s: float = 1.0
-    offset: float = 0.0
     amplitude: float = 0.0
     frequency: float = 1.0
     steps: tuple[tuple[float, float], ...] = ()
@@ -72,10 +75,9 @@ class Drive:
                 raise InputError("drive: a PD controller needs kp > 0 or kd > 0")
             return
         if self.torque not in TORQUE_PROFILES:
-            raise InputError(f"drive.torque must be one of {', '.join(TORQUE_PROFILES)}, got {show(self.torque)}")
-        finite("drive.value", self.value)
+            raise InputError(f"drive.profile must be one of {', '.join(TORQUE_PROFILES)}, got {show(self.torque)}")
+        finite("drive.torque", self.value)
         positive("drive.T_s", self.T_s)
-        finite("drive.offset", self.offset)
         finite("drive.amplitude", self.amplitude)
         positive("drive.frequency", self.frequency)
         if self.torque == "steps":
@@ -95,10 +97,10 @@ class Drive:
         """The angle channel whose rate is the torque profile: its integral, 0 at t = 0."""
         if self.torque == "constant":
             return constant_theta(float(self.value))
-        if self.torque == "ramp":
+        if self.torque == "spin-up":
             return spin_up_theta(float(self.value), float(self.T_s))
         if self.torque == "harmonic":
-            return harmonic_theta(float(self.offset), float(self.amplitude), float(self.frequency))
+            return harmonic_theta(float(self.value), float(self.amplitude), float(self.frequency))
         if self.torque == "table":
             return table_theta(tuple(r[0] for r in self.table), tuple(r[1] for r in self.table))
         segments, angle, t_prev, tau_prev = [Segment(-math.inf, 0.0, (0.0,))], 0.0, None, 0.0
@@ -120,8 +122,8 @@ class Drive:
             return (PRESCRIBED, self.hub_inertia, self.damping)
         if self.controller == "pd":
             return ("pd", self.hub_inertia, self.damping, self.kp, self.kd, self.max_torque)
-        return ("torque", self.hub_inertia, self.damping, self.torque, self.value, self.T_s, self.offset,
-                self.amplitude, self.frequency, self.steps, self.table)
+        return ("torque", self.hub_inertia, self.damping, self.torque, self.value, self.T_s, self.amplitude,
+                self.frequency, self.steps, self.table)
 
     def scalars(self, hub_radius: float) -> np.ndarray:
         """The drive's scalars of a driven kernel's parameters (contract.DRIVE_SCALARS)."""
@@ -161,34 +163,31 @@ def drive_from(hub_t: dict, drive_t: dict, table_reader) -> Drive | None:
         return None
     if "inertia" not in hub_t:
         raise InputError("hub.inertia (kg m^2) is required with [hub] or [drive]")
-    controller = drive_t.get("controller", "torque")
     common = dict(hub_inertia=_number("hub.inertia", hub_t["inertia"]),
                   damping=_number("hub.damping", hub_t.get("damping", 0.0)))
     if not drive_t:  # a hub moved as [motion] says: its inertia and damping count in the torque --loads reports
         return Drive(controller=PRESCRIBED, **common)
+    controller = drive_t.get("controller", "torque")
+    profile_keys = ("profile", "torque", "T_s", "amplitude", "frequency", "steps", "file")
     if controller == "pd":
-        _unused(drive_t, "controller = \"pd\"", ("torque", "value", "T_s", "offset", "amplitude", "frequency",
-                                                "steps", "file"))
+        _unused(drive_t, "drive.controller = \"pd\"", profile_keys)
         return Drive(controller="pd", kp=_number("drive.kp", drive_t.get("kp", 0.0)),
                      kd=_number("drive.kd", drive_t.get("kd", 0.0)),
                      max_torque=_number("drive.max_torque", drive_t.get("max_torque", 0.0)), **common)
     if controller != "torque":
         raise InputError(f"drive.controller must be one of {', '.join(CONTROLLERS)}, got {show(controller)}")
     _unused(drive_t, "a torque profile", ("kp", "kd", "max_torque"))
-    if "torque" not in drive_t:
-        raise InputError(f"drive.torque is required: one of {', '.join(TORQUE_PROFILES)}, or controller = \"pd\"")
-    profile = drive_t["torque"]
+    profile = drive_t.get("profile", "constant")
     if profile not in TORQUE_PROFILES:
-        raise InputError(f"drive.torque must be one of {', '.join(TORQUE_PROFILES)}, got {show(profile)}")
-    used = {"constant": ("value",), "ramp": ("value", "T_s"), "steps": ("steps",),
-            "harmonic": ("offset", "amplitude", "frequency"), "table": ("file",)}[profile]
-    _unused(drive_t, f"drive.torque = {show(profile)}",
-            tuple(k for k in ("value", "T_s", "offset", "amplitude", "frequency", "steps", "file") if k not in used))
+        raise InputError(f"drive.profile must be one of {', '.join(TORQUE_PROFILES)}, got {show(profile)}")
+    used = TORQUE_KEYS[profile]
+    _unused(drive_t, f"drive.profile = {show(profile)}", tuple(k for k in profile_keys[1:] if k not in used))
     for key in used:
-        if key not in drive_t and key not in ("T_s", "offset", "amplitude"):
-            raise InputError(f"drive.{key} is required with drive.torque = {show(profile)}")
-    numbers = {k: _number(f"drive.{k}", drive_t[k]) for k in ("value", "T_s", "offset", "amplitude", "frequency")
-               if k in drive_t}
+        if key not in drive_t and key not in ("amplitude",):
+            raise InputError(f"drive.{key} is required with drive.profile = {show(profile)}")
+    numbers = {k: _number(f"drive.{k}", drive_t[k]) for k in ("T_s", "amplitude", "frequency") if k in drive_t}
+    if "torque" in drive_t:
+        numbers["value"] = _number("drive.torque", drive_t["torque"])
     extra: dict = {}
     if profile == "steps":
         steps = drive_t["steps"]

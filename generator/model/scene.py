@@ -59,7 +59,7 @@ SCHEMA: dict[str, tuple[str, ...] | None] = {
     "tip": ("mass", "inertia", "x"),
     "section": ("rho", "EA", "EI", "file") + tuple(BLADE_KEYS),
     "hub": ("inertia", "damping"),
-    "drive": ("controller", "torque", "value", "T_s", "offset", "amplitude", "frequency", "steps", "file", "kp", "kd",
+    "drive": ("controller", "profile", "torque", "T_s", "amplitude", "frequency", "steps", "file", "kp", "kd",
               "max_torque"),
 }
 """Top-level keys of a scene file; a tuple lists the keys of a table, None marks a plain value."""

@@ -134,8 +134,9 @@ def assemble(meta: dict, hub_rhs: Callable, hub_jac: Callable):
     return rhs, jac, out, energy
 
 
-def extras(meta: dict, hub_rhs: Callable, hub_force: Callable):
-    """(hub_terms, root_force) as the C kernel's BG(hub_terms) and BG(root_force): f(y, d, par) -> array."""
+def extras(meta: dict, hub_rhs: Callable, hub_jac: Callable, hub_force: Callable, hub_lin: Callable):
+    """(hub_terms, hub_partials, root_force, linear_terms) as the C kernel's functions of those names:
+    f(y, d, par) -> array."""
     off = meta["driven"]["offsets"]
 
     def hub_terms(y, d, par):
@@ -144,4 +145,10 @@ def extras(meta: dict, hub_rhs: Callable, hub_force: Callable):
     def root_force(y, d, par):
         return hub_force(y, d, par[off["hub"]:off["minv"]])
 
-    return hub_terms, root_force
+    def linear_terms(y, d, par):
+        return hub_lin(y, d, par[off["hub"]:off["minv"]])
+
+    def hub_partials(y, d, par):
+        return hub_jac(y, d, par[off["hub"]:off["minv"]])
+
+    return hub_terms, hub_partials, root_force, linear_terms

@@ -26,8 +26,8 @@ from ..errors import InputError
 from .abi import ADDRESS, address, c_function
 
 #: The columns ``--loads`` adds: planar, and the 3-D beam's
-LOAD_COLUMNS = ("tau", "N_root", "V_root", "M_root")
-LOAD_COLUMNS_3D = ("tau", "N_root", "V_lag", "V_flap", "M_axis")
+LOAD_COLUMNS = ("N_root", "V_root", "M_root", "torque")
+LOAD_COLUMNS_3D = ("N_root", "V_root", "M_root", "V3_root", "M3_root", "torque")
 _S = {name: k for k, name in enumerate(DRIVE_SCALARS)}
 
 
@@ -35,14 +35,24 @@ def load_columns(meta: dict) -> tuple[str, ...]:
     return LOAD_COLUMNS_3D if is_spatial(meta["counts"]) else LOAD_COLUMNS
 
 
+HUB_FUNCTIONS = ("hub_terms", "hub_partials", "root_force", "linear_terms")
+
+
+def hub_functions(hub_kernel) -> dict:
+    """A driven kernel's hub functions (:data:`HUB_FUNCTIONS`), f(y, d, par) -> array, on its backend, with their
+    arrays checked as the kernel functions' are."""
+    if "hub_terms" not in hub_kernel.bound:
+        hub_kernel.bound.update(zip(HUB_FUNCTIONS, _hub_functions(hub_kernel), strict=True))
+    return {name: hub_kernel.bound[name] for name in HUB_FUNCTIONS}
+
+
 def _hub_functions(hub_kernel):
-    """(hub_terms, root_force) of a driven kernel, f(y, d, par) -> array, on its backend."""
-    if "hub_terms" in hub_kernel.bound:
-        return hub_kernel.bound["hub_terms"], hub_kernel.bound["root_force"]
     n = int(hub_kernel.meta["n"]) - 1
+    n_out = int(hub_kernel.meta["linear_outputs"])
     owner = hub_kernel.name
     if hub_kernel.backend == "c":
-        sizes = {"hub_terms": (8, n + 2), "root_force": (8 + n, 3)}
+        sizes = {"hub_terms": (8, n + 2), "hub_partials": (8, 5 * n + 2 + n * n), "root_force": (8 + n, 3),
+                 "linear_terms": (9 + n, 4 * (3 * n + 8) + n_out * n + 3 * n + 3)}
         made = []
         for name, (nd, nout) in sizes.items():
             f = c_function(hub_kernel.library, f"{hub_kernel.prefix}_{name}", [ADDRESS] * 4)
@@ -54,11 +64,8 @@ def _hub_functions(hub_kernel):
                   address(out, "out", (nout,), f"{owner}.{name}", writable=True))
                 return out
             made.append(call)
-        functions = tuple(made)
-    else:
-        functions = (hub_kernel.module.hub_terms, hub_kernel.module.root_force)
-    hub_kernel.bound["hub_terms"], hub_kernel.bound["root_force"] = functions
-    return functions
+        return tuple(made)
+    return tuple(getattr(hub_kernel.module, name) for name in HUB_FUNCTIONS)
 
 
 def _hub_inputs(u: np.ndarray, r: float) -> np.ndarray:
@@ -75,7 +82,8 @@ def root_loads(run_kernel, hub_kernel, scene, t: np.ndarray, rows: np.ndarray, p
     (its hub terms and root force), ``par_*`` their parameter arrays for ``scene``."""
     from ..model.motion import ProgramEvaluator
 
-    hub_terms, root_force = _hub_functions(hub_kernel)
+    functions = hub_functions(hub_kernel)
+    hub_terms, root_force = functions["hub_terms"], functions["root_force"]
     driven = "driven" in run_kernel.meta
     n = int(hub_kernel.meta["n"]) - 1
     S = par_hub[hub_kernel.meta["driven"]["offsets"]["drive"]:]
@@ -107,14 +115,39 @@ def root_loads(run_kernel, hub_kernel, scene, t: np.ndarray, rows: np.ndarray, p
         tau_beam = H[0] * wd + float(np.dot(H[2:], qdd)) + H[1]
         F = root_force(yb, np.concatenate([u, qdd]), par_hub)
         # the drive's torque: the beam's and the hub's own (J_h omega_dot + c omega; for a driven hub its law)
-        out["tau"][k] = tau_beam + S[_S["hub_inertia"]] * wd + S[_S["damping"]] * u[0]
+        out["torque"][k] = tau_beam + S[_S["hub_inertia"]] * wd + S[_S["damping"]] * u[0]
         out["N_root"][k] = -(cb * F[0] + sb * F[2])
         moment = -(tau_beam - r * F[1])
+        out["V_root"][k], out["M_root"][k] = -F[1], moment
         if spatial:
-            out["V_lag"][k], out["V_flap"][k], out["M_axis"][k] = -F[1], -(cb * F[2] - sb * F[0]), moment
-        else:
-            out["V_root"][k], out["M_root"][k] = -F[1], moment
+            out["V3_root"][k] = -(cb * F[2] - sb * F[0])
+    if spatial:
+        out["M3_root"] = _flap_moment(run_kernel.meta, scene, rows, n)
     return out
+
+
+def _flap_moment(meta: dict, scene, rows: np.ndarray, n: int) -> np.ndarray:
+    """The flap bending moment at the root, EI33 u3,xx + EI23 u2,xx at x = 0 (the conjugate of the flap curvature
+    in the 3-D strain energy, generator/symbolic/blade.py): the elastic route, since the hub does not turn about an
+    axis normal to the spin axis, which the reaction would need."""
+    from ..model.modal import scene_family
+
+    mu1, mu2, mu3, _ = field_counts(meta["counts"])
+    at0, xi0 = np.array([0.0]), np.array([0.0])
+    b = scene.beam
+    EI = np.array([b.E * b.I])
+    if scene.section is not None and scene.section.profile("EI", b.L) is not None:
+        EI = np.asarray(scene.section.profile("EI", b.L)(xi0), dtype=float)
+    blade = scene.blade
+    if blade is None:
+        EI33, EI23 = float(EI[0]), 0.0
+    else:
+        EI33, EI23 = float(blade.weight("EI33", xi0, EI)[0]), float(blade.weight("EI23", xi0, EI)[0])
+    phi2, phi3 = scene_family(scene, "phi2"), scene_family(scene, "phi3")
+    q2, q3 = rows[:, mu1:mu1 + mu2], rows[:, mu1 + mu2:mu1 + mu2 + mu3]
+    u2xx = q2 @ np.array([phi2(i, at0, 2)[0] for i in range(1, mu2 + 1)])
+    u3xx = q3 @ np.array([phi3(i, at0, 2)[0] for i in range(1, mu3 + 1)])
+    return EI33 * u3xx + EI23 * u2xx
 
 
 def elastic_root_loads(meta: dict, scene, rows: np.ndarray, nodes: int = 200) -> dict[str, np.ndarray]:

@@ -74,6 +74,8 @@ class HubTerms:
     #: the force of the hub on the beam at the root, frame-A components (F1, F2, F3), in (q, qdot, qddot) and the
     #: prescribed inputs u: the rate of the beam's momentum p = dT/dv less the field's pull (root loads)
     F: list[sp.Expr] = field(default_factory=list)
+    #: the linear models' partials (:func:`linear_terms`), in (q, qdot), [u, qddot, r]
+    lin: list[sp.Expr] = field(default_factory=list)
     polys: dict = field(default_factory=dict, repr=False)
 
     def rhs_exprs(self) -> list[sp.Expr]:
@@ -111,6 +113,53 @@ def root_force(T: SPoly, c: Coordinates) -> list[SPoly]:
     return [dp[0] - W * p[1], dp[1] + W * p[0], dp[2]]
 
 
+def linear_terms(T: SPoly, c: Coordinates, J: SPoly, h: list[SPoly], r: SPoly, outputs: list[sp.Expr]) -> list[SPoly]:
+    """What a linear model needs beyond the Jacobians (generator/analysis/linearize.py), row-major, each row over
+    the columns [q, qdot (2n), qddot (n), u (8)]: the partials of F1, F2, F3 (:func:`root_force`) and of the
+    beam's torque tau = J omega_dot + h . qddot + r (r in the prescribed inputs u); then d out_k / d q_j (the
+    outputs' rows, n each); then d f / d v1_dot, v2_dot, v3_dot (n each: the base's acceleration as an input);
+    then d r / d a1, a2, a3 (the hub row's)."""
+    q, qd = [_n(s) for s in c.q], [_n(s) for s in c.qd]
+    n = len(q)
+    W, R = SPoly.of(omega), SPoly.of(hub_r)
+    # the hub row's rest in the prescribed inputs: w = v less the hub radius's r omega a2, a = dv/dt - the turn
+    w2_of_u = SPoly.of(v2) - R * W
+    to_u = {_n(w1): SPoly.of(v1), _n(w2): w2_of_u, _n(w3): SPoly.of(v3), _n(a1): SPoly.of(v1_dot) - W * w2_of_u,
+            _n(a2): SPoly.of(v2_dot) + W * SPoly.of(v1) - R * SPoly.of(omega_dot), _n(a3): SPoly.of(v3_dot)}
+    qdd = accelerations(n)
+    tau = J * SPoly.of(omega_dot) + SPoly.total([hj * SPoly.of(qdd[j]) for j, hj in enumerate(h)]) + r.substitute(to_u)
+    columns = q + qd + [_n(s) for s in qdd] + [_n(s) for s in (omega, omega_dot, v1, v2, v1_dot, v2_dot, v3, v3_dot)]
+    rows: list[SPoly] = []
+    for load in (*root_force(T, c), tau):
+        grad = load.gradient(columns)
+        rows += [grad[col] for col in columns]
+    for expr in outputs:
+        poly = _spoly(expr)
+        grad = poly.gradient(q)
+        rows += [grad[qj] for qj in q]
+    beam = _beam_rows(T, c)
+    for rate in (v1_dot, v2_dot, v3_dot):
+        rows += [row.diff(_n(rate)) for row in beam]
+    grad_r = r.gradient([_n(a1), _n(a2), _n(a3)])
+    rows += [grad_r[_n(a)] for a in (a1, a2, a3)]
+    return rows
+
+
+def _spoly(expr: sp.Expr) -> SPoly:
+    """A polynomial SymPy expression (an output's) as an SPoly."""
+    out = []
+    for term in sp.Add.make_args(sp.expand(expr)):
+        coeff, factors = term.as_coeff_mul()
+        poly = SPoly.const(sp.Rational(coeff)) if coeff.is_Rational else None
+        if poly is None:
+            raise ValueError(f"output term {term} has a non-rational coefficient")
+        for f in factors:
+            base, k = f.as_base_exp()
+            poly = poly * SPoly.of(base) ** int(k)
+        out.append(poly)
+    return SPoly.total(out)
+
+
 def _beam_rows(T: SPoly, c: Coordinates) -> list[SPoly]:
     """The inertial part of f (Lagrange, Eqs. 19-20, without the strain energy and the M qddot term): -d/dt
     (dT/dqdot) + dT/dq with the inputs' rates, as derive._lagrange writes it."""
@@ -127,7 +176,7 @@ def _beam_rows(T: SPoly, c: Coordinates) -> list[SPoly]:
     return rows
 
 
-def hub_terms(T: SPoly, c: Coordinates) -> HubTerms:
+def hub_terms(T: SPoly, c: Coordinates, outputs: list[sp.Expr] = ()) -> HubTerms:
     """The hub row of the kinetic energy ``T`` (derive.kinetic_energy or blade.kinetic_energy) of coordinates
     ``c``, and the partials the driven Jacobian needs (generator/runtime/c/beamgen_driven.h assembles them)."""
     q, qd = [_n(s) for s in c.q], [_n(s) for s in c.qd]
@@ -168,7 +217,8 @@ def hub_terms(T: SPoly, c: Coordinates) -> HubTerms:
         g_omega=[ex(x) for x in g_omega], g_theta=[ex(x) for x in g_theta],
         dJ=[ex(grad_J[s]) for s in q], dh=[[ex(x) for x in row] for row in dh],
         dr_q=[ex(grad_r[s]) for s in q], dr_qd=[ex(grad_r[s]) for s in qd], dr_omega=ex(grad_r[_n(omega)]),
-        dr_theta=ex(turn(r)), F=[ex(x) for x in root_force(T, c)], polys={"J": J, "h": h, "r": r, "P": P},
+        dr_theta=ex(turn(r)), F=[ex(x) for x in root_force(T, c)],
+        lin=[ex(x) for x in linear_terms(T, c, J, h, r, list(outputs))], polys={"J": J, "h": h, "r": r, "P": P},
     )
 
 

@@ -256,4 +256,19 @@ void BG(root_force)(const double *restrict y, const double *restrict d, const do
     bgd_hub_force(y, d, par + BGD_HUB_PAR, out);
 }
 
+/* The hub terms' partials (bgd_hub_jac's layout, BGD_J_*) at a base state y and hub inputs d */
+void BG(hub_partials)(const double *restrict y, const double *restrict d, const double *restrict par,
+                      double *restrict out)
+{
+    bgd_hub_jac(y, d, par + BGD_HUB_PAR, out);
+}
+
+/* The linear models' partials (generator/symbolic/hub.py, linear_terms) at a base state y, with d = [u (8),
+   qddot (n), r] */
+void BG(linear_terms)(const double *restrict y, const double *restrict d, const double *restrict par,
+                      double *restrict out)
+{
+    bgd_hub_lin(y, d, par + BGD_HUB_PAR, out);
+}
+
 #endif /* BEAMGEN_DRIVEN_H */

@@ -877,12 +877,11 @@ __attribute__((noinline)) static void bg_exact_5_5_5_5_3d_5_0_5_quad_tparts(cons
 static inline __attribute__((always_inline)) void bg_exact_5_5_5_5_3d_5_0_5_quad_fields(const double *restrict q, const double *restrict par,
                                                                       double *restrict X)
 {
-    for (int g = 0; g < NV * NG; ++g) X[g] = 0.0;
-    for (int i = 0; i < 5; ++i) beamgen_axpy(q[0 + i], D_a_OF(par) + i * NG, X + 0 * NG, NG); /* a */
-    for (int i = 0; i < 5; ++i) beamgen_axpy(q[5 + i], D_b_OF(par) + i * NG, X + 1 * NG, NG); /* b */
-    for (int i = 0; i < 5; ++i) beamgen_axpy(q[5 + i], D_c_OF(par) + i * NG, X + 2 * NG, NG); /* c */
-    for (int i = 0; i < 5; ++i) beamgen_axpy(q[10 + i], D_d_OF(par) + i * NG, X + 3 * NG, NG); /* d */
-    for (int i = 0; i < 5; ++i) beamgen_axpy(q[10 + i], D_e_OF(par) + i * NG, X + 4 * NG, NG); /* e */
+    beamgen_combine(q + 0, 5, D_a_OF(par), NG, X + 0 * NG); /* a */
+    beamgen_combine(q + 5, 5, D_b_OF(par), NG, X + 1 * NG); /* b */
+    beamgen_combine(q + 5, 5, D_c_OF(par), NG, X + 2 * NG); /* c */
+    beamgen_combine(q + 10, 5, D_d_OF(par), NG, X + 3 * NG); /* d */
+    beamgen_combine(q + 10, 5, D_e_OF(par), NG, X + 4 * NG); /* e */
 }
 
 /* Strain projections e_j = Psi_j (w W_j s_j) (Eqs. 23-25), strain coordinates p_j = G_j e_j, and the stresses
@@ -893,14 +892,9 @@ static inline __attribute__((always_inline)) void bg_exact_5_5_5_5_3d_5_0_5_quad
     const double *w = w_OF(par), *W = W_EA_OF(par), *Psi = Psi0_OF(par), *G = G0_OF(par);
     double ws[NG];
     for (int g = 0; g < NG; ++g) ws[g] = (w[g] * W[g]) * S[g];
-    for (int k = 0; k < 5; ++k) e[k] = beamgen_dot(Psi + k * NG, ws, NG);
-    for (int k = 0; k < 5; ++k) {
-        double s = 0.0;
-        for (int m = 0; m < 5; ++m) s += G[k * 5 + m] * e[m];
-        pj[k] = s;
-    }
-    for (int g = 0; g < NG; ++g) N[g] = 0.0;
-    for (int k = 0; k < 5; ++k) beamgen_axpy(pj[k], Psi + k * NG, N, NG);
+    beamgen_dots(Psi, 5, ws, 1, NG, 0, e);
+    beamgen_gemm(5, 1, 5, G, 5, 1, e, 1, pj, 1, 0);
+    beamgen_combine(pj, 5, Psi, NG, N);
     for (int g = 0; g < NG; ++g) N[g] *= W[g];
 }
 
@@ -909,13 +903,19 @@ static inline __attribute__((always_inline)) void bg_exact_5_5_5_5_3d_5_0_5_quad
                                                                                double *restrict fq)
 {
     const double *w = w_OF(par);
+    double Q[NQ];
     for (int k = 0; k < NV; ++k)
         for (int g = 0; g < NG; ++g) SG[k * NG + g] *= w[g];
-    for (int i = 0; i < 5; ++i) fq[0 + i] -= beamgen_dot(D_a_OF(par) + i * NG, SG + 0 * NG, NG);
-    for (int i = 0; i < 5; ++i) fq[5 + i] -= beamgen_dot(D_b_OF(par) + i * NG, SG + 1 * NG, NG);
-    for (int i = 0; i < 5; ++i) fq[5 + i] -= beamgen_dot(D_c_OF(par) + i * NG, SG + 2 * NG, NG);
-    for (int i = 0; i < 5; ++i) fq[10 + i] -= beamgen_dot(D_d_OF(par) + i * NG, SG + 3 * NG, NG);
-    for (int i = 0; i < 5; ++i) fq[10 + i] -= beamgen_dot(D_e_OF(par) + i * NG, SG + 4 * NG, NG);
+    beamgen_dots(D_a_OF(par), 5, SG + 0 * NG, 1, NG, 0, Q);
+    for (int i = 0; i < 5; ++i) fq[0 + i] -= Q[i];
+    beamgen_dots(D_b_OF(par), 5, SG + 1 * NG, 1, NG, 0, Q);
+    for (int i = 0; i < 5; ++i) fq[5 + i] -= Q[i];
+    beamgen_dots(D_c_OF(par), 5, SG + 2 * NG, 1, NG, 0, Q);
+    for (int i = 0; i < 5; ++i) fq[5 + i] -= Q[i];
+    beamgen_dots(D_d_OF(par), 5, SG + 3 * NG, 1, NG, 0, Q);
+    for (int i = 0; i < 5; ++i) fq[10 + i] -= Q[i];
+    beamgen_dots(D_e_OF(par), 5, SG + 4 * NG, 1, NG, 0, Q);
+    for (int i = 0; i < 5; ++i) fq[10 + i] -= Q[i];
 }
 
 /* ydot = (qd, M^-1 f) */
@@ -924,11 +924,7 @@ static inline __attribute__((always_inline)) void bg_exact_5_5_5_5_3d_5_0_5_quad
 {
     const double *Minv = Minv_OF(par);
     for (int i = 0; i < NQ; ++i) out[i] = y[NQ + i];
-    for (int i = 0; i < NQ; ++i) {
-        double s = 0.0;
-        for (int k = 0; k < NQ; ++k) s += Minv[i * NQ + k] * fq[k];
-        out[NQ + i] = s;
-    }
+    beamgen_gemm(NQ, 1, NQ, Minv, NQ, 1, fq, 1, out + NQ, 1, 0);
 }
 
 /* ydot = (qd, M^-1 f): the first-order right-hand side (Lagrange equations, Eqs. 19-20) */
@@ -988,7 +984,7 @@ BEAMGEN_HOT BEAMGEN_LOOP_OPT void bg_exact_5_5_5_5_3d_5_0_5_quad_rhs(const doubl
         const double pt25 = e*e;
         const double pt26 = pt14*pt25;
         const double pt27 = d*pt24*pt26;
-        const double pt28 = pow(pt12, -1.5);
+        const double pt28 = (1.0/(pt12*sqrt(pt12)));
         const double pt29 = pt14*pt16;
         const double pt30 = pt15*pt28*pt29;
         const double pt31 = f*pt27 + f*pt30;
@@ -1102,7 +1098,7 @@ BEAMGEN_HOT BEAMGEN_LOOP_OPT void bg_exact_5_5_5_5_3d_5_0_5_quad_jac(const doubl
         const double pt17 = 1.0/pt5;
         const double pt18 = pt11*pt13;
         const double pt19 = 2.0*pt0;
-        const double pt20 = pow(pt5, -1.5);
+        const double pt20 = (1.0/(pt5*sqrt(pt5)));
         const double pt21 = pt12*pt20;
         const double pt22 = pt10*pt21;
         const double pt23 = pt13*pt19;
@@ -1133,7 +1129,7 @@ BEAMGEN_HOT BEAMGEN_LOOP_OPT void bg_exact_5_5_5_5_3d_5_0_5_quad_jac(const doubl
         const double pt48 = f*pt47;
         const double pt49 = pt46*pt48;
         const double pt50 = pt34*pt37;
-        const double pt51 = pow(pt31, -1.5);
+        const double pt51 = (1.0/(pt31*sqrt(pt31)));
         const double pt52 = pt35*pt51;
         const double pt53 = f*pt52;
         const double pt54 = d*pt49 + pt50*pt53;
@@ -1190,7 +1186,7 @@ BEAMGEN_HOT BEAMGEN_LOOP_OPT void bg_exact_5_5_5_5_3d_5_0_5_quad_jac(const doubl
         const double pt105 = f*pt79;
         const double pt106 = 2.0*pt28;
         const double pt107 = pt106*pt46*pt51;
-        const double pt108 = 3.0/pow(pt31, 2.5);
+        const double pt108 = 3.0/(pt31*pt31*sqrt(pt31));
         const double pt109 = pt108*pt43;
         const double pt110 = pt109*pt3;
         const double pt111 = f*pt107 + f*pt110 + pt105;
@@ -1324,124 +1320,138 @@ BEAMGEN_HOT BEAMGEN_LOOP_OPT void bg_exact_5_5_5_5_3d_5_0_5_quad_jac(const doubl
     }
     for (int m = 0; m < NP; ++m) /* the rule's weights into C */
         for (int g = 0; g < NG; ++g) CH[m * NG + g] *= w[g];
-    /* K = sum_g w_g F_g^T C_g F_g by blocks of q (P, Q): row i of P gives T_u = sum_v C_vu D_v,i for each value u
-       of Q, and K_ik = sum_u T_u . D_u,k; the symmetric diagonal blocks' upper triangle mirrored */
+    /* K = sum_g w_g F_g^T C_g F_g by blocks of q (P, Q): row i of P gives T_u,i = sum_v C_vu D_v,i for each value
+       u of Q, and K_ik = sum_u T_u,i . D_u,k (all the dots of a block at once, beamgen_dots); the symmetric diagonal
+       blocks' upper triangle mirrored */
     {
-        double T[NV * NG];
-        (void)T;
-        for (int i = 0; i < 5; ++i) { /* block q1 x q1 */
-            double *row = F + (size_t)(0 + i) * 2 * NQ;
-            for (int g = 0; g < NG; ++g) T[0 * NG + g] = CH[0 * NG + g] * D_a_OF(par)[i * NG + g];
-            for (int k = i; k < 5; ++k) {
-                double kik = 0.0;
-                kik += beamgen_dot(T + 0 * NG, D_a_OF(par) + k * NG, NG);
-                row[0 + k] -= kik;
-                if (k != i) F[(size_t)(0 + k) * 2 * NQ + 0 + i] -= kik;
+        double T[2 * 5 * NG], R[2 * 5 * 5]; /* per term: T_u,i and the dots */
+        { /* block q1 x q1 */
+            for (int i = 0; i < 5; ++i) {
+                for (int g = 0; g < NG; ++g) T[(0 * 5 + i) * NG + g] = CH[0 * NG + g] * D_a_OF(par)[i * NG + g];
+            }
+            beamgen_dots(T + 0 * 5 * NG, 5, D_a_OF(par), 5, NG, 1, R + 0 * 5 * 5);
+            for (int i = 0; i < 5; ++i) {
+                double *row = F + (size_t)(0 + i) * 2 * NQ;
+                for (int k = i; k < 5; ++k) {
+                    const double kik = R[0 * 5 * 5 + i * 5 + k];
+                    row[0 + k] -= kik;
+                    if (k != i) F[(size_t)(0 + k) * 2 * NQ + 0 + i] -= kik;
+                }
             }
         }
-        for (int i = 0; i < 5; ++i) { /* block q1 x q2 */
-            double *row = F + (size_t)(0 + i) * 2 * NQ;
-            for (int g = 0; g < NG; ++g) T[1 * NG + g] = CH[1 * NG + g] * D_a_OF(par)[i * NG + g];
-            for (int k = 0; k < 5; ++k) {
-                double kik = 0.0;
-                kik += beamgen_dot(T + 1 * NG, D_b_OF(par) + k * NG, NG);
-                row[5 + k] -= kik;
-                if (1) F[(size_t)(5 + k) * 2 * NQ + 0 + i] -= kik;
+        { /* block q1 x q2 */
+            for (int i = 0; i < 5; ++i) {
+                for (int g = 0; g < NG; ++g) T[(0 * 5 + i) * NG + g] = CH[1 * NG + g] * D_a_OF(par)[i * NG + g];
+            }
+            beamgen_dots(T + 0 * 5 * NG, 5, D_b_OF(par), 5, NG, 0, R + 0 * 5 * 5);
+            for (int i = 0; i < 5; ++i) {
+                double *row = F + (size_t)(0 + i) * 2 * NQ;
+                for (int k = 0; k < 5; ++k) {
+                    const double kik = R[0 * 5 * 5 + i * 5 + k];
+                    row[5 + k] -= kik;
+                    if (1) F[(size_t)(5 + k) * 2 * NQ + 0 + i] -= kik;
+                }
             }
         }
-        for (int i = 0; i < 5; ++i) { /* block q1 x q3 */
-            double *row = F + (size_t)(0 + i) * 2 * NQ;
-            for (int g = 0; g < NG; ++g) T[3 * NG + g] = CH[2 * NG + g] * D_a_OF(par)[i * NG + g];
-            for (int k = 0; k < 5; ++k) {
-                double kik = 0.0;
-                kik += beamgen_dot(T + 3 * NG, D_d_OF(par) + k * NG, NG);
-                row[10 + k] -= kik;
-                if (1) F[(size_t)(10 + k) * 2 * NQ + 0 + i] -= kik;
+        { /* block q1 x q3 */
+            for (int i = 0; i < 5; ++i) {
+                for (int g = 0; g < NG; ++g) T[(0 * 5 + i) * NG + g] = CH[2 * NG + g] * D_a_OF(par)[i * NG + g];
+            }
+            beamgen_dots(T + 0 * 5 * NG, 5, D_d_OF(par), 5, NG, 0, R + 0 * 5 * 5);
+            for (int i = 0; i < 5; ++i) {
+                double *row = F + (size_t)(0 + i) * 2 * NQ;
+                for (int k = 0; k < 5; ++k) {
+                    const double kik = R[0 * 5 * 5 + i * 5 + k];
+                    row[10 + k] -= kik;
+                    if (1) F[(size_t)(10 + k) * 2 * NQ + 0 + i] -= kik;
+                }
             }
         }
-        for (int i = 0; i < 5; ++i) { /* block q2 x q2 */
-            double *row = F + (size_t)(5 + i) * 2 * NQ;
-            for (int g = 0; g < NG; ++g) T[1 * NG + g] = CH[3 * NG + g] * D_b_OF(par)[i * NG + g] + CH[4 * NG + g] * D_c_OF(par)[i * NG + g];
-            for (int g = 0; g < NG; ++g) T[2 * NG + g] = CH[4 * NG + g] * D_b_OF(par)[i * NG + g] + CH[7 * NG + g] * D_c_OF(par)[i * NG + g];
-            for (int k = i; k < 5; ++k) {
-                double kik = 0.0;
-                kik += beamgen_dot(T + 1 * NG, D_b_OF(par) + k * NG, NG);
-                kik += beamgen_dot(T + 2 * NG, D_c_OF(par) + k * NG, NG);
-                row[5 + k] -= kik;
-                if (k != i) F[(size_t)(5 + k) * 2 * NQ + 5 + i] -= kik;
+        { /* block q2 x q2 */
+            for (int i = 0; i < 5; ++i) {
+                for (int g = 0; g < NG; ++g) T[(0 * 5 + i) * NG + g] = CH[3 * NG + g] * D_b_OF(par)[i * NG + g] + CH[4 * NG + g] * D_c_OF(par)[i * NG + g];
+                for (int g = 0; g < NG; ++g) T[(1 * 5 + i) * NG + g] = CH[4 * NG + g] * D_b_OF(par)[i * NG + g] + CH[7 * NG + g] * D_c_OF(par)[i * NG + g];
+            }
+            beamgen_dots(T + 0 * 5 * NG, 5, D_b_OF(par), 5, NG, 1, R + 0 * 5 * 5);
+            beamgen_dots(T + 1 * 5 * NG, 5, D_c_OF(par), 5, NG, 1, R + 1 * 5 * 5);
+            for (int i = 0; i < 5; ++i) {
+                double *row = F + (size_t)(5 + i) * 2 * NQ;
+                for (int k = i; k < 5; ++k) {
+                    const double kik = R[0 * 5 * 5 + i * 5 + k] + R[1 * 5 * 5 + i * 5 + k];
+                    row[5 + k] -= kik;
+                    if (k != i) F[(size_t)(5 + k) * 2 * NQ + 5 + i] -= kik;
+                }
             }
         }
-        for (int i = 0; i < 5; ++i) { /* block q2 x q3 */
-            double *row = F + (size_t)(5 + i) * 2 * NQ;
-            for (int g = 0; g < NG; ++g) T[3 * NG + g] = CH[5 * NG + g] * D_b_OF(par)[i * NG + g] + CH[8 * NG + g] * D_c_OF(par)[i * NG + g];
-            for (int g = 0; g < NG; ++g) T[4 * NG + g] = CH[6 * NG + g] * D_b_OF(par)[i * NG + g] + CH[9 * NG + g] * D_c_OF(par)[i * NG + g];
-            for (int k = 0; k < 5; ++k) {
-                double kik = 0.0;
-                kik += beamgen_dot(T + 3 * NG, D_d_OF(par) + k * NG, NG);
-                kik += beamgen_dot(T + 4 * NG, D_e_OF(par) + k * NG, NG);
-                row[10 + k] -= kik;
-                if (1) F[(size_t)(10 + k) * 2 * NQ + 5 + i] -= kik;
+        { /* block q2 x q3 */
+            for (int i = 0; i < 5; ++i) {
+                for (int g = 0; g < NG; ++g) T[(0 * 5 + i) * NG + g] = CH[5 * NG + g] * D_b_OF(par)[i * NG + g] + CH[8 * NG + g] * D_c_OF(par)[i * NG + g];
+                for (int g = 0; g < NG; ++g) T[(1 * 5 + i) * NG + g] = CH[6 * NG + g] * D_b_OF(par)[i * NG + g] + CH[9 * NG + g] * D_c_OF(par)[i * NG + g];
+            }
+            beamgen_dots(T + 0 * 5 * NG, 5, D_d_OF(par), 5, NG, 0, R + 0 * 5 * 5);
+            beamgen_dots(T + 1 * 5 * NG, 5, D_e_OF(par), 5, NG, 0, R + 1 * 5 * 5);
+            for (int i = 0; i < 5; ++i) {
+                double *row = F + (size_t)(5 + i) * 2 * NQ;
+                for (int k = 0; k < 5; ++k) {
+                    const double kik = R[0 * 5 * 5 + i * 5 + k] + R[1 * 5 * 5 + i * 5 + k];
+                    row[10 + k] -= kik;
+                    if (1) F[(size_t)(10 + k) * 2 * NQ + 5 + i] -= kik;
+                }
             }
         }
-        for (int i = 0; i < 5; ++i) { /* block q3 x q3 */
-            double *row = F + (size_t)(10 + i) * 2 * NQ;
-            for (int g = 0; g < NG; ++g) T[3 * NG + g] = CH[10 * NG + g] * D_d_OF(par)[i * NG + g] + CH[11 * NG + g] * D_e_OF(par)[i * NG + g];
-            for (int g = 0; g < NG; ++g) T[4 * NG + g] = CH[11 * NG + g] * D_d_OF(par)[i * NG + g] + CH[12 * NG + g] * D_e_OF(par)[i * NG + g];
-            for (int k = i; k < 5; ++k) {
-                double kik = 0.0;
-                kik += beamgen_dot(T + 3 * NG, D_d_OF(par) + k * NG, NG);
-                kik += beamgen_dot(T + 4 * NG, D_e_OF(par) + k * NG, NG);
-                row[10 + k] -= kik;
-                if (k != i) F[(size_t)(10 + k) * 2 * NQ + 10 + i] -= kik;
+        { /* block q3 x q3 */
+            for (int i = 0; i < 5; ++i) {
+                for (int g = 0; g < NG; ++g) T[(0 * 5 + i) * NG + g] = CH[10 * NG + g] * D_d_OF(par)[i * NG + g] + CH[11 * NG + g] * D_e_OF(par)[i * NG + g];
+                for (int g = 0; g < NG; ++g) T[(1 * 5 + i) * NG + g] = CH[11 * NG + g] * D_d_OF(par)[i * NG + g] + CH[12 * NG + g] * D_e_OF(par)[i * NG + g];
+            }
+            beamgen_dots(T + 0 * 5 * NG, 5, D_d_OF(par), 5, NG, 1, R + 0 * 5 * 5);
+            beamgen_dots(T + 1 * 5 * NG, 5, D_e_OF(par), 5, NG, 1, R + 1 * 5 * 5);
+            for (int i = 0; i < 5; ++i) {
+                double *row = F + (size_t)(10 + i) * 2 * NQ;
+                for (int k = i; k < 5; ++k) {
+                    const double kik = R[0 * 5 * 5 + i * 5 + k] + R[1 * 5 * 5 + i * 5 + k];
+                    row[10 + k] -= kik;
+                    if (k != i) F[(size_t)(10 + k) * 2 * NQ + 10 + i] -= kik;
+                }
             }
         }
     }
     /* + B_j^T G_j B_j, with B_j = d e_j / dq: B_ki = (w W Psi_k) . (grad s_j . dF_g/dq_i) */
     {
         const double *W = W_EA_OF(par), *Psi = Psi0_OF(par), *G = G0_OF(par);
-        double Bj[5 * NQ], GBj[5 * NQ], P[5 * NG], Z[NG];
+        double Bj[5 * NQ], GBj[5 * NQ], P[5 * NG], Z[5 * NG], R[5 * 5];
         for (int i = 0; i < 5 * NQ; ++i) Bj[i] = 0.0;
         for (int k = 0; k < 5; ++k)
             for (int g = 0; g < NG; ++g) P[k * NG + g] = (w[g] * W[g]) * Psi[k * NG + g];
-        for (int i = 0; i < 5; ++i) { /* q1 */
-            for (int g = 0; g < NG; ++g) Z[g] = G0_a[g] * D_a_OF(par)[i * NG + g];
-            for (int k = 0; k < 5; ++k) Bj[k * NQ + 0 + i] = beamgen_dot(P + k * NG, Z, NG);
+        { /* q1 */
+            for (int i = 0; i < 5; ++i)
+                for (int g = 0; g < NG; ++g) Z[i * NG + g] = G0_a[g] * D_a_OF(par)[i * NG + g];
+            beamgen_dots(Z, 5, P, 5, NG, 0, R);
+            for (int i = 0; i < 5; ++i)
+                for (int k = 0; k < 5; ++k) Bj[k * NQ + 0 + i] = R[i * 5 + k];
         }
-        for (int i = 0; i < 5; ++i) { /* q2 */
-            for (int g = 0; g < NG; ++g) Z[g] = G0_b[g] * D_b_OF(par)[i * NG + g];
-            for (int k = 0; k < 5; ++k) Bj[k * NQ + 5 + i] = beamgen_dot(P + k * NG, Z, NG);
+        { /* q2 */
+            for (int i = 0; i < 5; ++i)
+                for (int g = 0; g < NG; ++g) Z[i * NG + g] = G0_b[g] * D_b_OF(par)[i * NG + g];
+            beamgen_dots(Z, 5, P, 5, NG, 0, R);
+            for (int i = 0; i < 5; ++i)
+                for (int k = 0; k < 5; ++k) Bj[k * NQ + 5 + i] = R[i * 5 + k];
         }
-        for (int i = 0; i < 5; ++i) { /* q3 */
-            for (int g = 0; g < NG; ++g) Z[g] = G0_d[g] * D_d_OF(par)[i * NG + g];
-            for (int k = 0; k < 5; ++k) Bj[k * NQ + 10 + i] = beamgen_dot(P + k * NG, Z, NG);
+        { /* q3 */
+            for (int i = 0; i < 5; ++i)
+                for (int g = 0; g < NG; ++g) Z[i * NG + g] = G0_d[g] * D_d_OF(par)[i * NG + g];
+            beamgen_dots(Z, 5, P, 5, NG, 0, R);
+            for (int i = 0; i < 5; ++i)
+                for (int k = 0; k < 5; ++k) Bj[k * NQ + 10 + i] = R[i * 5 + k];
         }
-        for (int k = 0; k < 5; ++k)
-            for (int i = 0; i < 15; ++i) {
-                double s = 0.0;
-                for (int m = 0; m < 5; ++m) s += G[k * 5 + m] * Bj[m * NQ + i];
-                GBj[k * NQ + i] = s;
-            }
-        for (int m = 0; m < 5; ++m)
-            for (int i = 0; i < 15; ++i) {
-                const double bmi = Bj[m * NQ + i];
-                double *row = F + (size_t)i * 2 * NQ;
-                for (int k = 0; k < 15; ++k) row[k] -= bmi * GBj[m * NQ + k];
-            }
+        /* GBj = G_j Bj, then F -= Bj^T GBj over the columns the strain reaches */
+        beamgen_gemm(5, 15 - 0, 5, G, 5, 1, Bj + 0, NQ, GBj + 0, NQ, 0);
+        beamgen_gemm(15 - 0, 15 - 0, 5, Bj + 0, 1, NQ, GBj + 0, NQ,
+                     F + (size_t)0 * 2 * NQ + 0, 2 * NQ, 1);
     }
     /* lower half: M^-1 F; upper half: [0, I] */
     {
-        const double *Minv = Minv_OF(par);
-        double *L = out + (size_t)NQ * 2 * NQ;
-        for (int i = 0; i < NQ; ++i) {
-            double *row = L + (size_t)i * 2 * NQ;
-            for (int k = 0; k < 2 * NQ; ++k) row[k] = 0.0;
-            for (int m = 0; m < NQ; ++m) {
-                const double mim = Minv[i * NQ + m];
-                if (mim == 0.0) continue;
-                const double *Fm = F + (size_t)m * 2 * NQ;
-                for (int k = 0; k < 2 * NQ; ++k) row[k] += mim * Fm[k];
-            }
-        }
+        beamgen_gemm(NQ, 2 * NQ, NQ, Minv_OF(par), NQ, 1, F, 2 * NQ, out + (size_t)NQ * 2 * NQ, 2 * NQ, 0);
         for (int i = 0; i < NQ; ++i) {
             double *row = out + (size_t)i * 2 * NQ;
             for (int k = 0; k < 2 * NQ; ++k) row[k] = 0.0;

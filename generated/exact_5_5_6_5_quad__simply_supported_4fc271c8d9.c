@@ -446,7 +446,7 @@ BEAMGEN_HOT BEAMGEN_LOOP_OPT void bg_exact_5_5_6_5_quad__simply_supported_4fc271
         const double pt15 = 1.0/pt3;
         const double pt16 = pt11*pt9;
         const double pt17 = 2.0*pt1;
-        const double pt18 = pt10/pow(pt3, 1.5);
+        const double pt18 = pt10/(pt3*sqrt(pt3));
         const double pt19 = pt1*pt18*pt8;
         const double pt20 = b*pt17;
         const double pt21 = 4.0*pt0;

@@ -3,7 +3,9 @@
 Both printers share the rules that shape the generated code:
 
 * small integer powers print as products: ``x**2 -> x*x`` up to ``x**4``; ``x**-1 -> 1.0/x``,
-  ``x**-2 -> 1.0/(x*x)`` up to ``-4``; ``x**(1/2) -> sqrt(x)``, ``x**(-1/2) -> 1.0/sqrt(x)``; any other power
+  ``x**-2 -> 1.0/(x*x)`` up to ``-4``; ``x**(1/2) -> sqrt(x)``, ``x**(-1/2) -> 1.0/sqrt(x)``; in C also
+  ``x**(3/2) -> (x*sqrt(x))``, ``x**(-5/2) -> (1.0/(x*x*sqrt(x)))`` up to ``n + 1/2`` with ``n = 4``
+  (parenthesised: a sqrt and products cost less than pow, to an ulp or so); any other power
   is ``pow(x, e)`` in C and ``x**e`` in Python. A power printed as a product or quotient binds like a product,
   so it is parenthesised wherever a product would be (``y/(x*x)``, ``2.0*(x*x)``, ``-(x*x)``);
 * numbers print as double literals that round-trip exactly: Floats as ``repr(float(value))`` (the shortest
@@ -166,6 +168,16 @@ class _KernelPrinterRules:
         return self._print_general_power(base, exp)
 
 
+def _half_odd(exp) -> int | None:
+    """n if ``exp`` is n + 1/2 (n > 0) or -(n + 1/2) (then -n) with 1 <= n <= MAX_PRODUCT_POWER, else None."""
+    if not (exp.is_Rational and exp.q == 2):
+        return None
+    n = (abs(int(exp.p)) - 1) // 2
+    if not 1 <= n <= MAX_PRODUCT_POWER:
+        return None
+    return n if exp > 0 else -n
+
+
 class KernelCPrinter(_KernelPrinterRules, C99CodePrinter):
     """C99 printer for kernel expressions: ``KernelCPrinter({q1_1: "y[0]"}).doprint(expr)``.
 
@@ -183,6 +195,10 @@ class KernelCPrinter(_KernelPrinterRules, C99CodePrinter):
         return "sqrt"
 
     def _print_general_power(self, base, exp) -> str:
+        half = _half_odd(exp)
+        if half is not None:  # x**(n + 1/2) = x**n sqrt(x): a sqrt and products instead of a pow() call
+            factors = "*".join([self.parenthesize(base, _MUL)] * abs(half) + [f"sqrt({self._print(base)})"])
+            return f"({factors})" if half > 0 else f"(1.0/({factors}))"
         return f"pow({self._print(base)}, {self._print(exp)})"
 
     def _print_nonfinite(self, value: float) -> str:

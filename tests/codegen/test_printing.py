@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import pathlib
 import subprocess
@@ -53,13 +54,32 @@ def test_small_integer_powers_and_square_roots_print_without_pow(expr, c_text, p
     [
         (x**5, "pow(x, 5.0)", "x**5.0"),
         (x**-5, "pow(x, -5.0)", "x**(-5.0)"),
-        (x ** sp.Rational(3, 2), "pow(x, 1.5)", "x**1.5"),
+        (x ** sp.Rational(1, 3), "pow(x, 0.3333333333333333)", "x**0.3333333333333333"),
+        (x ** sp.Rational(11, 2), "pow(x, 5.5)", "x**5.5"),
         (x**y, "pow(x, y)", "x**y"),
     ],
 )
 def test_other_powers_print_as_pow(expr, c_text, py_text):
     assert KernelCPrinter().doprint(expr) == c_text
     assert KernelNumpyPrinter().doprint(expr) == py_text
+
+
+@pytest.mark.parametrize(
+    "expr, c_text, py_text",
+    [
+        (x ** sp.Rational(3, 2), "(x*sqrt(x))", "x**1.5"),
+        (x ** sp.Rational(-3, 2), "(1.0/(x*sqrt(x)))", "x**(-1.5)"),
+        (3 / x ** sp.Rational(5, 2), "3.0/(x*x*sqrt(x))", "3.0/x**2.5"),
+        (-(x ** sp.Rational(3, 2)), "-(x*sqrt(x))", "-x**1.5"),
+        (y * (x + y) ** sp.Rational(9, 2), "y*((x + y)*(x + y)*(x + y)*(x + y)*sqrt(x + y))", "y*(x + y)**4.5"),
+    ],
+)
+def test_half_odd_powers_print_in_c_as_a_square_root_and_products(expr, c_text, py_text):
+    assert KernelCPrinter().doprint(expr) == c_text
+    assert KernelNumpyPrinter().doprint(expr) == py_text
+    values = {x: 1.7, y: 0.3}
+    printed_value = eval(c_text.replace("sqrt", "math.sqrt"), {"math": math}, {str(s): v for s, v in values.items()})
+    assert printed_value == pytest.approx(float(expr.subs(values)), rel=1e-15)
 
 
 @pytest.mark.parametrize(
@@ -132,7 +152,7 @@ def sample_exprs():
         (p0 * y0**2 + sp.Rational(1, 3) * y1**3) / (1 + y2**2) + sp.sqrt(y0 * y1) * sp.cos(y2) ** 2 + sp.pi / y0**2,
         sp.exp(-(y1**2) / 2) * sp.sin(y0 * y2) ** 4 / y1**3 + p1 * y2 ** sp.Rational(3, 2)
         + sp.Float("0.1234567890123456789", 30) * y0**5,
-        10 - 2 * y0 / y1**3 + 3 * y2 / y0**4 + sp.sin(y0 * y2) ** 2 / sp.sqrt(y1) + (y0 * y1) ** 2,
+        10 - 2 * y0 / y1**3 + 3 * y2 / y0**4 + y0 * y1 ** sp.Rational(-5, 2) + sp.sin(y0 * y2) ** 2 / sp.sqrt(y1) + (y0 * y1) ** 2,
         sp.log(1 + y0**2 * y1**2) * sp.exp(y0 * y1) + 1 / (y0 + y1 * y2) ** 3,
     ]
 

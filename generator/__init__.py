@@ -15,6 +15,7 @@ Import it as ``beamgen`` (``import beamgen as bg``: the same module as ``generat
     simulate(scene, method=..., ...)  a run: t, u1, u2, states, stats, ok, message; .summary(): peaks and cost
     write_csv(result, path_or_stream) the run as the CSV that ``simulate`` writes
     frequencies(scene, omega=...)     natural frequencies about the steady state
+    linearize(scene, about="rest")    A, B, C, D for control (.state_space(), .control(), .write(path))
     bench(quick=True)                 the work-precision study
     export_fmu(scene, "beam.fmu")     the beam as an FMU (FMI 2 or 3, fmi=3; model exchange and co-simulation)
     reporting(quiet=False, bars=None) a context: build notices (on by default) and progress bars
@@ -27,8 +28,8 @@ The names load lazily: ``import generator`` imports neither numpy nor SymPy.
 """
 from .version import __version__
 
-__all__ = ["load_scene", "derive", "generate", "load", "kernel", "simulate", "write_csv", "frequencies", "bench",
-           "export_fmu", "reporting", "InputError", "BeamgenWarning", "__version__"]
+__all__ = ["load_scene", "derive", "generate", "load", "kernel", "simulate", "write_csv", "frequencies", "linearize",
+           "bench", "export_fmu", "reporting", "InputError", "BeamgenWarning", "__version__"]
 
 
 def __getattr__(name: str):

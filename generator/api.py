@@ -22,10 +22,10 @@ from typing import Callable, TextIO
 
 from .errors import InputError
 from .names import check_choice
-from .pipeline import _counts, frequencies, kernel, kernel_for_run, kernel_sources, mode_counts, simulate
+from .pipeline import _counts, frequencies, kernel, kernel_for_run, kernel_sources, linearize, mode_counts, simulate
 
-__all__ = ["load_scene", "derive", "generate", "load", "simulate", "write_csv", "frequencies", "bench", "kernel",
-           "kernel_sources", "kernel_for_run", "export_fmu"]
+__all__ = ["load_scene", "derive", "generate", "load", "simulate", "write_csv", "frequencies", "linearize", "bench",
+           "kernel", "kernel_sources", "kernel_for_run", "export_fmu"]
 
 
 #: The mode counts (mu1, mu2, nu1, nu2) of :func:`derive` when none are given: the paper's.

@@ -17,11 +17,12 @@ from ..errors import BeamgenWarning, InputError
 from ..progress import end_line, reporting
 from ..names import program
 from ..version import __version__
-from . import bench, check, demo, export_fmu, frequencies, generate, inspect, simulate, stress, sweep, validate
+from . import (bench, check, demo, export_fmu, frequencies, generate, inspect, linearize, simulate, stress, sweep,
+               validate)
 from .options import (EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED, EXIT_OK,  # noqa: F401 (the exit codes: contract)
                       Parser, add_progress, exit_status)
 
-COMMANDS = (simulate, generate, check, inspect, demo, frequencies, bench, stress, validate, sweep, export_fmu)
+COMMANDS = (simulate, generate, check, inspect, demo, frequencies, linearize, bench, stress, validate, sweep, export_fmu)
 
 
 EPILOG = exit_status("a run failed or diverged: one line on stderr names the time, and the rows up to it are "

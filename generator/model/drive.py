@@ -125,6 +125,16 @@ class Drive:
         return ("torque", self.hub_inertia, self.damping, self.torque, self.value, self.T_s, self.amplitude,
                 self.frequency, self.steps, self.table)
 
+    def program(self, motion: Motion) -> np.ndarray:
+        """The motion program of a driven scene with this drive and ``motion`` (:class:`DrivenMotion`), compiled
+        once per motion: a scene with other counts (``with_counts``) shares both, and a long torque table takes
+        a while to compile."""
+        kept = self.__dict__.setdefault("_programs", {})
+        key = id(motion)
+        if key not in kept or kept[key][0] is not motion:
+            kept[key] = (motion, DrivenMotion(self, motion).program())
+        return kept[key][1]
+
     def scalars(self, hub_radius: float) -> np.ndarray:
         """The drive's scalars of a driven kernel's parameters (contract.DRIVE_SCALARS)."""
         return np.array([self.hub_inertia, self.damping, hub_radius, self.kp, self.kd, self.max_torque,

@@ -25,7 +25,7 @@ import os
 import re
 import tomllib
 from dataclasses import dataclass
-from functools import cache, cached_property
+from functools import cache
 from pathlib import Path
 
 from .blade import SECTION_KEYS as BLADE_KEYS, Blade, blade_from
@@ -41,7 +41,7 @@ from .modes import (
     check_strain_basis,
     default_strain_bases,
 )
-from .drive import Drive, DrivenMotion, drive_from
+from .drive import Drive, drive_from
 from .motion import BASE_PROFILES, PROFILES, Base, Motion
 from .section import Section, section_from
 
@@ -275,11 +275,7 @@ class Scene:
     def program(self):
         """The motion program a run of this scene reads: the prescribed motion's, or a driven hub's (its drive
         channel and the base's channels as they stand: generator/model/drive.py)."""
-        return self._driven_program if self.driven else self.motion.program()
-
-    @cached_property
-    def _driven_program(self):
-        return DrivenMotion(self.drive, self.motion).program()
+        return self.drive.program(self.motion) if self.driven else self.motion.program()
 
     @property
     def spatial(self) -> bool:

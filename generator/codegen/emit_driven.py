@@ -9,6 +9,7 @@ like a general kernel's (their count is O(n^2), beside the base's folded or boun
 from __future__ import annotations
 
 import json
+import re
 from functools import lru_cache
 
 import sympy as sp
@@ -22,6 +23,8 @@ from .printing import KernelCPrinter, cse_assignments
 from .templating import environment
 
 INTEGRATORS_INCLUDE = '#include "beamgen_integrators.h"'
+#: an unrolled base's vector stage function (AVX2 build) and the workspace it takes, in vectors
+_BASE_STAGES_WORK = re.compile(r"^#define BEAMGEN_RHS_STAGES_WORK (\d+)\b", re.MULTILINE)
 
 
 @lru_cache(maxsize=8)
@@ -51,12 +54,27 @@ def _hub_parameters(hub: HubTerms) -> list[sp.Symbol]:
     return sorted((s for s in syms if ig.is_coefficient(s) or ig.point_spec(s) is not None), key=lambda s: s.name)
 
 
-def _function(name: str, exprs: list[sp.Expr], printer, doc: str) -> dict:
+def _function(name: str, exprs: list[sp.Expr], printer, doc: str, scalars: set | None = None) -> dict:
+    """One hub function's C statements after one CSE pass. With ``scalars`` (the hub parameters), also the same
+    statements on four-lane vectors ("vector"): an expression of the parameters alone (or a number) becomes a
+    vector literal, as in an unrolled kernel's stage function (generator/codegen/emit.py, _vector_literal), so
+    each lane does the scalar statement's operations."""
+    from .emit import _vector_literal
+
     temps, reduced = cse_assignments(exprs, symbol_prefix="h")
-    return {"name": name, "doc": doc, "size": len(exprs), "zero_fill": any(e == 0 for e in reduced),
-            "assignments": [(printer.doprint(s), printer.doprint(e)) for s, e in temps],
-            "outputs": [(k, printer.doprint(e)) for k, e in enumerate(reduced) if e != 0],
-            "ops": int(sum(sp.count_ops(e) for _, e in temps) + sum(sp.count_ops(e) for e in reduced))}
+    fn = {"name": name, "doc": doc, "size": len(exprs), "zero_fill": any(e == 0 for e in reduced),
+          "assignments": [(printer.doprint(s), printer.doprint(e)) for s, e in temps],
+          "outputs": [(k, printer.doprint(e)) for k, e in enumerate(reduced) if e != 0],
+          "ops": int(sum(sp.count_ops(e) for _, e in temps) + sum(sp.count_ops(e) for e in reduced))}
+    fn["hot"] = name in ("rhs", "jac")  # called at every stage or step: built for AVX2 too (BEAMGEN_HOT)
+    if scalars is not None:
+        def vec(e, text: str) -> str:
+            return _vector_literal(text) if sp.sympify(e).free_symbols <= scalars else text
+
+        fn["vector"] = {
+            "assignments": [(lhs, vec(e, rhs)) for (lhs, rhs), (_, e) in zip(fn["assignments"], temps, strict=True)],
+            "outputs": [(k, vec(reduced[k], rhs)) for k, rhs in fn["outputs"]]}
+    return fn
 
 
 def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
@@ -79,7 +97,10 @@ def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
     force_symbols.update({s: f"d[{k}]" for k, s in enumerate(INPUTS)})
     force_symbols.update({s: f"d[{len(INPUTS) + k}]" for k, s in enumerate(accelerations(n))})
     force_symbols.update({s: f"hp[{k}]" for k, s in enumerate(params)})
-    functions = [_function("rhs", hub.rhs_exprs(), printer, "the hub row's terms: J, r, h_1..h_n"),
+    base_name = base_meta["kernel"]
+    stages_work = _BASE_STAGES_WORK.search(base_c) if f"bg_{base_name}_rhs_stages(" in base_c else None
+    functions = [_function("rhs", hub.rhs_exprs(), printer, "the hub row's terms: J, r, h_1..h_n",
+                           set(params) if stages_work else None),
                  _function("jac", hub.jac_exprs(), printer,
                            "their partials and the beam rows' d f/d omega, d f/d theta (beamgen_driven.h's layout)"),
                  _function("force", hub.F, KernelCPrinter(force_symbols),
@@ -122,7 +143,7 @@ def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
         states=2 * n + 2, outputs=len(output_names(base_meta)) + 2, n=n, base_outputs=len(output_names(base_meta)),
         hub_offset=offsets["hub"], minv_offset=offsets["minv"], drive_offset=offsets["drive"],
         parameters=meta["driven"]["parameter_count"], hub_ops=sum(f["ops"] for f in functions),
-        functions=functions)
+        functions=functions, stages={"work": int(stages_work.group(1)), **functions[0]} if stages_work else None)
     py = _numpy_source(name, hub, params, c.y, meta)
     return {f"{name}.c": text, f"{name}.py": py, f"{name}.json": json.dumps(meta, sort_keys=True, indent=1) + "\n"}
 

@@ -104,14 +104,15 @@ BEAMGEN_INLINE double bgd_torque(const double *restrict yd, const double *restri
     return tau;
 }
 
-/* b = -M^-1 h */
+/* b = -M^-1 h. Column by column: each b_i sums its terms in the order j = 0..n-1 as a row's dot product would,
+   but the n sums are independent, not one chain of dependent additions per row. */
 BEAMGEN_INLINE void bgd_coupling(const double *restrict Minv, const double *restrict h, double *restrict b)
 {
-    for (int i = 0; i < BGD_N; ++i) {
-        double s = 0.0;
-        for (int j = 0; j < BGD_N; ++j) s += Minv[i * BGD_N + j] * h[j];
-        b[i] = -s;
-    }
+    double s[BGD_N];
+    for (int i = 0; i < BGD_N; ++i) s[i] = 0.0;
+    for (int j = 0; j < BGD_N; ++j)
+        for (int i = 0; i < BGD_N; ++i) s[i] += Minv[i * BGD_N + j] * h[j];
+    for (int i = 0; i < BGD_N; ++i) b[i] = -s[i];
 }
 
 /* The driven state's rates: what rhs writes, with the intermediate values the Jacobian reuses */
@@ -151,6 +152,80 @@ BEAMGEN_HOT void BG(rhs)(const double *restrict y, const double *restrict u, con
     for (int i = 0; i < BGD_N; ++i) out[BGD_N + 1 + i] = s.f[BGD_N + i] + s.b[i] * s.omega_dot;
     out[BGD_N2 + 1] = s.omega_dot;
 }
+
+#ifdef BEAMGEN_HAVE_RHS_STAGES
+/* BG(rhs) at up to four points in one call (the AVX2 build's Radau stages and Rodas5P's vector calls): lane s of
+   y, u and out belongs to point s. The base's stage function (BGD_BASE(rhs_stages), an unrolled base's) gives a,
+   bgd_hub_rhs_stages the hub terms, and the assembly is bgd_evaluate's on vectors; the moving base's rotation and
+   the torque limit branch per lane as the scalar code does. Every lane does BG(rhs)'s operations, so it is bitwise
+   what BG(rhs) gives. w: the base's workspace (BEAMGEN_RHS_STAGES_WORK vectors, the base's). */
+BEAMGEN_AVX2 static void BG(rhs_stages)(const beamgen_v4d *restrict y, const beamgen_v4d *restrict u,
+                                        const double *restrict par, beamgen_v4d *restrict out,
+                                        beamgen_v4d *restrict w)
+{
+    enum { N = BGD_N };
+    const beamgen_v4d zero = {0.0, 0.0, 0.0, 0.0};
+    const double *S = par + BGD_DRIVE, *Minv = par + BGD_MINV, r = S[BGD_RADIUS];
+    beamgen_v4d py[BGD_N2], pu[8], pd[8], f[BGD_N2], H[2 + BGD_N], b[BGD_N];
+    /* bgd_point_at */
+    for (int k = 0; k < N; ++k) {
+        py[k] = y[k];
+        py[N + k] = y[N + 1 + k];
+    }
+    const beamgen_v4d theta = y[N], omega = y[BGD_N2 + 1];
+    beamgen_v4d w1 = zero, w2 = zero, a1 = zero, a2 = zero;
+    for (int l = 0; l < 4; ++l)
+        if (u[2][l] != 0.0 || u[3][l] != 0.0 || u[4][l] != 0.0 || u[5][l] != 0.0) {
+            const double c = cos(theta[l]), sn = sin(theta[l]);
+            w1[l] = c * u[2][l] + sn * u[3][l];
+            w2[l] = c * u[3][l] - sn * u[2][l];
+            a1[l] = c * u[4][l] + sn * u[5][l];
+            a2[l] = c * u[5][l] - sn * u[4][l];
+        }
+    pu[0] = omega;
+    pu[1] = zero;
+    pu[2] = w1;
+    pu[3] = w2 + r * omega;
+    pu[4] = a1 + omega * w2;
+    pu[5] = a2 - omega * w1;
+    pu[6] = u[6];
+    pu[7] = u[7];
+    pd[0] = omega;
+    pd[1] = w1;
+    pd[2] = w2;
+    pd[3] = u[6];
+    pd[4] = a1;
+    pd[5] = a2;
+    pd[6] = u[7];
+    pd[7] = (beamgen_v4d){r, r, r, r};
+    /* bgd_evaluate */
+    BGD_BASE(rhs_stages)(py, pu, par, f, w);
+    bgd_hub_rhs_stages(py, pd, par + BGD_HUB_PAR, H);
+    const beamgen_v4d *h = H + 2, *a = f + N;
+    beamgen_v4d acc[BGD_N]; /* bgd_coupling */
+    for (int i = 0; i < N; ++i) acc[i] = zero;
+    for (int j = 0; j < N; ++j)
+        for (int i = 0; i < N; ++i) acc[i] += Minv[i * N + j] * h[j];
+    for (int i = 0; i < N; ++i) b[i] = -acc[i];
+    beamgen_v4d hb = zero, ha = zero;
+    for (int i = 0; i < N; ++i) {
+        hb += h[i] * b[i];
+        ha += h[i] * a[i];
+    }
+    const beamgen_v4d D = S[BGD_JH] + H[0] + hb;
+    beamgen_v4d tau = u[1]; /* bgd_torque */
+    if (S[BGD_CONTROLLER] != 0.0) {
+        const double kp = S[BGD_KP], kd = S[BGD_KD], limit = S[BGD_MAX_TORQUE];
+        tau = kp * (u[0] - theta) + kd * (u[1] - omega);
+        for (int l = 0; l < 4; ++l)
+            if (limit > 0.0 && fabs(tau[l]) > limit) tau[l] = copysign(limit, tau[l]);
+    }
+    const beamgen_v4d wd = (tau - S[BGD_DAMPING] * omega - H[1] - ha) / D;
+    for (int k = 0; k <= N; ++k) out[k] = y[N + 1 + k];
+    for (int i = 0; i < N; ++i) out[N + 1 + i] = a[i] + b[i] * wd;
+    out[BGD_N2 + 1] = wd;
+}
+#endif
 
 /* d ydot / d yd, row-major (2n + 2)^2. Columns: q_j at j, theta at n, qdot_j at n + 1 + j, omega at 2n + 1. */
 BEAMGEN_HOT void BG(jac)(const double *restrict y, const double *restrict u, const double *restrict par,

@@ -55,6 +55,20 @@ SCENE_CASES = [
     ("basis-import", "[modes]\nstrain_basis1 = \"__import__('os')\"\n", [], "modes.strain_basis1"),
     ("E-c-injection", '[beam]\nE = "1e10); exit(0); ("\n', [], "beam.E"),
     ("key-c-injection", '[beam]\n"E); exit(0); (" = 1.0\n', [], "beam.E); exit(0); ("),
+    # a driven hub ([hub], [drive]: docs/scenes.md, "A driven hub")
+    ("hub-negative-inertia", '[hub]\ninertia = -1\n[drive]\nprofile = "constant"\ntorque = 1\n', [], "hub.inertia"),
+    ("hub-no-inertia", '[hub]\ndamping = 1\n', [], "hub.inertia"),
+    ("hub-unknown-key", '[hub]\ninertia = 1\nmass = 2\n', [], "hub.mass"),
+    ("drive-unknown-profile", '[hub]\ninertia = 1\n[drive]\nprofile = "ramp"\n', [], "drive.profile"),
+    ("drive-with-motion", '[hub]\ninertia = 1\n[drive]\ntorque = 1\n[motion]\nprofile = "constant"\n', [],
+     "motion"),
+    ("drive-steps-word", '[hub]\ninertia = 1\n[drive]\nprofile = "steps"\nsteps = "up"\n', [], "drive.steps"),
+    ("drive-pd-no-gains", '[hub]\ninertia = 1\n[drive]\ncontroller = "pd"\n', [], "kp > 0 or kd > 0"),
+    ("drive-pd-negative-limit", '[hub]\ninertia = 1\n[drive]\ncontroller = "pd"\nkp = 1\nmax_torque = -3\n', [],
+     "drive.max_torque"),
+    ("drive-table-missing", '[hub]\ninertia = 1\n[drive]\nprofile = "table"\nfile = "none.csv"\n', [], "drive.file"),
+    ("drive-torque-nan", '[hub]\ninertia = 1\n[drive]\ntorque = nan\n', [], "drive.torque"),
+    ("drive-scipy-integrator", '[hub]\ninertia = 1\n[drive]\ntorque = 1\n', ["--integrator", "radau"], "integrator"),
 ]
 
 OPTION_CASES = [

@@ -145,3 +145,21 @@ def test_the_example_scene_is_the_pulse():
 
     scene = load_scene(str(Path(__file__).parents[2] / "docs" / "scenes" / "driven-hub.toml"))
     assert scene.drive == scene_from_dict(PULSE).drive and scene.driven
+
+
+def test_three_d_driven_kernel():
+    """The 3-D beam on a driven hub (precone, gravity along the spin axis): its Jacobian against differences, and
+    the numpy backend against C."""
+    scene = scene_from_dict({**PULSE, "beam": {"L": 10.0, "precone": 5.0}, "base": {"acceleration": [0.0, 0.0, -9.81]},
+                             "modes": {"counts": {"axial": 3, "lag": 3, "flap": 3}}})
+    Kc = driven_kernel("mixed", scene=scene, backend="c")
+    Kn = driven_kernel("mixed", scene=scene, backend="numpy")
+    par = kernel_parameters(Kc.meta, scene)
+    n = Kc.states
+    y = np.random.default_rng(5).normal(size=n) * 1e-2
+    u = np.array([0.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, -9.81])
+    J = Kc.jac(y, u, par).reshape(n, n)
+    fd = np.stack([(Kc.rhs(y + e, u, par) - Kc.rhs(y - e, u, par)) / 2e-7 for e in np.eye(n) * 1e-7], axis=1)
+    assert np.max(np.abs(J - fd)) < 1e-7 * np.max(np.abs(J))
+    assert np.allclose(Kn.rhs(y, u, par), Kc.rhs(y, u, par), rtol=1e-12, atol=1e-12 * np.max(np.abs(J)))
+    assert Kc.meta["states"] == 2 * 9 + 2

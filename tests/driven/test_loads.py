@@ -51,12 +51,13 @@ def test_torque_is_the_root_moment_and_the_spin_tension_is_centrifugal(runs):
     assert abs(r["N_root"][-1] - pull) < 2e-3 * pull
 
 
-@pytest.mark.parametrize("hub_inertia", [5.0, 500.0])
-def test_inverse_and_forward_dynamics_agree(hub_inertia):
+@pytest.mark.parametrize("hub_inertia, extra", [(5.0, {}), (500.0, {}),
+                                                (5.0, {"beam.hub_radius": 0.5, "tip.mass": 1.0, "tip.inertia": 0.2})])
+def test_inverse_and_forward_dynamics_agree(hub_inertia, extra):
     """Issue 28's round trip: a prescribed spin-up of a hub of inertia J_h reports the torque it takes (--loads);
     driving the same hub with that torque (a table every 2 ms) gives back the prescribed hub angle and tip, to
-    1e-6 m at rtol 1e-8."""
-    base = builtin("cantilever")
+    1e-6 m at rtol 1e-8; also with a hub radius and a tip body with rotary inertia (their terms in the hub row)."""
+    base = builtin("cantilever").replace(extra) if extra else builtin("cantilever")
     prescribed = dataclasses.replace(base, drive=Drive(hub_inertia=hub_inertia, controller="prescribed"))
     run = simulate(prescribed, loads=True, rtol=1e-8, atol=1e-10, dt_out=0.002, t_end=20.0)
     table = tuple((float(t), float(tau)) for t, tau in zip(run.t, run["torque"], strict=True))

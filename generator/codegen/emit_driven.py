@@ -46,6 +46,19 @@ def derived_hub(method: str, counts: tuple, features: frozenset) -> tuple[HubTer
     return hub_terms(T, c, system.output_exprs()), mass, system
 
 
+def mass_blocks(mass: list) -> list[int]:
+    """The boundaries of the mass matrix's diagonal blocks (from its specs' pattern: None is a structural zero), as
+    [0, b1, ..., n]: the smallest cuts with no entry across them; [0, n] where there are none. M^-1 has the same
+    blocks, and the driven kernel's products with it skip the others (beamgen_driven.h)."""
+    n = len(mass)
+    cuts, furthest = [0], 0
+    for i in range(n):
+        furthest = max([furthest, i] + [j for j in range(n) if mass[i][j] is not None or mass[j][i] is not None])
+        if furthest == i and i + 1 < n:
+            cuts.append(i + 1)
+    return cuts + [n]
+
+
 def _hub_parameters(hub: HubTerms) -> list[sp.Symbol]:
     exprs = hub.rhs_exprs() + hub.jac_exprs() + hub.F + hub.lin
     syms: set[sp.Symbol] = set()
@@ -141,7 +154,7 @@ def generate_driven(base_meta: dict, base_c: str) -> dict[str, str]:
         title=f"beamgen kernel {name}: a driven hub on the {method} method's beam", version=__version__,
         base=base_meta["kernel"], base_source=base_source, prefix=f"bg_{name}", base_prefix=f"bg_{base_meta['kernel']}",
         states=2 * n + 2, outputs=len(output_names(base_meta)) + 2, n=n, base_outputs=len(output_names(base_meta)),
-        hub_offset=offsets["hub"], minv_offset=offsets["minv"], drive_offset=offsets["drive"],
+        hub_offset=offsets["hub"], minv_offset=offsets["minv"], drive_offset=offsets["drive"], blocks=mass_blocks(mass),
         parameters=meta["driven"]["parameter_count"], hub_ops=sum(f["ops"] for f in functions),
         functions=functions, stages={"work": int(stages_work.group(1)), **functions[0]} if stages_work else None)
     py = _numpy_source(name, hub, params, c.y, meta)

@@ -104,14 +104,22 @@ BEAMGEN_INLINE double bgd_torque(const double *restrict yd, const double *restri
     return tau;
 }
 
+/* M^-1's diagonal blocks (bgd_blocks[k] .. bgd_blocks[k + 1]: rows and columns; the template emits them from the
+   mass matrix's pattern, one block where it is not block-diagonal): the products below skip its zero blocks,
+   whose terms are exact zeros, so the sums are those of the full products */
+#define BGD_FOR_BLOCK(lo, hi) \
+    for (int bgd_k_ = 0, lo = bgd_blocks[0], hi = bgd_blocks[1]; bgd_k_ < BGD_BLOCKS; \
+         ++bgd_k_, lo = bgd_blocks[bgd_k_ < BGD_BLOCKS ? bgd_k_ : 0], hi = bgd_blocks[bgd_k_ < BGD_BLOCKS ? bgd_k_ + 1 : 0])
+
 /* b = -M^-1 h. Column by column: each b_i sums its terms in the order j = 0..n-1 as a row's dot product would,
    but the n sums are independent, not one chain of dependent additions per row. */
 BEAMGEN_INLINE void bgd_coupling(const double *restrict Minv, const double *restrict h, double *restrict b)
 {
     double s[BGD_N];
     for (int i = 0; i < BGD_N; ++i) s[i] = 0.0;
-    for (int j = 0; j < BGD_N; ++j)
-        for (int i = 0; i < BGD_N; ++i) s[i] += Minv[i * BGD_N + j] * h[j];
+    BGD_FOR_BLOCK(lo, hi)
+        for (int j = lo; j < hi; ++j)
+            for (int i = lo; i < hi; ++i) s[i] += Minv[i * BGD_N + j] * h[j];
     for (int i = 0; i < BGD_N; ++i) b[i] = -s[i];
 }
 
@@ -204,8 +212,9 @@ BEAMGEN_AVX2 static void BG(rhs_stages)(const beamgen_v4d *restrict y, const bea
     const beamgen_v4d *h = H + 2, *a = f + N;
     beamgen_v4d acc[BGD_N]; /* bgd_coupling */
     for (int i = 0; i < N; ++i) acc[i] = zero;
-    for (int j = 0; j < N; ++j)
-        for (int i = 0; i < N; ++i) acc[i] += Minv[i * N + j] * h[j];
+    BGD_FOR_BLOCK(lo, hi)
+        for (int j = lo; j < hi; ++j)
+            for (int i = lo; i < hi; ++i) acc[i] += Minv[i * N + j] * h[j];
     for (int i = 0; i < N; ++i) b[i] = -acc[i];
     beamgen_v4d hb = zero, ha = zero;
     for (int i = 0; i < N; ++i) {
@@ -242,23 +251,29 @@ BEAMGEN_HOT void BG(jac)(const double *restrict y, const double *restrict u, con
     /* da_i / d column: the base's Jacobian for q and qdot, M^-1 (df/dtheta, df/domega) for the hub's */
     for (int i = 0; i < N; ++i) {
         const double *row = jb + (size_t)(N + i) * BGD_N2;
-        double gt = 0.0, go = 0.0;
         for (int j = 0; j < N; ++j) {
             da[i][j] = row[j];
             da[i][N + 1 + j] = row[N + j];
-            gt += Minv[i * N + j] * hj[BGD_J_GTHETA + j];
-            go += Minv[i * N + j] * hj[BGD_J_GOMEGA + j];
         }
-        da[i][N] = gt;
-        da[i][W - 1] = go;
     }
-    /* db_i / dq_j = -(M^-1 dh)_ij */
-    for (int i = 0; i < N; ++i)
-        for (int j = 0; j < N; ++j) {
-            double acc = 0.0;
-            for (int k = 0; k < N; ++k) acc += Minv[i * N + k] * dh[k * N + j];
-            db[i * N + j] = -acc;
+    BGD_FOR_BLOCK(lo, hi)
+        for (int i = lo; i < hi; ++i) {
+            double gt = 0.0, go = 0.0;
+            for (int j = lo; j < hi; ++j) {
+                gt += Minv[i * N + j] * hj[BGD_J_GTHETA + j];
+                go += Minv[i * N + j] * hj[BGD_J_GOMEGA + j];
+            }
+            da[i][N] = gt;
+            da[i][W - 1] = go;
         }
+    /* db_i / dq_j = -(M^-1 dh)_ij */
+    BGD_FOR_BLOCK(lo, hi)
+        for (int i = lo; i < hi; ++i)
+            for (int j = 0; j < N; ++j) {
+                double acc = 0.0;
+                for (int k = lo; k < hi; ++k) acc += Minv[i * N + k] * dh[k * N + j];
+                db[i * N + j] = -acc;
+            }
     /* the numerator N = tau - c omega - r - h . a and the Schur complement D = J_h + J + h . b */
     for (int c = 0; c < W; ++c) {
         double acc = 0.0;

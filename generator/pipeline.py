@@ -170,6 +170,12 @@ def hub_kernel_for(run_kernel):
     return _load(meta, sources, run_kernel.backend)
 
 
+def _prescribed_only(scene, what: str) -> None:
+    if scene.driven:
+        raise InputError(f"{what}: the scene {scene.name} drives its hub ([hub], [drive]); its natural frequencies "
+                         "with the hub are the poles of its linear model (linearize SCENE, docs/control.md)")
+
+
 def base_kernel_of(hub_kernel):
     """The prescribed-motion kernel a driven kernel holds (its sources found as any kernel's are), loaded on the
     same backend."""
@@ -477,6 +483,7 @@ def frequencies(scene, *, omega, method: str = "mixed", modes=None, counts=None,
     from .model.scene import counts_from, with_counts
 
     scene = _scene(scene)
+    _prescribed_only(scene, "frequencies")
     check_choice("method", method)
     counts, _ = mode_counts(method, modes, counts)
     if counts is not None:

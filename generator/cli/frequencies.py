@@ -67,6 +67,10 @@ def main(args) -> int:
     if args.count is not None:
         positive_integer("--count", args.count)
     scene = load_scene(args.scene)
+    if scene.driven:
+        from ..pipeline import _prescribed_only
+
+        _prescribed_only(scene, "frequencies")
     if args.modes:
         scene = with_counts(scene, modes(args.modes, args.method))
     counts = scene.counts.as_tuple()

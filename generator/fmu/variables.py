@@ -109,6 +109,9 @@ def check_planar(scene) -> None:
     if getattr(scene, "spatial", False):
         raise InputError(f"scene: {scene.name} is a 3-D beam; the FMU carries the planar beam (frame A, u1, u2), "
                          "the 3-D beam's FMU is not written yet")
+    if getattr(scene, "driven", False):
+        raise InputError(f"scene: {scene.name} drives its hub ([hub], [drive]); the FMU carries a prescribed motion "
+                         "(omega_dot as its input), the driven hub's FMU (a torque input) is not written yet")
 
 
 def check_representable(meta: dict, scene, field: str = "kernel") -> None:

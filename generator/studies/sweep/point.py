@@ -142,7 +142,7 @@ def run_points(todo: list[Point], kernels: Kernels, run: dict) -> list[dict]:
             if batchable(kernel, integrator):
                 par, D = kernels.arrays(point, kernel)
                 t_end = check_run(point.scene, run.get("t_end"), dt_out, rtol, atol, integrator)
-                job = Job(point.scene.motion.program(), par, kernels.grid(t_end, dt_out),
+                job = Job(point.scene.program(), par, kernels.grid(t_end, dt_out),
                           point.scene.beam.L, D)
                 groups.setdefault(kernel.name, (kernel, integrator, []))[2].append((i, job))
                 continue

@@ -193,13 +193,17 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
         return Integration(False, info["message"], info["t_reached"], rows, info)
     if integrator not in SCIPY_INTEGRATORS:
         check_choice("integrator", integrator)
-    if "driven" in kernel.meta:
-        raise InputError(f"integrator: a driven hub runs on the compiled integrators ({', '.join(COMPILED_INTEGRATORS)})"
-                         f", not {integrator}")
     from scipy.integrate import solve_ivp
 
     rhs, jac = kernel.rhs, kernel.jac
     inputs = motion.inputs
+    if "driven" in kernel.meta:  # a driven hub reads the program's channels as they stand
+        from ..model.motion import ProgramEvaluator
+
+        evaluator = ProgramEvaluator(scene.program())
+
+        def inputs(t: float) -> np.ndarray:
+            return np.array(evaluator.driven_inputs(float(t)))
     ydot = np.empty(n)
     J = np.empty(n * n)
     counts = {"nfev": 0, "njev": 0}

@@ -68,7 +68,6 @@ SCENE_CASES = [
      "drive.max_torque"),
     ("drive-table-missing", '[hub]\ninertia = 1\n[drive]\nprofile = "table"\nfile = "none.csv"\n', [], "drive.file"),
     ("drive-torque-nan", '[hub]\ninertia = 1\n[drive]\ntorque = nan\n', [], "drive.torque"),
-    ("drive-scipy-integrator", '[hub]\ninertia = 1\n[drive]\ntorque = 1\n', ["--integrator", "radau"], "integrator"),
 ]
 
 OPTION_CASES = [

@@ -163,3 +163,12 @@ def test_three_d_driven_kernel():
     assert np.max(np.abs(J - fd)) < 1e-7 * np.max(np.abs(J))
     assert np.allclose(Kn.rhs(y, u, par), Kc.rhs(y, u, par), rtol=1e-12, atol=1e-12 * np.max(np.abs(J)))
     assert Kc.meta["states"] == 2 * 9 + 2
+
+
+@pytest.mark.parametrize("backend, integrator", [("c", "rodas"), ("c", "radau"), ("numpy", "radau")])
+def test_every_integrator_and_backend_agree(backend, integrator, pulse_run):
+    """The pulse on Rodas5P and on scipy's Radau (C and numpy kernels) against the compiled Radau run."""
+    scene, ref = pulse_run
+    r = simulate(scene, backend=backend, integrator=integrator, rtol=1e-9, atol=1e-12, dt_out=0.01, t_end=3.0)
+    k = len(r.t)
+    assert r.ok and np.max(np.abs(r.u2 - ref.u2[:k])) < 1e-6 and np.max(np.abs(r["theta"] - ref["theta"][:k])) < 1e-7

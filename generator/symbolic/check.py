@@ -4,7 +4,7 @@
 2. numeric: both evaluated at random coefficients, states and inputs agree to 1e-12 relative;
 3. independent route: ``sympy.physics.mechanics.LagrangesMethod`` applied to the same T and V gives the same
    mass matrix and forcing (one- and two-mode cases; the 3-D beam's one mode per field, its only route, as it
-   has no hand form).
+   has no hand form; and the driven hub's rows with the hub angle a coordinate, check_hub.py).
 """
 from __future__ import annotations
 
@@ -112,11 +112,14 @@ def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None,
     The checks are independent, and SymPy holds the GIL: they run in ``workers`` processes (default one per core,
     os.cpu_count(); 1 runs them in this process), the longest first, and are reported in their order, so the
     report is the same however they ran."""
+    from .check_hub import HUB_COUNTS, compare_hub_lagranges
     from .check_pointwise import (compare_partials, compare_partials_3d, compare_quadrature_lagranges,
                                   compare_von_karman, compare_von_karman_3d)
 
     jobs = []
     for method in methods:
+        # the driven hub's row (generator/symbolic/hub.py), every method: its kinetic energy with theta a coordinate
+        jobs += [(compare_hub_lagranges, (method, cnt)) for cnt in HUB_COUNTS[: 1 if quick else None]]
         if method == "exact":
             jobs += [(compare_partials, ("exact",)), (compare_von_karman, ()),
                      (compare_quadrature_lagranges, ("exact",)), (compare_partials_3d, ("exact",)),

@@ -22,10 +22,11 @@ from typing import Callable, TextIO
 
 from .errors import InputError
 from .names import check_choice
-from .pipeline import _counts, frequencies, kernel, kernel_for_run, kernel_sources, mode_counts, simulate
+from .pipeline import (_counts, error_estimate, frequencies, kernel, kernel_for_run, kernel_sources, mode_counts, simulate,
+                       simulate_to_accuracy)
 
 __all__ = ["load_scene", "derive", "generate", "load", "simulate", "write_csv", "frequencies", "bench", "kernel",
-           "kernel_sources", "kernel_for_run", "export_fmu"]
+           "kernel_sources", "kernel_for_run", "export_fmu", "error_estimate", "simulate_to_accuracy"]
 
 
 #: The mode counts (mu1, mu2, nu1, nu2) of :func:`derive` when none are given: the paper's.

@@ -272,7 +272,8 @@ def simulate(scene, *, method: str | None = None, modes=None, counts=None, backe
              dt_out: float = DEFAULT_DT_OUT, t_end: float | None = None, energy: bool = False,
              specialize: bool | str = "auto", form: str = "auto", max_deflection: float | None = None, kernel=None,
              progress: Callable[[float], bool | None] | None = None,
-             on_generate: Callable[[str], None] | None = None):
+             on_generate: Callable[[str], None] | None = None, estimate_error: bool = False,
+             accuracy: float | None = None):
     """Integrate ``scene`` (a Scene, a built-in name or a TOML path) from rest and sample the output point every
     ``dt_out`` seconds with ``method`` (default mixed) at ``modes`` (mu1, mu2, nu1, nu2; default: the scene's;
     ``counts`` is another name for it), or with a ``kernel`` of the caller's (then its method and counts).
@@ -291,13 +292,27 @@ def simulate(scene, *, method: str | None = None, modes=None, counts=None, backe
     (native, rodas) after every 256th accepted step (a few milliseconds apart at the default counts), by scipy's at
     every right-hand side. With a compiled integrator, a true return or Ctrl-C stops the run there: it returns
     ``ok=False``, message ``interrupted``, ``t_failed`` the time reached and the rows so far. The results are the
-    same bits with or without a callback."""
+    same bits with or without a callback.
+
+    ``estimate_error`` adds the run's estimated error (:func:`error_estimate`) as ``stats["error_estimate"]`` (a
+    dict: per output u1, u2 [u3, phi] the ``total`` and its ``modal``, ``integration`` and ``model`` parts as
+    shares of the peak) and a line of ``result.summary()``; it costs three or four more runs. ``accuracy`` (a
+    share of the peak, 0 < accuracy < 1) picks the counts and tolerances instead (:func:`simulate_to_accuracy`;
+    it conflicts with ``modes``, ``counts`` and ``kernel``, and sets rtol, atol): the run it picked, with
+    ``stats["accuracy"]`` (the pick, ``reached``, the candidates tried) and its ``stats["error_estimate"]``."""
     from .model.scene import counts_from, with_counts
     from .runtime.simulate import check_run, run
 
     scene = _scene(scene)
     check_choice("backend", backend)
     check_choice("form", form)
+    if accuracy is not None:
+        for name, value in (("modes", modes), ("counts", counts), ("kernel", kernel)):
+            if value is not None:
+                raise InputError(f"accuracy: it picks the mode counts and tolerances; give it or {name}, not both")
+        return simulate_to_accuracy(scene, accuracy, method="mixed" if method is None else method, backend=backend,
+                                    integrator=integrator, dt_out=dt_out, t_end=t_end,
+                                    max_deflection=max_deflection).result
     if kernel is not None:  # a kernel of the caller's: the scene runs at its counts, with its method
         method = kernel.meta["method"] if method is None else method
         if method != kernel.meta["method"]:
@@ -317,8 +332,57 @@ def simulate(scene, *, method: str | None = None, modes=None, counts=None, backe
         kernel = kernel_for_run(scene, method, backend=backend, specialize=specialize, form=form,
                                 on_generate=on_generate)
     check_fits(kernel.meta, scene)  # specialised to this scene (if at all), and derived with what it needs
-    return run(kernel, scene, integrator=integrator, rtol=rtol, atol=atol, dt_out=dt_out, t_end=t_end,
-               energy=energy, progress=progress, max_deflection=max_deflection)
+    result = run(kernel, scene, integrator=integrator, rtol=rtol, atol=atol, dt_out=dt_out, t_end=t_end,
+                 energy=energy, progress=progress, max_deflection=max_deflection)
+    if estimate_error:
+        result.stats["error_estimate"] = error_estimate(result, scene, method, rtol=rtol, atol=atol,
+                                                        backend=backend, integrator=integrator, dt_out=dt_out,
+                                                        max_deflection=max_deflection).as_dict()
+    return result
+
+
+def error_estimate(result, scene, method: str, *, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
+                   backend: str = "c", integrator: str | None = None, dt_out: float = DEFAULT_DT_OUT,
+                   max_deflection: float | None = None):
+    """The estimated error of ``result``, a run of ``scene`` (at its counts) with ``method`` and these options
+    (``analysis.error_estimate.ErrorEstimate``): its extra runs go through :func:`simulate`, to the time the run
+    reached, each on the kernel ``specialize="auto"`` picks (generated and cached on a miss)."""
+    from .analysis.error_estimate import estimate
+
+    scene = _scene(scene)
+
+    def extra(run_method: str, counts, run_rtol: float, run_atol: float, t_end: float):
+        return simulate(scene, method=run_method, modes=counts, backend=backend, integrator=integrator,
+                        rtol=run_rtol, atol=run_atol, dt_out=dt_out, t_end=max(t_end, dt_out),
+                        max_deflection=max_deflection)
+
+    return estimate(result, method, scene.counts.as_tuple(), rtol, atol, extra)
+
+
+def simulate_to_accuracy(scene, accuracy: float, *, method: str = "mixed", backend: str = "c",
+                         integrator: str | None = None, dt_out: float = DEFAULT_DT_OUT, t_end: float | None = None,
+                         max_deflection: float | None = None):
+    """The cheapest run of ``scene`` with ``method`` whose estimated error (:func:`error_estimate`, every output)
+    is at most ``accuracy``, a share of the peak (``analysis.accuracy.choose``: up the ladder of counts, in the
+    scene's counts' shape, then down the tolerances): the ``analysis.accuracy.Choice`` (``counts``, ``rtol``,
+    ``atol``, ``estimate``, ``reached``, ``result``). Where no rung reaches it, ``reached`` is False and the run
+    is the one with the smallest estimate."""
+    from .analysis.accuracy import check_accuracy, choose
+    from .runtime.simulate import check_run
+
+    scene = _scene(scene)
+    target = check_accuracy(accuracy)
+    method = check_choice("method", method)
+    t_end = check_run(scene, t_end, dt_out, DEFAULT_RTOL, DEFAULT_ATOL, integrator, max_deflection)
+
+    def one(run_method: str, counts, rtol: float, atol: float, end: float):
+        return simulate(scene, method=run_method, modes=counts, backend=backend, integrator=integrator, rtol=rtol,
+                        atol=atol, dt_out=dt_out, t_end=max(end, dt_out), max_deflection=max_deflection)
+
+    choice = choose(method, scene.counts.as_tuple(), target, one, t_end)
+    choice.result.stats["error_estimate"] = choice.estimate.as_dict()
+    choice.result.stats["accuracy"] = {k: v for k, v in choice.as_dict().items() if k != "estimate"}
+    return choice
 
 
 def frequencies(scene, *, omega, method: str = "mixed", modes=None, counts=None, count: int | None = None,

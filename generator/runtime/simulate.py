@@ -113,8 +113,9 @@ class SimResult:
             if len(self.t):
                 k = int(np.argmax(np.abs(self[name])))
                 lines.append(f"peak {name} {self[name][k]:.6g} m at t = {self.t[k]:g} s")
-        # the place of an error estimate: none is computed yet, and none is shown until one is
-        lines.append("error estimate: none computed")
+        # simulate(estimate_error=True) or --accuracy: analysis.error_estimate's line (stats["error_estimate"])
+        estimate = self.stats.get("error_estimate")
+        lines.append(estimate["line"] if estimate else "error estimate: none computed")
         s = self.stats
         cost = [f"{s['n_accepted']} steps ({s['n_rejected']} rejected)"] if "n_accepted" in s else []
         cost += [f"{s[k]} {label}" for k, label in (("nfev", "rhs calls"), ("njev", "jac calls"), ("nlu", "LU"))

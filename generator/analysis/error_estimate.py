@@ -1,0 +1,191 @@
+"""A run's error, estimated from a few more runs: its modal truncation, its integration and, for the von Kármán
+methods, its model (docs/validation.md, "Error estimates").
+
+The run's error in each output (u1, u2; u3 and phi in 3-D) is max_t |u(t) - u_true(t)| over the rows it has, as a
+share of that output's peak over the run. It is split into three parts, each from runs of the same scene:
+
+* **integration**: the same counts at a tenth of the tolerances. The difference d to the run is the change of
+  the global error from tol to tol/10; with the global error proportional to tol^a (tolerance proportionality),
+  the run's own error is d / (1 - 10^-a). :data:`INTEGRATION_FACTOR` is that factor for a = 0.5, below every
+  order measured on the references (docs/validation.md).
+* **modal truncation**: the next two rungs of :data:`LADDER` (5 -> 7 and 10 modes), at the tight tolerances.
+  With the differences d1 = |u(n0) - u(n1)| and d2 = |u(n1) - u(n2)| and the observed ratio r = d2 / d1, a
+  geometric convergence u(n_k) - u(inf) ~ r^k gives the error of n0 as d1 / (1 - r) (Richardson's extrapolation
+  in the rung index; an algebraic rate n^-p over rungs 1.4-2x apart gives nearly the same factor). A ratio near 1 is
+  no observed convergence: r is capped at :data:`MAX_RATIO`, and the estimate says the modal part is not converged.
+* **model**: a method whose strains are von Kármán's (mixed, nnc, hdv) or linear (cl) differs from the
+  geometrically exact beam (docs/physics.md §10) by its model, which no count or tolerance removes. Its part is
+  the difference to the ``exact`` method at the same counts and the tight tolerances; for ``exact`` it is 0.
+
+The total is the sum of the parts: by the triangle inequality it bounds the sum of the errors they estimate. The
+peak each output is divided by is the best-resolved run's (the finest rung, or the exact method's for a model
+part), so that a diverged run is not measured by its own blown-up peak.
+
+This module drives no kernel: :func:`estimate` takes a ``run(method, counts, rtol, atol, t_end)`` callable, which
+``pipeline.simulate`` gives (kernels on a miss are generated and cached there, as for any run).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..checks import COUNT_RANGE
+
+#: The ladder of counts: the rungs a modal estimate climbs (each about 1.4x the one before; 3, 5, 7, 10 are the
+#: rungs of docs/validation.md's convergence tables).
+LADDER: tuple[int, ...] = (3, 5, 7, 10, 14, 20, 28, 40)
+#: The tolerances of the integration part's run, as a share of the run's.
+TIGHTER = 0.1
+#: d / (1 - 10^-a) for a global error proportional to tol^a with a = 0.5: 1 / (1 - 10^-0.5) = 1.46.
+INTEGRATION_ORDER = 0.5
+INTEGRATION_FACTOR = 1.0 / (1.0 - TIGHTER ** INTEGRATION_ORDER)
+#: The largest observed ratio d2 / d1 the modal extrapolation uses: d1 / (1 - r) is at most 10 d1.
+MAX_RATIO = 0.9
+#: The methods whose model is the geometrically exact beam (no model part).
+EXACT_METHODS = ("exact",)
+#: The outputs an estimate covers, where the run has them.
+OUTPUTS = ("u1", "u2", "u3", "phi")
+
+Runner = Callable[..., object]  # run(method, counts, rtol, atol, t_end) -> runtime.simulate.SimResult
+
+
+def rungs(counts: tuple[int, ...], extra: int = 2) -> list[tuple[int, ...]]:
+    """The next ``extra`` rungs of the ladder above ``counts``: its largest displacement count n0 (mu1, mu2 and a
+    3-D beam's flap mu3) goes to the next ladder values n1, n2, and every nonzero count grows by the same n_k - n0
+    (so a simply supported beam's nu1 = mu1 + 1 stays so, and a count of 0, a 3-D beam without twist, stays 0).
+    Fewer rungs where the ladder ends at COUNT_RANGE's top."""
+    spatial = len(counts) == 7
+    n0 = max(counts[0], counts[1], counts[4] if spatial else 0)
+    top = COUNT_RANGE[1]
+    out = []
+    for n in [n for n in LADDER if n > n0][:extra]:
+        step = n - n0
+        grown = tuple(c + step if c else 0 for c in counts)
+        if max(grown) <= top:
+            out.append(grown)
+    return out
+
+
+@dataclass(frozen=True)
+class ErrorEstimate:
+    """A run's estimated error, per output, as shares of the output's peak: ``modal``, ``integration``, ``model``
+    and their sum ``total``; ``ratio`` is the observed modal ratio d2 / d1 per output (:data:`MAX_RATIO` where it
+    was capped), ``converged`` whether every ratio was below the cap; ``rungs`` the counts of the modal runs,
+    ``t_end`` the time the comparison covers (a run that stopped: the rows it has), ``extra_runs`` and
+    ``extra_cpu_s`` what it cost."""
+
+    outputs: tuple[str, ...]
+    modal: dict[str, float]
+    integration: dict[str, float]
+    model: dict[str, float]
+    total: dict[str, float]
+    peaks: dict[str, float]
+    ratio: dict[str, float]
+    converged: bool
+    rungs: tuple[tuple[int, ...], ...]
+    t_end: float
+    extra_runs: int = 0
+    extra_wall_s: float = 0.0
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def worst(self) -> float:
+        """The largest total share over the outputs."""
+        return max(self.total.values())
+
+    def as_dict(self) -> dict:
+        """Plain data (JSON-ready): what ``SimResult.stats["error_estimate"]`` holds."""
+        return {"outputs": list(self.outputs), "modal": dict(self.modal), "integration": dict(self.integration),
+                "model": dict(self.model), "total": dict(self.total), "peaks": dict(self.peaks),
+                "ratio": dict(self.ratio), "converged": self.converged, "worst": self.worst,
+                "rungs": [list(r) for r in self.rungs], "t_end": self.t_end, "extra_runs": self.extra_runs,
+                "extra_wall_s": self.extra_wall_s, "notes": list(self.notes), "line": self.line()}
+
+    def line(self) -> str:
+        """One line: each output's total and its parts, as percentages of its peak."""
+        parts = []
+        for name in self.outputs:
+            split = f"modal {_pct(self.modal[name])}, integration {_pct(self.integration[name])}"
+            if any(self.model.values()):
+                split += f", model {_pct(self.model[name])}"
+            parts.append(f"{name} {_pct(self.total[name])} ({split})")
+        tail = "" if self.converged else "; modal convergence not observed: the modal part is a guess"
+        return "error estimate (share of each peak): " + "; ".join(parts) + tail
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.2g} %" if math.isfinite(x) else "inf"
+
+
+def _common(a, b) -> int:
+    return min(len(a.t), len(b.t))
+
+
+def max_difference(a, b, name: str) -> float:
+    """max |a - b| of one output over the rows both runs have (inf where either is not finite)."""
+    k = _common(a, b)
+    if k == 0:
+        return math.inf
+    d = np.abs(a[name][:k] - b[name][:k])
+    return float(np.max(np.where(np.isfinite(d), d, np.inf)))
+
+
+def modal_share(d1: float, d2: float) -> tuple[float, float]:
+    """(the extrapolated modal error d1 / (1 - r), the ratio r = d2 / d1 used, capped at MAX_RATIO)."""
+    if d1 == 0.0:
+        return (0.0 if d2 == 0.0 else d2 / (1.0 - MAX_RATIO)), (0.0 if d2 == 0.0 else MAX_RATIO)
+    r = min(d2 / d1, MAX_RATIO)
+    return d1 / (1.0 - r), r
+
+
+def estimate(result, method: str, counts: tuple[int, ...], rtol: float, atol: float, run: Runner) -> ErrorEstimate:
+    """The error estimate of ``result``, a run of ``method`` at ``counts`` and tolerances ``rtol``, ``atol``;
+    ``run(method, counts, rtol, atol, t_end)`` makes the extra runs (to the time ``result`` reached)."""
+    import time
+
+    outputs = tuple(n for n in OUTPUTS if n in result.columns)
+    t_end = float(result.t[-1]) if len(result.t) else 0.0
+    start = time.perf_counter()
+    tight = (rtol * TIGHTER, atol * TIGHTER)
+    ladder = rungs(tuple(counts))
+    base_tight = run(method, counts, *tight, t_end)
+    exact = base_tight if method in EXACT_METHODS else run("exact", counts, *tight, t_end)
+    higher = [run("exact", c, *tight, t_end) for c in ladder]
+    best = higher[-1] if higher else exact
+    modal, integration, model, total, ratio, peaks = {}, {}, {}, {}, {}, {}
+    converged = len(higher) == 2
+    for name in outputs:
+        peak = float(np.max(np.abs(best[name]))) if len(best.t) else 0.0
+        if len(higher) == 2:
+            d1 = max_difference(exact, higher[0], name)
+            d2 = max_difference(higher[0], higher[1], name)
+            err, ratio[name] = modal_share(d1, d2)
+            converged &= d1 == 0.0 or d2 / d1 < MAX_RATIO
+            # the true peak is at least the best run's less that run's error (at most d2 / (1 - r))
+            peak -= d2 / (1.0 - ratio[name])
+        elif len(higher) == 1:  # the top of the ladder: one rung, its difference at the capped ratio
+            err, ratio[name] = max_difference(exact, higher[0], name) / (1 - MAX_RATIO), MAX_RATIO
+        else:
+            err, ratio[name] = math.inf, math.nan
+        peaks[name] = peak
+        def share(x: float, peak: float = peak) -> float:  # a peak below its own error: no share to give
+            return x / peak if peak > 0 else (0.0 if x == 0.0 else math.inf)
+
+        modal[name] = share(err)
+        integration[name] = share(INTEGRATION_FACTOR * max_difference(result, base_tight, name))
+        model[name] = 0.0 if exact is base_tight else share(max_difference(base_tight, exact, name))
+        total[name] = modal[name] + integration[name] + model[name]
+    notes = []
+    reached = min(len(r.t) for r in (base_tight, exact, *higher))
+    if reached < len(result.t):
+        notes.append(f"an extra run stopped at t = {result.t[reached - 1]:g} s: the estimate covers the rows "
+                     "before it")
+    if len(higher) < 2:
+        notes.append("the counts are near the top of the ladder: the modal part is one difference at the capped "
+                     "ratio" if higher else "no higher rung: the modal part is unknown")
+    extra = 1 + (exact is not base_tight) + len(higher)
+    return ErrorEstimate(outputs, modal, integration, model, total, peaks, ratio, converged, tuple(ladder), t_end,
+                         extra, time.perf_counter() - start, tuple(notes))

@@ -4,8 +4,8 @@
 The search climbs the ladder of counts (``error_estimate.LADDER``, in the scene's own shape: every nonzero count
 moves with the largest displacement count) from its first rung, and at each rung the tolerances down a decade
 ladder (:data:`RTOLS`, atol = rtol x 1e-3, the defaults' ratio) from the loosest: the first (counts, rtol) whose
-whole estimate (``error_estimate.estimate``: modal, integration and model parts, every output) is at most the
-target is the run. The modal and model parts do not depend on the tolerance, so a rung whose estimate at the
+whole estimate (``error_estimate.estimate``: modal, integration and model parts, every output, on the scale of
+the peak deflection: ``ErrorEstimate.on_deflection``) is at most the target is the run. The modal and model parts do not depend on the tolerance, so a rung whose estimate at the
 tightest tolerance exceeds the target is passed over, and a cheaper run meets it at neither a lower rung nor a
 looser tolerance: the estimate decides, and no pick has an estimate above the target. Where no rung does, the
 target is out of reach of the model (a von Kármán method's model part, or a slope limit): the run with the
@@ -63,7 +63,7 @@ class Choice:
     def line(self) -> str:
         """One line: the pick and its estimate, or that the target is out of reach and the best reached."""
         what = (f"modes {','.join(map(str, self.counts))}, rtol {self.rtol:g}, atol {self.atol:g}: estimated "
-                f"error {100 * self.estimate.worst:.2g} % of the peak")
+                f"error {100 * self.estimate.on_deflection:.2g} % of the peak deflection")
         if self.reached:
             return f"accuracy {self.target:g}: chose {what} ({len(self.tried)} candidates estimated)"
         return (f"accuracy {self.target:g} is out of reach of the model: the best reached is {what} "
@@ -73,6 +73,14 @@ class Choice:
         return {"target": self.target, "counts": list(self.counts), "rtol": self.rtol, "atol": self.atol,
                 "reached": self.reached, "estimate": self.estimate.as_dict(),
                 "tried": [[list(c), r, w] for c, r, w in self.tried], "line": self.line()}
+
+
+def _fixed_share(est: ErrorEstimate) -> float:
+    """The estimate's modal and model parts alone, on the scale of ``on_deflection``: what no tolerance changes."""
+    shown = [n for n in est.outputs if n != "phi"]
+    top = max(est.peaks[n] for n in shown)
+    parts = [(est.modal[n] + est.model[n]) * (est.peaks[n] / top if n != "phi" else 1.0) for n in est.outputs]
+    return max(parts) if top > 0 else float("inf")
 
 
 def choose(method: str, counts: tuple[int, ...], target: float, run: Runner, t_end: float) -> Choice:
@@ -98,14 +106,14 @@ def choose(method: str, counts: tuple[int, ...], target: float, run: Runner, t_e
             atol = rtol * ATOL_RATIO
             result = once(method, shape, rtol, atol, t_end)
             est = estimate(result, method, shape, rtol, atol, once)
-            tried.append((shape, rtol, est.worst))
-            if best is None or est.worst < best[0].worst:
+            tried.append((shape, rtol, est.on_deflection))
+            if best is None or est.on_deflection < best[0].on_deflection:
                 best = (est, shape, rtol, atol, result)
-            if est.worst <= target:
+            if est.on_deflection <= target:
                 return Choice(target, shape, rtol, atol, est, True, result, tuple(tried))
             tightest = est
             # the parts no tolerance changes already exceed the target: no tighter run of this rung meets it
-            if max(tightest.modal[o] + tightest.model[o] for o in tightest.outputs) > target:
+            if _fixed_share(tightest) > target:
                 break
     if best is None:
         raise InputError(f"accuracy: the counts {counts} have no rungs of the ladder to climb")

@@ -8,16 +8,23 @@ share of that output's peak over the run. It is split into three parts, each fro
   the global error from tol to tol/10; with the global error proportional to tol^a (tolerance proportionality),
   the run's own error is d / (1 - 10^-a). :data:`INTEGRATION_FACTOR` is that factor for a = 0.5, below every
   order measured on the references (docs/validation.md).
-* **modal truncation**: the next two rungs of :data:`LADDER` (5 -> 7 and 10 modes), at the tight tolerances.
-  With the differences d1 = |u(n0) - u(n1)| and d2 = |u(n1) - u(n2)| and the observed ratio r = d2 / d1, a
-  geometric convergence u(n_k) - u(inf) ~ r^k gives the error of n0 as d1 / (1 - r) (Richardson's extrapolation
-  in the rung index; an algebraic rate n^-p over rungs 1.4-2x apart gives nearly the same factor). A ratio near 1 is
-  no observed convergence: r is capped at :data:`MAX_RATIO`, and the estimate says the modal part is not converged.
+* **modal truncation**: the exact method at the next two rungs of :data:`LADDER` (5 -> 7 and 10 modes), at the
+  tight tolerances. With the differences d1 = |u(n0) - u(n1)| and d2 = |u(n1) - u(n2)| and the observed ratio
+  r = d2 / d1, a geometric convergence u(n_k) - u(inf) ~ r^k gives the error of n0 as d1 / (1 - r) (Richardson's
+  extrapolation in the rung index; an algebraic rate n^-p over rungs 1.4-2x apart gives nearly the same factor).
+  Every output is a function of the same coordinates, so r is the slowest ratio observed on any output (the exact
+  method's u1 converges as 1/n, r = 0.75, and its error feeds u2's tail: with u2's own ratio, 0.3, the hub with a
+  tip's u2 was underestimated by 0.87x). A ratio near 1 is no observed convergence: r is capped at
+  :data:`MAX_RATIO`, and the estimate says so.
 * **model**: a method whose strains are von Kármán's (mixed, nnc, hdv) or linear (cl) differs from the
   geometrically exact beam (docs/physics.md §10) by its model, which no count or tolerance removes. Its part is
   the difference to the ``exact`` method at the same counts and the tight tolerances; for ``exact`` it is 0.
 
-The total is the sum of the parts: by the triangle inequality it bounds the sum of the errors they estimate. The
+The total is the sum of the parts, by the triangle inequality: u(n0, tol) - u_true = [u(n0, tol) - u(n0, tol/10)]
++ [u(n0) - u_exact(n0)] + [u_exact(n0) - u_true], the last the exact method's truncation at the run's counts
+(the modal part, which for a von Kármán method is measured on the exact method). So the estimate can be loose
+only where a method is better than the exact method at its counts: hdv's u1, which it builds from u2's
+foreshortening, is 30-60 times closer to the reference than the exact method's u1 at 5 modes. The
 peak each output is divided by is the best-resolved run's (the finest rung, or the exact method's for a model
 part), so that a diverged run is not measured by its own blown-up peak.
 
@@ -93,14 +100,25 @@ class ErrorEstimate:
 
     @property
     def worst(self) -> float:
-        """The largest total share over the outputs."""
+        """The largest total share over the outputs, each of its own peak."""
         return max(self.total.values())
+
+    @property
+    def on_deflection(self) -> float:
+        """The largest total over the outputs as a share of the peak deflection: the displacements' (u1, u2, u3)
+        errors over the largest of their peaks (docs/validation.md's bar, where u1 is on u2's scale), phi's over
+        its own peak. What ``simulate --accuracy`` holds to its target."""
+        shown = [n for n in self.outputs if n != "phi"]
+        top = max(self.peaks[n] for n in shown)
+        out = [self.total[n] * self.peaks[n] / top if top > 0 else math.inf for n in shown]
+        return max(out + ([self.total["phi"]] if "phi" in self.outputs else []))
 
     def as_dict(self) -> dict:
         """Plain data (JSON-ready): what ``SimResult.stats["error_estimate"]`` holds."""
         return {"outputs": list(self.outputs), "modal": dict(self.modal), "integration": dict(self.integration),
                 "model": dict(self.model), "total": dict(self.total), "peaks": dict(self.peaks),
                 "ratio": dict(self.ratio), "converged": self.converged, "worst": self.worst,
+                "on_deflection": self.on_deflection,
                 "rungs": [list(r) for r in self.rungs], "t_end": self.t_end, "extra_runs": self.extra_runs,
                 "extra_wall_s": self.extra_wall_s, "notes": list(self.notes), "line": self.line()}
 
@@ -157,15 +175,20 @@ def estimate(result, method: str, counts: tuple[int, ...], rtol: float, atol: fl
     best = higher[-1] if higher else exact
     modal, integration, model, total, ratio, peaks = {}, {}, {}, {}, {}, {}
     converged = len(higher) == 2
+    if len(higher) == 2:
+        diffs = {n: (max_difference(exact, higher[0], n), max_difference(higher[0], higher[1], n)) for n in outputs}
+        ratio = {n: modal_share(d1, d2)[1] for n, (d1, d2) in diffs.items()}
+        converged = all(d1 == 0.0 or d2 / d1 < MAX_RATIO for d1, d2 in diffs.values())
+        # every output is a function of the same modal coordinates: the slowest ratio observed on any of them
+        # governs the tail of each (the exact method's u1, converging as 1/n, feeds u2's error)
+        slowest = max(ratio.values())
     for name in outputs:
         peak = float(np.max(np.abs(best[name]))) if len(best.t) else 0.0
         if len(higher) == 2:
-            d1 = max_difference(exact, higher[0], name)
-            d2 = max_difference(higher[0], higher[1], name)
-            err, ratio[name] = modal_share(d1, d2)
-            converged &= d1 == 0.0 or d2 / d1 < MAX_RATIO
+            d1, d2 = diffs[name]
+            err = d1 / (1.0 - slowest)
             # the true peak is at least the best run's less that run's error (at most d2 / (1 - r))
-            peak -= d2 / (1.0 - ratio[name])
+            peak -= d2 / (1.0 - slowest)
         elif len(higher) == 1:  # the top of the ladder: one rung, its difference at the capped ratio
             err, ratio[name] = max_difference(exact, higher[0], name) / (1 - MAX_RATIO), MAX_RATIO
         else:

@@ -58,6 +58,12 @@ SCENE_CASES = [
 ]
 
 OPTION_CASES = [
+    ("accuracy-zero", ["--accuracy", "0"], "--accuracy"),
+    ("accuracy-negative", ["--accuracy", "-1e-3"], "--accuracy"),
+    ("accuracy-above-one", ["--accuracy", "2"], "--accuracy"),
+    ("accuracy-word", ["--accuracy", "tight"], "--accuracy"),
+    ("accuracy-nan", ["--accuracy", "nan"], "--accuracy"),
+    ("accuracy-with-modes", ["--accuracy", "1e-3", "--modes", "5,5,5,5"], "--accuracy"),
     ("rtol-zero", ["--rtol", "0"], "--rtol"),
     ("rtol-nan", ["--rtol", "nan"], "--rtol"),
     ("rtol-one", ["--rtol", "1"], "--rtol"),

@@ -7,7 +7,7 @@ from ..checks import MAX_ATOL, MAX_ROWS, MAX_T_END, compact
 from ..errors import InputError
 from ..names import COMPILED_INTEGRATORS, DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL, SCIPY_INTEGRATORS
 from ..progress import notice, task
-from . import estimate
+from .estimate import EXIT_ROW, HELP_EPILOG, add_options, check as check_accuracy, report
 from .options import (EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, RUN_FLAGS, add_backend, add_form, add_method, add_modes,
                       add_scene, choice, command, exit_status, listing, output_path, paragraph, run_number,
                       scene_with_counts)
@@ -36,8 +36,8 @@ def epilog() -> str:
         exit_status("the integration failed, the state became non-finite, or the deflection passed "
                     "--max-deflection: one line on stderr names the time, and the rows up to it are written",
                     ((EXIT_INTERRUPTED, "Ctrl-C: a compiled loop stops and its rows up to then are written"),
-                     estimate.EXIT_ROW)),
-        paragraph(estimate.HELP_EPILOG),
+                     EXIT_ROW)),
+        paragraph(HELP_EPILOG),
         "The command line's contract: docs/cli.md."))
 
 
@@ -72,7 +72,7 @@ def add(sub) -> None:
                    help="deflection in m at the output point, M > 0, beyond which the run counts as diverged and "
                         "ends with exit 3 (default: the beam length L)")
     add_form(p)
-    estimate.add_options(p)
+    add_options(p)
     p.set_defaults(run=main)
 
 
@@ -90,7 +90,7 @@ def main(args) -> int:
     scene = scene_with_counts(args)
     t_end = check_run(scene, args.t_end, args.dt_out, args.rtol, args.atol, args.integrator, args.max_deflection,
                       RUN_FLAGS)
-    accuracy = estimate.check(args)
+    accuracy = check_accuracy(args)
     with task(f"simulate {args.method} {','.join(map(str, scene.counts.as_tuple()))}", t_end, "s",
               count_format=".2f") as bar:
         result = simulate(scene, method=args.method, backend=args.backend, integrator=args.integrator,
@@ -100,7 +100,7 @@ def main(args) -> int:
         if len(result.t):
             bar.update(result.t[-1])  # the compiled loops report every 256 steps: end on the time reached
     notice(f"kernel: {result.stats['kernel']} ({result.stats['kernel_kind']})")
-    status = estimate.report(args, result)
+    status = report(args, result)
     write_csv(result, sys.stdout if out_path is None else out_path)
     if not result.ok and result.message == RETURN_CODES[INTERRUPTED]:  # Ctrl-C in a compiled loop: its rows are kept
         print(f"interrupted at t = {result.t_failed:.6g} s ({len(result.t)} rows written)", file=sys.stderr)

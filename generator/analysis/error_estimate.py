@@ -10,12 +10,15 @@ share of that output's peak over the run. It is split into three parts, each fro
   order measured on the references (docs/validation.md).
 * **modal truncation**: the exact method at the next two rungs of :data:`LADDER` (5 -> 7 and 10 modes), at the
   tight tolerances. With the differences d1 = |u(n0) - u(n1)| and d2 = |u(n1) - u(n2)| and the observed ratio
-  r = d2 / d1, a geometric convergence u(n_k) - u(inf) ~ r^k gives the error of n0 as d1 / (1 - r) (Richardson's
-  extrapolation in the rung index; an algebraic rate n^-p over rungs 1.4-2x apart gives nearly the same factor).
-  Every output is a function of the same coordinates, so r is the slowest ratio observed on any output (the exact
-  method's u1 converges as 1/n, r = 0.75, and its error feeds u2's tail: with u2's own ratio, 0.3, the hub with a
-  tip's u2 was underestimated by 0.87x). A ratio near 1 is no observed convergence: r is capped at
-  :data:`MAX_RATIO`, and the estimate says so.
+  r = d2 / d1, the error of n0 is d1 times a tail factor (:func:`tail_factor`, Richardson's extrapolation with
+  the observed rate): the larger of a geometric convergence's, 1 / (1 - r), and an algebraic one's,
+  1 / (1 - (n0/n1)^p) with p fitted to r on the rungs (which are not evenly spaced: 3 -> 5 is 1.67x, 5 -> 7
+  1.4x, so a 1/n rate shows r = 0.43 on 3, 5, 7, and the geometric tail alone was 0.70x the cantilever's true
+  error at 3 modes), times Roache's safety factor :data:`SAFETY`, since a fitted extrapolation is sharp, not a
+  bound. Every output is a function of the same coordinates, so r is the slowest ratio observed on any output
+  (the exact method's u1 converges as 1/n, r = 0.75 on 5, 7, 10, and its error feeds u2's tail: with u2's own
+  ratio, 0.3, the hub with a tip's u2 was underestimated by 0.87x). A ratio near 1 is no observed convergence:
+  r is capped at :data:`MAX_RATIO`, and the estimate says so.
 * **model**: a method whose strains are von Kármán's (mixed, nnc, hdv) or linear (cl) differs from the
   geometrically exact beam (docs/physics.md §10) by its model, which no count or tolerance removes. Its part is
   the difference to the ``exact`` method at the same counts and the tight tolerances; for ``exact`` it is 0.
@@ -51,6 +54,11 @@ INTEGRATION_ORDER = 0.5
 INTEGRATION_FACTOR = 1.0 / (1.0 - TIGHTER ** INTEGRATION_ORDER)
 #: The largest observed ratio d2 / d1 the modal extrapolation uses: d1 / (1 - r) is at most 10 d1.
 MAX_RATIO = 0.9
+#: The safety factor on the extrapolated modal error: Roache's for a grid convergence index whose order is observed
+#: on three grids (P. J. Roache, Verification and Validation in Computational Science and Engineering, 1998: the
+#: GCI's Fs = 1.25). An extrapolation that fits the rate is sharp, not a bound: the cantilever's u1 at 3 modes
+#: converges as exactly 1/n, and the fitted tail is 0.99x its true error.
+SAFETY = 1.25
 #: The methods whose model is the geometrically exact beam (no model part).
 EXACT_METHODS = ("exact",)
 #: The outputs an estimate covers, where the run has them.
@@ -59,13 +67,17 @@ OUTPUTS = ("u1", "u2", "u3", "phi")
 Runner = Callable[..., object]  # run(method, counts, rtol, atol, t_end) -> runtime.simulate.SimResult
 
 
+def max_count(counts: tuple[int, ...]) -> int:
+    """The largest displacement count of ``counts``: mu1, mu2 and a 3-D beam's flap mu3 (the ladder's rung)."""
+    return max(counts[0], counts[1], counts[4] if len(counts) == 7 else 0)
+
+
 def rungs(counts: tuple[int, ...], extra: int = 2) -> list[tuple[int, ...]]:
     """The next ``extra`` rungs of the ladder above ``counts``: its largest displacement count n0 (mu1, mu2 and a
     3-D beam's flap mu3) goes to the next ladder values n1, n2, and every nonzero count grows by the same n_k - n0
     (so a simply supported beam's nu1 = mu1 + 1 stays so, and a count of 0, a 3-D beam without twist, stays 0).
     Fewer rungs where the ladder ends at COUNT_RANGE's top."""
-    spatial = len(counts) == 7
-    n0 = max(counts[0], counts[1], counts[4] if spatial else 0)
+    n0 = max_count(counts)
     top = COUNT_RANGE[1]
     out = []
     for n in [n for n in LADDER if n > n0][:extra]:
@@ -159,6 +171,38 @@ def modal_share(d1: float, d2: float) -> tuple[float, float]:
     return d1 / (1.0 - r), r
 
 
+def algebraic_factor(r: float, levels: tuple[int, int, int]) -> float:
+    """The tail factor e(n0) / d1 of an algebraic convergence e(n) = C n^-p through the rungs ``levels`` (n0, n1,
+    n2) whose differences have the ratio r = d2 / d1: p solves (n1^-p - n2^-p) / (n0^-p - n1^-p) = r (bisection;
+    the left side falls from ln(n2/n1) / ln(n1/n0) at p = 0 to 0), and e(n0) / d1 = 1 / (1 - (n0/n1)^p). Capped
+    at 1 / (1 - MAX_RATIO), where no algebraic rate fits (r at or above the p = 0 limit)."""
+    n0, n1, n2 = (float(n) for n in levels)
+    cap = 1.0 / (1.0 - MAX_RATIO)
+
+    def g(p: float) -> float:
+        return (n1 ** -p - n2 ** -p) / (n0 ** -p - n1 ** -p)
+
+    if r <= 0.0:
+        return 1.0
+    if r >= math.log(n2 / n1) / math.log(n1 / n0):
+        return cap
+    low, high = 1e-9, 60.0
+    if g(high) >= r:  # faster than any rate that matters: d1 is the whole error
+        return 1.0
+    for _ in range(100):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if g(mid) > r else (low, mid)
+    return min(1.0 / (1.0 - (n0 / n1) ** low), cap)
+
+
+def tail_factor(r: float, levels: tuple[int, int, int]) -> float:
+    """e(n0) / d1 for the ratio r, times :data:`SAFETY`: the larger of the geometric tail 1 / (1 - r) and the algebraic one
+    (:func:`algebraic_factor`). The rate's kind is not known: the rungs are not evenly spaced in n (3 -> 5 is a
+    step of 1.67x, 5 -> 7 of 1.4x), so a 1/n rate, the exact method's u1, shows r = 0.43 on 3, 5, 7, whose
+    geometric tail is 0.70x the true one (docs/validation.md, "Error estimates")."""
+    return SAFETY * max(1.0 / (1.0 - min(r, MAX_RATIO)), algebraic_factor(r, levels))
+
+
 def estimate(result, method: str, counts: tuple[int, ...], rtol: float, atol: float, run: Runner) -> ErrorEstimate:
     """The error estimate of ``result``, a run of ``method`` at ``counts`` and tolerances ``rtol``, ``atol``;
     ``run(method, counts, rtol, atol, t_end)`` makes the extra runs (to the time ``result`` reached)."""
@@ -182,13 +226,14 @@ def estimate(result, method: str, counts: tuple[int, ...], rtol: float, atol: fl
         # every output is a function of the same modal coordinates: the slowest ratio observed on any of them
         # governs the tail of each (the exact method's u1, converging as 1/n, feeds u2's error)
         slowest = max(ratio.values())
+        factor = tail_factor(slowest, (max_count(counts), max_count(ladder[0]), max_count(ladder[1])))
     for name in outputs:
         peak = float(np.max(np.abs(best[name]))) if len(best.t) else 0.0
         if len(higher) == 2:
             d1, d2 = diffs[name]
-            err = d1 / (1.0 - slowest)
-            # the true peak is at least the best run's less that run's error (at most d2 / (1 - r))
-            peak -= d2 / (1.0 - slowest)
+            err = d1 * factor
+            # the true peak is at least the best run's less that run's error (at most d2 times the tail factor)
+            peak -= d2 * factor
         elif len(higher) == 1:  # the top of the ladder: one rung, its difference at the capped ratio
             err, ratio[name] = max_difference(exact, higher[0], name) / (1 - MAX_RATIO), MAX_RATIO
         else:
@@ -212,3 +257,19 @@ def estimate(result, method: str, counts: tuple[int, ...], rtol: float, atol: fl
     extra = 1 + (exact is not base_tight) + len(higher)
     return ErrorEstimate(outputs, modal, integration, model, total, peaks, ratio, converged, tuple(ladder), t_end,
                          extra, time.perf_counter() - start, tuple(notes))
+
+
+#: The suffixes of an output's parts in :func:`flat`: modal truncation, integration (time), model.
+PART_KEYS = (("modal", "modal"), ("time", "integration"), ("model", "model"))
+
+
+def flat(estimate: dict, prefix: str = "") -> dict[str, float]:
+    """An estimate's shares as flat keys (``ErrorEstimate.as_dict()`` in): per output NAME, ``NAME`` its total
+    and ``NAME_modal``, ``NAME_time`` (integration) and ``NAME_model`` its parts, each with ``prefix`` in front
+    (``simulate --summary`` writes them bare, a sweep's rows as ``err_u2``, ...)."""
+    out = {}
+    for name in estimate["outputs"]:
+        out[prefix + name] = estimate["total"][name]
+        for suffix, part in PART_KEYS:
+            out[f"{prefix}{name}_{suffix}"] = estimate[part][name]
+    return out

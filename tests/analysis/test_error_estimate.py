@@ -12,7 +12,8 @@ import math
 import pytest
 
 from generator.analysis.accuracy import check_accuracy, shifted
-from generator.analysis.error_estimate import INTEGRATION_FACTOR, modal_share, rungs
+from generator.analysis.error_estimate import (INTEGRATION_FACTOR, SAFETY, algebraic_factor, modal_share, rungs,
+                                               tail_factor)
 from generator.errors import InputError
 
 
@@ -31,6 +32,26 @@ def test_the_modal_extrapolation_is_the_geometric_tail():
     share, r = modal_share(1.0, 2.0)  # no convergence observed: the ratio is capped, the share stays finite
     assert r == 0.9 and share == pytest.approx(10.0)
     assert INTEGRATION_FACTOR == pytest.approx(1 / (1 - 10 ** -0.5))
+
+
+@pytest.mark.parametrize("p", [0.5, 1.0, 2.0, 4.0])
+@pytest.mark.parametrize("levels", [(3, 5, 7), (5, 7, 10), (10, 14, 20)])
+def test_the_algebraic_tail_recovers_an_exact_power_law(p, levels):
+    # e(n) = n^-p through the rungs: the factor fitted to r = d2 / d1 must give e(n0) back from d1
+    e = [n ** -p for n in levels]
+    d1, d2 = e[0] - e[1], e[1] - e[2]
+    assert algebraic_factor(d2 / d1, levels) * d1 == pytest.approx(e[0], rel=1e-6)
+    # the tail used is never below either model's, and never below the power law's own
+    assert tail_factor(d2 / d1, levels) * d1 >= SAFETY * e[0] * (1 - 1e-6)
+
+
+def test_a_1_over_n_rate_on_3_5_7_is_underestimated_by_the_geometric_tail():
+    # why the algebraic tail is there: the rungs 3 -> 5 -> 7 are unevenly spaced, and 1/n shows r = 0.43
+    e = [1 / 3, 1 / 5, 1 / 7]
+    d1, d2 = e[0] - e[1], e[1] - e[2]
+    geometric, _ = modal_share(d1, d2)
+    assert geometric / e[0] == pytest.approx(0.7, abs=0.01)
+    assert tail_factor(d2 / d1, (3, 5, 7)) * d1 / e[0] == pytest.approx(SAFETY, rel=1e-6)
 
 
 @pytest.mark.parametrize("text", ["0", "-1", "1", "2", "nan", "inf", "x"])

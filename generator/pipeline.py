@@ -343,10 +343,10 @@ def simulate(scene, *, method: str | None = None, modes=None, counts=None, backe
 
 def error_estimate(result, scene, method: str, *, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
                    backend: str = "c", integrator: str | None = None, dt_out: float = DEFAULT_DT_OUT,
-                   max_deflection: float | None = None):
+                   max_deflection: float | None = None, specialize: bool | str = "auto"):
     """The estimated error of ``result``, a run of ``scene`` (at its counts) with ``method`` and these options
     (``analysis.error_estimate.ErrorEstimate``): its extra runs go through :func:`simulate`, to the time the run
-    reached, each on the kernel ``specialize="auto"`` picks (generated and cached on a miss)."""
+    reached, each on the kernel ``specialize`` picks (generated and cached on a miss)."""
     from .analysis.error_estimate import estimate
 
     scene = _scene(scene)
@@ -354,7 +354,7 @@ def error_estimate(result, scene, method: str, *, rtol: float = DEFAULT_RTOL, at
     def extra(run_method: str, counts, run_rtol: float, run_atol: float, t_end: float):
         return simulate(scene, method=run_method, modes=counts, backend=backend, integrator=integrator,
                         rtol=run_rtol, atol=run_atol, dt_out=dt_out, t_end=max(t_end, dt_out),
-                        max_deflection=max_deflection)
+                        max_deflection=max_deflection, specialize=specialize)
 
     return estimate(result, method, scene.counts.as_tuple(), rtol, atol, extra)
 

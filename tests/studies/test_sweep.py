@@ -270,3 +270,29 @@ def test_a_worker_killed_mid_sweep_loses_no_rows(tmp_path, client):
         rows.extend(chunk)
     assert sorted(r["point"] for r in rows) == list(range(200))
     assert all(r["status"] == "ok" for r in rows)
+
+
+def test_estimate_error_adds_each_points_estimate_as_columns(tmp_path):
+    """``estimate_error = true``: every row adds err_u1, err_u2 and their modal, time and model parts, the same
+    numbers as pipeline.error_estimate of that point's run on the same general kernel; without it, no such column."""
+    from generator.pipeline import error_estimate, simulate
+    from generator.studies.sweep.point import error_column_names
+
+    base = {"scene": "cantilever", "method": "mixed", "run": {"t_end": 2.0}, "axes": {"motion.Omega_s": [4.0, 8.0]}}
+    assert not [c for c in R.columns(sweep_from_dict(base)) if c.startswith("err_")]
+    with pytest.raises(api.InputError, match="estimate_error"):
+        sweep_from_dict({**base, "estimate_error": "yes"})
+    spec = sweep_from_dict({**base, "estimate_error": True})
+    summary = R.run_sweep(spec, tmp_path, workers=1)
+    with summary["path"].open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0])[-len(error_column_names(False)):] == error_column_names(False)
+    for row, point in zip(rows, prepare(spec), strict=True):
+        assert row["status"] == "ok"
+        result = simulate(point.scene, method="mixed", t_end=2.0, specialize=False)
+        est = error_estimate(result, point.scene, "mixed", specialize=False)
+        for name in ("u1", "u2"):
+            assert float(row[f"err_{name}"]) == est.total[name]
+            parts = sum(float(row[f"err_{name}_{k}"]) for k in ("modal", "time", "model"))
+            assert parts == pytest.approx(float(row[f"err_{name}"]), rel=1e-12)
+        assert float(row["err_u2_model"]) > 0  # mixed is von Kármán's: it differs from exact at its counts

@@ -19,6 +19,17 @@ METRICS = ("peak_abs_u2", "t_peak", "u2_end", "max_abs_u1", "status", "message",
 EXTRA = ("point", "peak_u2", "method", "counts", "loop_s", "n_rejected", "nfev", "njev", "nlu")
 
 
+def error_column_names(spatial: bool) -> list[str]:
+    """The columns a sweep with ``estimate_error`` adds (docs/sweeps.md): per output (u1, u2; u3, phi in 3-D)
+    ``err_NAME`` and its parts ``err_NAME_modal``, ``err_NAME_time``, ``err_NAME_model``
+    (``analysis.error_estimate.flat``), then ``err_wall_s``, the estimate's time."""
+    from ...analysis.error_estimate import PART_KEYS
+
+    names = ("u1", "u2", "u3", "phi") if spatial else ("u1", "u2")
+    return [f"err_{n}{'' if not s else '_' + s}" for n in names for s in ("", *(k for k, _ in PART_KEYS))] + [
+        "err_wall_s"]
+
+
 
 
 @dataclass
@@ -30,6 +41,8 @@ class Point:
     #: what the point's parameter array depends on besides its structure: the sweep's base scene and the axes
     #: that are not the motion or the run length (every point's scene is the base with its axis values set)
     par_key: str = ""
+    #: the row adds the point's error estimate (the sweep's ``estimate_error``: :func:`error_columns`)
+    estimate: bool = False
 
     @property
     def structure(self) -> tuple:
@@ -41,7 +54,8 @@ class Point:
 def prepare(spec: SweepSpec) -> list[Point]:
     """Every point with its validated scene, before anything runs (one bad point: InputError, nothing run)."""
     base = hashlib.sha256(repr((spec.base, str(spec.base_dir))).encode()).hexdigest()[:16]
-    return [Point(k, p, *point_scene(spec, p, k), par_key=_parameter_key(base, p)) for k, p in enumerate(points(spec))]
+    return [Point(k, p, *point_scene(spec, p, k), par_key=_parameter_key(base, p), estimate=spec.estimate_error)
+            for k, p in enumerate(points(spec))]
 
 
 def _parameter_key(base: str, values: dict) -> str:
@@ -171,7 +185,33 @@ def run_points(todo: list[Point], kernels: Kernels, run: dict) -> list[dict]:
         share = (time.perf_counter() - start - alone - sum(r["wall_s"] for r in batched)) / len(batched)
         for r in batched:
             r["wall_s"] += share
+    for point, row in zip(todo, rows, strict=True):  # after the timing: an estimate's runs are not the point's cost
+        if point.estimate and row.get("status") != "failed":
+            row.update(error_columns(point, run))
     return rows
+
+
+def error_columns(point: Point, run: dict) -> dict:
+    """The point's error estimate as its row's ``err_`` columns (:func:`error_column_names`): the point run once
+    more through ``pipeline.simulate`` on its general kernel, then ``pipeline.error_estimate``'s runs (the next
+    two rungs of counts, a tenth of the tolerances, the exact method for a model part; general kernels, built
+    once per structure). Empty where the estimate cannot be made (the row's message says why the run stopped)."""
+    from ...analysis.error_estimate import flat
+    from ...pipeline import error_estimate, simulate
+    from ...runtime.simulate import DEFAULT_ATOL, DEFAULT_DT_OUT, DEFAULT_RTOL
+
+    start = time.perf_counter()
+    rtol, atol = run.get("rtol", DEFAULT_RTOL), run.get("atol", DEFAULT_ATOL)
+    opts = {"integrator": run.get("integrator"), "dt_out": run.get("dt_out", DEFAULT_DT_OUT)}
+    try:
+        result = simulate(point.scene, method=point.method, rtol=rtol, atol=atol, t_end=run.get("t_end"),
+                          specialize=False, **opts)
+        if not len(result.t):
+            return {}
+        est = error_estimate(result, point.scene, point.method, rtol=rtol, atol=atol, specialize=False, **opts)
+    except InputError:
+        return {}
+    return {**flat(est.as_dict(), "err_"), "err_wall_s": time.perf_counter() - start}
 
 
 def run_point(point: Point, kernels: Kernels, run: dict) -> dict:

@@ -28,7 +28,7 @@ from typing import Callable
 
 from ...errors import InputError
 from ...files import write_atomic
-from .point import EXTRA, METRICS, Kernels, Point, default_workers, prepare, run_points
+from .point import EXTRA, METRICS, Kernels, Point, default_workers, error_column_names, prepare, run_points
 from .spec import SweepSpec
 
 CSV_NAME = "sweep.csv"
@@ -37,8 +37,13 @@ CSV_NAME = "sweep.csv"
 CHUNK_S = 0.2
 
 
-def columns(spec: SweepSpec) -> list[str]:
-    return spec.axis_names + list(METRICS) + list(EXTRA)
+def columns(spec: SweepSpec, prepared: list[Point] | None = None) -> list[str]:
+    """The table's columns: the axes, the sweep format's, the others (EXTRA) and, with ``estimate_error``, the
+    estimate's (u3's and phi's too where a point of ``prepared`` is a 3-D beam)."""
+    extra = []
+    if spec.estimate_error:
+        extra = error_column_names(any(p.scene.counts.spatial for p in prepared or ()))
+    return spec.axis_names + list(METRICS) + list(EXTRA) + extra
 
 
 def done_points(path: Path) -> set[int]:
@@ -130,7 +135,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, resume:
     "wall_s", "path"}."""
     prepared = prepare(spec)
     path = out / CSV_NAME
-    writer = TableWriter(path, columns(spec), append=resume)  # first: it cuts a torn last line off
+    writer = TableWriter(path, columns(spec, prepared), append=resume)  # first: it cuts a torn last line off
     skip = done_points(path) if resume else set()
     todo = [p for p in prepared if p.index not in skip]
     kernels = Kernels()

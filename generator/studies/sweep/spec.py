@@ -21,7 +21,7 @@ from ...names import METHODS
 
 KINDS = ("grid", "list", "lhs")
 RUN_KEYS = ("rtol", "atol", "integrator", "dt_out", "t_end")
-TOP_KEYS = ("scene", "method", "axes", "sample", "run")
+TOP_KEYS = ("scene", "method", "axes", "sample", "run", "estimate_error")
 #: Axes that are not scene fields
 METHOD_AXIS = "method"
 
@@ -43,6 +43,8 @@ class SweepSpec:
     run: dict = field(default_factory=dict)
     #: the sweep file as messages name it ("" for a sweep made in Python)
     source: str = ""
+    #: each row adds the point's error estimate (``estimate_error = true``: the err_ columns, docs/sweeps.md)
+    estimate_error: bool = False
 
     @property
     def axis_names(self) -> list[str]:
@@ -154,6 +156,10 @@ def sweep_from_dict(data: dict, sweep_dir: Path | None = None) -> SweepSpec:
             raise InputError(f"unknown key {show('run.' + key)} (known: {', '.join('run.' + k for k in RUN_KEYS)})")
     spec.run = dict(run)
     _check_run(spec)
+    estimate = data.get("estimate_error", False)
+    if not isinstance(estimate, bool):
+        raise InputError(f"estimate_error must be true or false, got {show(estimate)}")
+    spec.estimate_error = estimate
     return spec
 
 

@@ -5,7 +5,8 @@ The search climbs the ladder of counts (``error_estimate.LADDER``, in the scene'
 moves with the largest displacement count) from its first rung, and at each rung the tolerances down a decade
 ladder (:data:`RTOLS`, atol = rtol x 1e-3, the defaults' ratio) from the loosest: the first (counts, rtol) whose
 whole estimate (``error_estimate.estimate``: modal, integration and model parts, every output, on the scale of
-the peak deflection: ``ErrorEstimate.on_deflection``) is at most the target is the run. The modal and model parts do not depend on the tolerance, so a rung whose estimate at the
+the peak deflection: ``ErrorEstimate.on_deflection``) is at most the target, over the whole run
+(``ErrorEstimate.covers_run``: an estimate that an extra run cut short meets nothing), is the run. The modal and model parts do not depend on the tolerance, so a rung whose estimate at the
 tightest tolerance exceeds the target is passed over, and a cheaper run meets it at neither a lower rung nor a
 looser tolerance: the estimate decides, and no pick has an estimate above the target. Where no rung does, the
 target is out of reach of the model (a von Kármán method's model part, or a slope limit): the run with the
@@ -109,7 +110,7 @@ def choose(method: str, counts: tuple[int, ...], target: float, run: Runner, t_e
             tried.append((shape, rtol, est.on_deflection))
             if best is None or est.on_deflection < best[0].on_deflection:
                 best = (est, shape, rtol, atol, result)
-            if est.on_deflection <= target:
+            if est.on_deflection <= target and est.covers_run:  # an estimate of part of the run meets nothing
                 return Choice(target, shape, rtol, atol, est, True, result, tuple(tried))
             tightest = est
             # the parts no tolerance changes already exceed the target: no tighter run of this rung meets it

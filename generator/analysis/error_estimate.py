@@ -93,7 +93,8 @@ class ErrorEstimate:
     """A run's estimated error, per output, as shares of the output's peak: ``modal``, ``integration``, ``model``
     and their sum ``total``; ``ratio`` is the observed modal ratio d2 / d1 per output (:data:`MAX_RATIO` where it
     was capped), ``converged`` whether every ratio was below the cap; ``rungs`` the counts of the modal runs,
-    ``t_end`` the time the comparison covers (a run that stopped: the rows it has), ``extra_runs`` and
+    ``t_end`` the last time the comparison covers (every part over the rows all the runs have; ``covers_run``
+    False where an extra run stopped before the run did), ``extra_runs`` and
     ``extra_cpu_s`` what it cost."""
 
     outputs: tuple[str, ...]
@@ -109,6 +110,8 @@ class ErrorEstimate:
     extra_runs: int = 0
     extra_wall_s: float = 0.0
     notes: tuple[str, ...] = field(default_factory=tuple)
+    #: whether the estimate covers every row of the run (False: an extra run stopped sooner, at ``t_end``)
+    covers_run: bool = True
 
     @property
     def worst(self) -> float:
@@ -131,7 +134,8 @@ class ErrorEstimate:
                 "model": dict(self.model), "total": dict(self.total), "peaks": dict(self.peaks),
                 "ratio": dict(self.ratio), "converged": self.converged, "worst": self.worst,
                 "on_deflection": self.on_deflection,
-                "rungs": [list(r) for r in self.rungs], "t_end": self.t_end, "extra_runs": self.extra_runs,
+                "rungs": [list(r) for r in self.rungs], "t_end": self.t_end, "covers_run": self.covers_run,
+                "extra_runs": self.extra_runs,
                 "extra_wall_s": self.extra_wall_s, "notes": list(self.notes), "line": self.line()}
 
     def line(self) -> str:
@@ -143,6 +147,8 @@ class ErrorEstimate:
                 split += f", model {_pct(self.model[name])}"
             parts.append(f"{name} {_pct(self.total[name])} ({split})")
         tail = "" if self.converged else "; modal convergence not observed: the modal part is a guess"
+        if not self.covers_run:
+            tail += f"; covers t <= {self.t_end:g} s only (an extra run stopped there)"
         return "error estimate (share of each peak): " + "; ".join(parts) + tail
 
 
@@ -154,9 +160,10 @@ def _common(a, b) -> int:
     return min(len(a.t), len(b.t))
 
 
-def max_difference(a, b, name: str) -> float:
-    """max |a - b| of one output over the rows both runs have (inf where either is not finite)."""
-    k = _common(a, b)
+def max_difference(a, b, name: str, rows: int | None = None) -> float:
+    """max |a - b| of one output over the rows both runs have, at most the first ``rows`` (inf where either is
+    not finite)."""
+    k = _common(a, b) if rows is None else min(_common(a, b), rows)
     if k == 0:
         return math.inf
     d = np.abs(a[name][:k] - b[name][:k])
@@ -216,11 +223,15 @@ def estimate(result, method: str, counts: tuple[int, ...], rtol: float, atol: fl
     base_tight = run(method, counts, *tight, t_end)
     exact = base_tight if method in EXACT_METHODS else run("exact", counts, *tight, t_end)
     higher = [run("exact", c, *tight, t_end) for c in ladder]
+    # the rows every run has: an extra run that stopped sooner (the exact method's slope limit) bounds what the
+    # estimate can say, and every part is measured over the same rows
+    covered = min(len(r.t) for r in (result, base_tight, exact, *higher))
     best = higher[-1] if higher else exact
     modal, integration, model, total, ratio, peaks = {}, {}, {}, {}, {}, {}
     converged = len(higher) == 2
     if len(higher) == 2:
-        diffs = {n: (max_difference(exact, higher[0], n), max_difference(higher[0], higher[1], n)) for n in outputs}
+        diffs = {n: (max_difference(exact, higher[0], n, covered), max_difference(higher[0], higher[1], n, covered))
+                 for n in outputs}
         ratio = {n: modal_share(d1, d2)[1] for n, (d1, d2) in diffs.items()}
         converged = all(d1 == 0.0 or d2 / d1 < MAX_RATIO for d1, d2 in diffs.values())
         # every output is a function of the same modal coordinates: the slowest ratio observed on any of them
@@ -235,7 +246,7 @@ def estimate(result, method: str, counts: tuple[int, ...], rtol: float, atol: fl
             # the true peak is at least the best run's less that run's error (at most d2 times the tail factor)
             peak -= d2 * factor
         elif len(higher) == 1:  # the top of the ladder: one rung, its difference at the capped ratio
-            err, ratio[name] = max_difference(exact, higher[0], name) / (1 - MAX_RATIO), MAX_RATIO
+            err, ratio[name] = max_difference(exact, higher[0], name, covered) / (1 - MAX_RATIO), MAX_RATIO
         else:
             err, ratio[name] = math.inf, math.nan
         peaks[name] = peak
@@ -243,20 +254,20 @@ def estimate(result, method: str, counts: tuple[int, ...], rtol: float, atol: fl
             return x / peak if peak > 0 else (0.0 if x == 0.0 else math.inf)
 
         modal[name] = share(err)
-        integration[name] = share(INTEGRATION_FACTOR * max_difference(result, base_tight, name))
-        model[name] = 0.0 if exact is base_tight else share(max_difference(base_tight, exact, name))
+        integration[name] = share(INTEGRATION_FACTOR * max_difference(result, base_tight, name, covered))
+        model[name] = 0.0 if exact is base_tight else share(max_difference(base_tight, exact, name, covered))
         total[name] = modal[name] + integration[name] + model[name]
     notes = []
-    reached = min(len(r.t) for r in (base_tight, exact, *higher))
-    if reached < len(result.t):
-        notes.append(f"an extra run stopped at t = {result.t[reached - 1]:g} s: the estimate covers the rows "
-                     "before it")
+    if covered < len(result.t):
+        notes.append(f"an extra run stopped at t = {result.t[covered - 1]:g} s: the estimate covers t <= "
+                     f"{result.t[covered - 1]:g} s only")
     if len(higher) < 2:
         notes.append("the counts are near the top of the ladder: the modal part is one difference at the capped "
                      "ratio" if higher else "no higher rung: the modal part is unknown")
     extra = 1 + (exact is not base_tight) + len(higher)
-    return ErrorEstimate(outputs, modal, integration, model, total, peaks, ratio, converged, tuple(ladder), t_end,
-                         extra, time.perf_counter() - start, tuple(notes))
+    t_covered = float(result.t[covered - 1]) if covered else 0.0
+    return ErrorEstimate(outputs, modal, integration, model, total, peaks, ratio, converged, tuple(ladder),
+                         t_covered, extra, time.perf_counter() - start, tuple(notes), covered >= len(result.t))
 
 
 #: The suffixes of an output's parts in :func:`flat`: modal truncation, integration (time), model.

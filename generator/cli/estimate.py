@@ -102,6 +102,7 @@ def summary(args, result) -> dict:
     if estimate:
         out["error_estimate"] = {**flat(estimate), "on_deflection": estimate["on_deflection"],
                                  "converged": estimate["converged"], "ratio": estimate["ratio"],
+                                 "t_end": estimate["t_end"], "covers_run": estimate["covers_run"],
                                  "extra_runs": estimate["extra_runs"], "extra_wall_s": estimate["extra_wall_s"],
                                  "notes": estimate["notes"], "line": estimate["line"]}
     if chosen:

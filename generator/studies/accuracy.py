@@ -1,27 +1,33 @@
-"""Accuracy on request against the references: how often the run ``--accuracy`` picks meets its target, and what
-the search costs against a user who knew the right counts (docs/validation.md, "Accuracy on request").
+"""``--accuracy`` against the references: how often the chosen run meets its target, and what the search costs
+beside a user who knew the right counts (docs/validation.md, "Accuracy on request").
 
-``python -m generator.studies.accuracy [--scene NAME ...] [--method NAME ...] [--target A ...]`` prints the table.
-The true error is the bar ``--accuracy`` holds: max |Δu| of u1 and u2 over the rows the run has, as a share of
-the reference's peak deflection (the larger of its peaks of |u1|, |u2|). The oracle is the cheapest run on the
-same grid of counts (the ladder, in the scene's shape) and tolerances whose true error meets the target; its cost
-is that one run's wall time, the search's is every run it made.
+``python -m generator.studies.accuracy [--scene NAME ...] [--method NAME ...] [--target A ...] [--json FILE]``
+prints the table. The true error is the bar ``--accuracy`` holds: max |Δu| of u1 and u2 over the rows the run has,
+as a share of the reference's peak deflection (the larger of its peaks of |u1|, |u2|). The oracle is the cheapest
+run on the same grid of counts (the ladder's rungs 3 to 14, in the scene's shape) and tolerances whose true error
+meets the target; its cost is that one run's wall time (warm: its kernel loaded once before), the search's is every
+run it made. A search that built kernels on first use is timed again warm; the first time and the kernels it built
+are in the row (``cold_s``, ``built``).
 """
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from .common import markdown_table
 from .validation import scene_by_name
 
-SCENES = ("cantilever", "simply-supported", "cantilever-spin-10", "cantilever-spin-up-5s", "cantilever-hub-tip",
+SCENES = ("cantilever", "simply-supported", "cantilever-hub-tip", "cantilever-spin-10", "cantilever-spin-up-5s",
           "cantilever-spin-up-2s")
 METHODS = ("exact", "mixed")
-TARGETS = (1e-2, 1e-3)
+TARGETS = (1e-2, 3e-3, 1e-3)
+#: The oracle's rungs: the ladder up to 14 (a target the grid cannot meet has no oracle: "none").
+ORACLE_RUNGS = 5
 
 
 def true_share(result, reference) -> float:
@@ -33,14 +39,14 @@ def true_share(result, reference) -> float:
     return float(max(np.max(np.abs(result[n][:k] - getattr(reference, n)[:k])) for n in ("u1", "u2")) / top)
 
 
-def oracle(scene, method: str, target: float, reference):
-    """(counts, rtol, wall s) of the cheapest run on the grid whose true error meets ``target``, or None."""
+def grid(scene, method: str, reference) -> list[dict]:
+    """Every (counts, rtol) of the oracle's grid: its warm wall time, its true error and whether it finished."""
     from ..analysis.accuracy import ATOL_RATIO, RTOLS, shifted
     from ..analysis.error_estimate import LADDER
     from ..pipeline import simulate
 
-    best = None
-    for n in LADDER[:5]:
+    out = []
+    for n in LADDER[:ORACLE_RUNGS]:
         shape = shifted(scene.counts.as_tuple(), n)
         if shape is None:
             continue
@@ -48,60 +54,116 @@ def oracle(scene, method: str, target: float, reference):
             simulate(scene, method=method, modes=shape, rtol=rtol, atol=rtol * ATOL_RATIO, t_end=0.1)  # warm
             start = time.perf_counter()
             result = simulate(scene, method=method, modes=shape, rtol=rtol, atol=rtol * ATOL_RATIO)
-            wall = time.perf_counter() - start
-            if result.ok and true_share(result, reference) <= target and (best is None or wall < best[2]):
-                best = (shape, rtol, wall)
-    return best
+            out.append({"counts": list(shape), "rtol": rtol, "wall_s": time.perf_counter() - start,
+                        "truth": true_share(result, reference), "ok": result.ok})
+    return out
 
 
-def case(scene_name: str, method: str, target: float) -> dict:
+def oracle(points: list[dict], target: float) -> dict | None:
+    """The cheapest finished run of the grid whose true error meets ``target``, or None."""
+    meeting = [p for p in points if p["ok"] and p["truth"] <= target]
+    return min(meeting, key=lambda p: p["wall_s"]) if meeting else None
+
+
+def _search(scene, method: str, target: float):
     from ..pipeline import simulate_to_accuracy
-    from ..validation.reference import find_committed
+    from ..runtime.build import entries
 
-    scene = scene_by_name(scene_name)
-    reference = find_committed(scene)
+    before = len(entries())
     start = time.perf_counter()
     choice = simulate_to_accuracy(scene, target, method=method)
-    search_s = time.perf_counter() - start
+    return choice, time.perf_counter() - start, len(entries()) - before
+
+
+def case(scene_name: str, method: str, target: float, points: list[dict], reference) -> dict:
+    """One search: its pick, its estimate and true error, and its cost (cold and warm) beside the oracle's."""
+    scene = scene_by_name(scene_name)
+    choice, search_s, built = _search(scene, method, target)
+    cold_s = None
+    if built:  # kernels were built on first use: time the search again, warm
+        cold_s = search_s
+        choice, search_s, _ = _search(scene, method, target)
     truth = true_share(choice.result, reference)
-    best = oracle(scene, method, target, reference)
+    best = oracle(points, target)
     return {"scene": scene_name, "method": method, "target": target, "reached": choice.reached,
-            "counts": choice.counts, "rtol": choice.rtol, "estimate": choice.estimate.on_deflection, "truth": truth,
-            "met": truth <= target, "search_s": search_s, "run_s": choice.result.wall_s,
-            "oracle": None if best is None else {"counts": best[0], "rtol": best[1], "wall_s": best[2]}}
+            "counts": list(choice.counts), "rtol": choice.rtol, "estimate": choice.estimate.on_deflection,
+            "truth": truth, "met": truth <= target, "candidates": len(choice.tried), "search_s": search_s,
+            "cold_s": cold_s, "built": built, "run_s": choice.result.wall_s, "oracle": best}
 
 
-def table(rows: list[dict]) -> str:
+def table(rows: list[dict]) -> list[str]:
     out = []
     for r in rows:
         o = r["oracle"]
-        out.append([r["scene"], r["method"], f"{r['target']:g}",
-                    ",".join(map(str, r["counts"])) + f" @ {r['rtol']:g}" + ("" if r["reached"] else " (out of reach)"),
+        chosen = ",".join(map(str, r["counts"])) + f" @ {r['rtol']:g}" + ("" if r["reached"] else " (out of reach)")
+        out.append([r["scene"], r["method"], f"{r['target']:g}", chosen, str(r["candidates"]),
                     f"{r['estimate']:.2g}", f"{r['truth']:.2g}", "yes" if r["met"] else "no",
                     "none" if o is None else ",".join(map(str, o["counts"])) + f" @ {o['rtol']:g}",
-                    f"{r['run_s']:.3f}", "-" if o is None else f"{o['wall_s']:.3f}", f"{r['search_s']:.2f}",
-                    "-" if o is None else f"{r['search_s'] / o['wall_s']:.0f}x"])
-    return "\n".join(markdown_table(["scene", "method", "target", "chosen", "estimate", "true error", "met",
-                                     "oracle's counts", "chosen run (s)", "oracle's run (s)", "search (s)",
-                                     "search / oracle"], out))
+                    "-" if o is None else f"{o['truth']:.2g}", "-" if o is None else f"{o['wall_s']:.3f}",
+                    f"{r['search_s']:.2f}", "-" if o is None else f"{r['search_s'] / o['wall_s']:.0f}x",
+                    "-" if r["cold_s"] is None else f"{r['cold_s']:.1f} ({r['built']} built)"])
+    return markdown_table(["scene", "method", "target", "chosen (counts @ rtol)", "candidates", "estimate",
+                           "true error", "met", "oracle (counts @ rtol)", "oracle's error", "oracle's run (s)",
+                           "search, warm (s)", "search / oracle", "first use (s)"], out)
+
+
+def tally(rows: list[dict]) -> str:
+    """The hit rate: of the picks whose estimate reached the target, how many meet it against the reference."""
+    reached = [r for r in rows if r["reached"]]
+    return (f"Of {len(reached)} searches that reached their target by the estimate, {sum(r['met'] for r in reached)} "
+            f"meet it against the reference; {len(rows) - len(reached)} were out of reach of the model.")
+
+
+INTRO = [
+    "## Accuracy on request", "",
+    "`simulate --accuracy A` climbs the ladder of counts (from 3, in the scene's shape) and, at each rung, the "
+    "tolerances from rtol 1e-4 down (atol = rtol × 1e-3), and runs the first (counts, rtol) whose whole estimate "
+    "(every part, every output, on the scale of the peak deflection, covering the whole run) is at most A "
+    "(generator/analysis/accuracy.py). A rung whose modal and model parts alone exceed A is left after its first "
+    "tolerance. `python -m generator.studies.accuracy --json docs/validation/accuracy.json` measures it against "
+    "the references: the pick's true error (max |Δu1|, |Δu2| over the peak deflection of the reference), and its "
+    "cost against the oracle, the cheapest run on the grid of rungs 3-14 and rtol 1e-4 to 1e-9 whose true error "
+    "meets the target (a user who knew the counts and the tolerance; its run timed warm). The search's time is "
+    "every run it made, in one process, its kernels in the cache (warm); where it built kernels on first use, "
+    "that first time is in the last column with the number built (the exact method's quadrature kernels take "
+    "about 3-4 s each to derive, generate and compile).", ""]
+
+
+def section(rows: list[dict]) -> list[str]:
+    """docs/validation.md's section on --accuracy, from the study's rows (``--json``)."""
+    ratios = sorted(r["search_s"] / r["oracle"]["wall_s"] for r in rows if r["oracle"] is not None)
+    cost = ("" if not ratios else
+            f" The search took {ratios[0]:.0f}x to {ratios[-1]:.0f}x the oracle's one run (median "
+            f"{ratios[len(ratios) // 2]:.0f}x): each candidate costs its run and three or four more for its "
+            "estimate, and the oracle knew the answer.")
+    scenes = sorted({r["scene"] for r in rows})
+    return INTRO + table(rows) + ["", tally(rows) + cost,
+                                  "", f"Measured: {', '.join(scenes)}; methods {', '.join(sorted({r['method'] for r in rows}))}; "
+                                  f"targets {', '.join(f'{t:g}' for t in sorted({r['target'] for r in rows}, reverse=True))}."]
 
 
 def main(argv: list[str] | None = None) -> int:
+    from ..files import write_atomic
+    from ..validation.reference import find_committed
+
     p = argparse.ArgumentParser(prog="python -m generator.studies.accuracy", description=__doc__)
     p.add_argument("--scene", action="append")
     p.add_argument("--method", action="append")
     p.add_argument("--target", action="append", type=float)
+    p.add_argument("--json", help="write the rows as JSON here")
     args = p.parse_args(argv)
     rows = []
     for scene_name in args.scene or SCENES:
+        reference = find_committed(scene_by_name(scene_name))
         for method in args.method or METHODS:
+            points = grid(scene_by_name(scene_name), method, reference)
             for target in args.target or TARGETS:
-                rows.append(case(scene_name, method, target))
+                rows.append(case(scene_name, method, target, points, reference))
                 print(rows[-1], file=sys.stderr, flush=True)
-    print(table(rows))
-    met = [r for r in rows if r["reached"]]
-    print(f"\nOf {len(met)} runs that reached their target by the estimate, {sum(r['met'] for r in met)} met it "
-          f"against the reference; {len(rows) - len(met)} were out of reach.")
+    if args.json:
+        write_atomic(Path(args.json), json.dumps(rows, indent=1) + "\n")
+    print("\n".join(table(rows)))
+    print("\n" + tally(rows))
     return 0
 
 

@@ -69,18 +69,21 @@ def _truth(result, reference, name):
     return float(np.max(np.abs(result[name][:k] - ref[:k])) / np.max(np.abs(ref)))
 
 
-@pytest.mark.parametrize("scene_name, method", [("cantilever", "exact"), ("cantilever", "mixed"),
-                                                ("simply-supported", "exact"), ("cantilever-hub-tip", "exact")])
-def test_the_estimate_bounds_the_true_error_within_ten_times(scene_name, method):
+@pytest.mark.parametrize("scene_name, method, options", [
+    ("cantilever", "exact", {}), ("cantilever", "mixed", {}), ("simply-supported", "exact", {}),
+    ("cantilever-hub-tip", "exact", {}),
+    # the first --accuracy pick, once underestimated (0.70x: the geometric tail of a 1/n rate on 3, 5, 7)
+    ("cantilever", "exact", {"modes": (3, 3, 3, 3), "rtol": 1e-4, "atol": 1e-7})])
+def test_the_estimate_bounds_the_true_error_within_ten_times(scene_name, method, options):
     import generator as bg
     from generator.studies.validation import scene_by_name
     from generator.validation.reference import find_committed
 
     scene = scene_by_name(scene_name)
     reference = find_committed(scene)
-    result = bg.simulate(scene, method=method, estimate_error=True)
+    result = bg.simulate(scene, method=method, estimate_error=True, **options)
     estimate = result.stats["error_estimate"]
-    assert result.ok and estimate["outputs"] == ["u1", "u2"]
+    assert result.ok and estimate["outputs"] == ["u1", "u2"] and estimate["covers_run"]
     for name in ("u1", "u2"):
         truth, total = _truth(result, reference, name), estimate["total"][name]
         assert truth <= total <= 10 * truth, (name, truth, total)
@@ -95,3 +98,23 @@ def test_estimate_error_and_accuracy_conflicts_in_the_api():
 
     with pytest.raises(InputError, match="accuracy"):
         bg.simulate("cantilever", accuracy=1e-3, modes=(5, 5, 5, 5))
+
+
+def test_the_docs_page_holds_the_sections_of_the_committed_records():
+    """docs/validation.md's "Error estimates" and "Accuracy on request" are the ones the studies' committed records
+    give (validation_docs.estimate_sections, which `validate --docs` writes too), and the records keep the bound
+    their text states: no estimate below the truth but those it names."""
+    import json
+    from pathlib import Path
+
+    from generator.studies.validation_docs import ESTIMATE_RECORD, estimate_sections
+
+    docs = Path(__file__).resolve().parents[2] / "docs"
+    lines = estimate_sections(docs / "validation")
+    assert lines[0] == "## Error estimates" and "## Accuracy on request" in lines
+    assert "\n".join(lines).strip() in (docs / "validation.md").read_text()
+    rows = json.loads((docs / "validation" / ESTIMATE_RECORD).read_text())
+    below = [f"{r['scene']} {r['method']} {n}" for r in rows for n, x in r["ratio"].items() if x < 1.0]
+    text = "\n".join(lines)
+    assert all(name in text for name in below)
+    assert len(below) <= 2  # the bound's lower side holds but for at most a named exception or two

@@ -9,7 +9,8 @@ the peak deflection: ``ErrorEstimate.on_deflection``) is at most the target, ove
 (``ErrorEstimate.covers_run``: an estimate that an extra run cut short meets nothing), is the run. The modal and model parts do not depend on the tolerance, so a rung whose estimate at the
 tightest tolerance exceeds the target is passed over, and a cheaper run meets it at neither a lower rung nor a
 looser tolerance: the estimate decides, and no pick has an estimate above the target. Where no rung does, the
-target is out of reach of the model (a von Kármán method's model part, or a slope limit): the run with the
+target is out of reach of the model (a von Kármán method's model part, or a slope limit) or of the ladder (the
+top rung with an estimate, two rungs below COUNT_RANGE's top, is 20): the run with the
 smallest estimate is returned with ``reached`` False.
 """
 from __future__ import annotations
@@ -67,7 +68,8 @@ class Choice:
                 f"error {100 * self.estimate.on_deflection:.2g} % of the peak deflection")
         if self.reached:
             return f"accuracy {self.target:g}: chose {what} ({len(self.tried)} candidates estimated)"
-        return (f"accuracy {self.target:g} is out of reach of the model: the best reached is {what} "
+        return (f"accuracy {self.target:g} is out of reach of the model or of the ladder of counts (up to "
+                f"{max(max(c) for c, _, _ in self.tried)} modes estimated): the best reached is {what} "
                 f"({len(self.tried)} candidates estimated)")
 
     def as_dict(self) -> dict:

@@ -203,8 +203,8 @@ def algebraic_factor(r: float, levels: tuple[int, int, int]) -> float:
 
 
 def tail_factor(r: float, levels: tuple[int, int, int]) -> float:
-    """e(n0) / d1 for the ratio r, times :data:`SAFETY`: the larger of the geometric tail 1 / (1 - r) and the algebraic one
-    (:func:`algebraic_factor`). The rate's kind is not known: the rungs are not evenly spaced in n (3 -> 5 is a
+    """e(n0) / d1 for the ratio r, times :data:`SAFETY`: the larger of the geometric tail 1 / (1 - r) and the
+    algebraic one (:func:`algebraic_factor`). The rate's kind is not known: the rungs are not evenly spaced in n (3 -> 5 is a
     step of 1.67x, 5 -> 7 of 1.4x), so a 1/n rate, the exact method's u1, shows r = 0.43 on 3, 5, 7, whose
     geometric tail is 0.70x the true one (docs/validation.md, "Error estimates")."""
     return SAFETY * max(1.0 / (1.0 - min(r, MAX_RATIO)), algebraic_factor(r, levels))
@@ -239,7 +239,7 @@ def estimate(result, method: str, counts: tuple[int, ...], rtol: float, atol: fl
         slowest = max(ratio.values())
         factor = tail_factor(slowest, (max_count(counts), max_count(ladder[0]), max_count(ladder[1])))
     for name in outputs:
-        peak = float(np.max(np.abs(best[name]))) if len(best.t) else 0.0
+        peak = float(np.max(np.abs(best[name][:covered]))) if covered else 0.0
         if len(higher) == 2:
             d1, d2 = diffs[name]
             err = d1 * factor

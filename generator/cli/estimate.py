@@ -36,7 +36,8 @@ def add_options(p) -> None:
     p.add_argument("--accuracy", type=run_number, metavar="A",
                    help="a target error, as a share of the peak of every output (0 < A < 1, e.g. 1e-3): picks the "
                         "cheapest mode counts and tolerances whose estimated error meets it, in place of --modes, "
-                        "--rtol and --atol, and says what it chose; exit 4 if it is out of reach")
+                        "--rtol and --atol (not given with them, --energy, --form or --kernel), and says what it "
+                        "chose; exit 4 if it is out of reach")
     p.add_argument("--summary", metavar="FILE",
                    help="write the run's summary as JSON to FILE (- for stdout, with --out FILE): what ran, the "
                         "peaks, the error estimate's shares and the --accuracy pick; its text goes to stderr")

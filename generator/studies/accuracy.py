@@ -66,13 +66,18 @@ def oracle(points: list[dict], target: float) -> dict | None:
 
 
 def _search(scene, method: str, target: float):
+    """(the choice, its wall time, the kernels and time loops it built on first use: their notices, counted)."""
     from ..pipeline import simulate_to_accuracy
-    from ..runtime.build import entries
+    from ..progress import held_notices
 
-    before = len(entries())
-    start = time.perf_counter()
-    choice = simulate_to_accuracy(scene, target, method=method)
-    return choice, time.perf_counter() - start, len(entries()) - before
+    with held_notices() as lines:
+        start = time.perf_counter()
+        choice = simulate_to_accuracy(scene, target, method=method)
+        wall = time.perf_counter() - start
+    built = [line for line in lines if line.startswith(("building kernel", "compiling the time loops"))]
+    for line in built:
+        print(line, file=sys.stderr)
+    return choice, wall, len(built)
 
 
 def case(scene_name: str, method: str, target: float, points: list[dict], reference) -> dict:
@@ -111,7 +116,9 @@ def tally(rows: list[dict]) -> str:
     """The hit rate: of the picks whose estimate reached the target, how many meet it against the reference."""
     reached = [r for r in rows if r["reached"]]
     return (f"Of {len(reached)} searches that reached their target by the estimate, {sum(r['met'] for r in reached)} "
-            f"meet it against the reference; {len(rows) - len(reached)} were out of reach of the model.")
+            f"meet it against the reference; {len(rows) - len(reached)} were out of reach (exit 4) of the model (a "
+            "von Kármán method's model part) or of the ladder (the exact method at 20 modes, the top rung with an "
+            "estimate).")
 
 
 INTRO = [
@@ -124,22 +131,33 @@ INTRO = [
     "the references: the pick's true error (max |Δu1|, |Δu2| over the peak deflection of the reference), and its "
     "cost against the oracle, the cheapest run on the grid of rungs 3-14 and rtol 1e-4 to 1e-9 whose true error "
     "meets the target (a user who knew the counts and the tolerance; its run timed warm). The search's time is "
-    "every run it made, in one process, its kernels in the cache (warm); where it built kernels on first use, "
-    "that first time is in the last column with the number built (the exact method's quadrature kernels take "
-    "about 3-4 s each to derive, generate and compile).", ""]
+    "every run it made, in one process, its kernels in the cache (warm); where it built kernels or time loops on "
+    "first use, that first time is in the last column with the number built (the rows run in order with one "
+    "kernel cache, so a kernel an earlier row built is not built again; the exact method's quadrature kernels "
+    "took 3-25 s each to derive, generate and compile up to 28 modes here, 70 s at 40).", ""]
 
 
 def section(rows: list[dict]) -> list[str]:
     """docs/validation.md's section on --accuracy, from the study's rows (``--json``)."""
+    from ..names import METHODS as ALL_METHODS
+    from .error_estimate import SCENES as REFERENCES
+
     ratios = sorted(r["search_s"] / r["oracle"]["wall_s"] for r in rows if r["oracle"] is not None)
     cost = ("" if not ratios else
             f" The search took {ratios[0]:.0f}x to {ratios[-1]:.0f}x the oracle's one run (median "
             f"{ratios[len(ratios) // 2]:.0f}x): each candidate costs its run and three or four more for its "
             "estimate, and the oracle knew the answer.")
-    scenes = sorted({r["scene"] for r in rows})
-    return INTRO + table(rows) + ["", tally(rows) + cost,
-                                  "", f"Measured: {', '.join(scenes)}; methods {', '.join(sorted({r['method'] for r in rows}))}; "
-                                  f"targets {', '.join(f'{t:g}' for t in sorted({r['target'] for r in rows}, reverse=True))}."]
+    unreached = [r for r in rows if not r["reached"]]
+    note = (f" Of those out of reach, the best reached's estimate is at least its true error in "
+            f"{sum(r['estimate'] >= r['truth'] for r in unreached)} of {len(unreached)}." if unreached else "")
+    scenes, methods = sorted({r["scene"] for r in rows}), sorted({r["method"] for r in rows})
+    left = [s for s in REFERENCES if s not in scenes] + [m for m in ALL_METHODS if m not in methods]
+    return INTRO + table(rows) + ["", tally(rows) + note + cost + " An oracle of none: no run of the grid, up to 14 "
+                                  "modes, meets the target.", "",
+                                  f"Measured: {', '.join(scenes)}; methods {', '.join(methods)}; targets "
+                                  f"{', '.join(f'{t:g}' for t in sorted({r['target'] for r in rows}, reverse=True))}."
+                                  + (f" Not measured (each run of the study kept near 15 minutes on a shared 2-core "
+                                     f"machine): {', '.join(left)}." if left else "")]
 
 
 def main(argv: list[str] | None = None) -> int:

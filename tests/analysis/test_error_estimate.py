@@ -102,8 +102,8 @@ def test_estimate_error_and_accuracy_conflicts_in_the_api():
 
 def test_the_docs_page_holds_the_sections_of_the_committed_records():
     """docs/validation.md's "Error estimates" and "Accuracy on request" are the ones the studies' committed records
-    give (validation_docs.estimate_sections, which `validate --docs` writes too), and the records keep the bound
-    their text states: no estimate below the truth but those it names."""
+    give (validation_docs.estimate_sections, which `validate --docs` writes too), and the committed measurement
+    keeps the bound's lower side: no estimate below the true error, on any reference, method or output."""
     import json
     from pathlib import Path
 
@@ -114,7 +114,6 @@ def test_the_docs_page_holds_the_sections_of_the_committed_records():
     assert lines[0] == "## Error estimates" and "## Accuracy on request" in lines
     assert "\n".join(lines).strip() in (docs / "validation.md").read_text()
     rows = json.loads((docs / "validation" / ESTIMATE_RECORD).read_text())
-    below = [f"{r['scene']} {r['method']} {n}" for r in rows for n, x in r["ratio"].items() if x < 1.0]
-    text = "\n".join(lines)
-    assert all(name in text for name in below)
-    assert len(below) <= 2  # the bound's lower side holds but for at most a named exception or two
+    below = [(r["scene"], r["method"], n) for r in rows for n, x in r["ratio"].items() if not x >= 1.0]
+    assert below == []
+    assert {r["scene"] for r in rows} >= {"cantilever", "simply-supported", "cantilever-hub-tip", "blade-gravity"}

@@ -298,8 +298,8 @@ def simulate(scene, *, method: str | None = None, modes=None, counts=None, backe
     dict: per output u1, u2 [u3, phi] the ``total`` and its ``modal``, ``integration`` and ``model`` parts as
     shares of the peak) and a line of ``result.summary()``; it costs three or four more runs. ``accuracy`` (a
     share of the peak, 0 < accuracy < 1) picks the counts and tolerances instead (:func:`simulate_to_accuracy`;
-    it conflicts with ``modes``, ``counts`` and ``kernel``, and sets rtol, atol): the run it picked, with
-    ``stats["accuracy"]`` (the pick, ``reached``, the candidates tried) and its ``stats["error_estimate"]``."""
+    it conflicts with ``modes``, ``counts``, ``kernel``, ``energy``, ``form`` and ``specialize``, and overrides
+    rtol, atol): the run it picked, with ``stats["accuracy"]`` (the pick, ``reached``, the candidates tried) and its ``stats["error_estimate"]``."""
     from .model.scene import counts_from, with_counts
     from .runtime.simulate import check_run, run
 
@@ -307,9 +307,12 @@ def simulate(scene, *, method: str | None = None, modes=None, counts=None, backe
     check_choice("backend", backend)
     check_choice("form", form)
     if accuracy is not None:
-        for name, value in (("modes", modes), ("counts", counts), ("kernel", kernel)):
-            if value is not None:
-                raise InputError(f"accuracy: it picks the mode counts and tolerances; give it or {name}, not both")
+        for name, given in (("modes", modes is not None), ("counts", counts is not None),
+                            ("kernel", kernel is not None), ("energy", energy), ("form", form != "auto"),
+                            ("specialize", specialize != "auto")):
+            if given:  # the search picks these, or its runs ignore them
+                raise InputError(f"accuracy: it picks the mode counts, tolerances and kernel; give it or {name}, "
+                                 "not both")
         return simulate_to_accuracy(scene, accuracy, method="mixed" if method is None else method, backend=backend,
                                     integrator=integrator, dt_out=dt_out, t_end=t_end,
                                     max_deflection=max_deflection).result

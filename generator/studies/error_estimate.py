@@ -102,8 +102,9 @@ INTRO = [
     "tail: with u2's own ratio the hub with a tip's u2 was 0.87x its true error). r is capped at 0.9.",
     "- **integration**: the same counts at rtol/10, atol/10; the difference d times 1 / (1 − 10^−0.5) = 1.46, the "
     "factor for a global error proportional to tol^0.5. On the cantilever, the hub with a tip and the simply "
-    "supported beam (exact and mixed, 3 and 5 modes, rtol 1e-4) d is 1.4x the run's difference to a run at rtol "
-    "1e-10: the integration part is not where the first pick's underestimate came from.",
+    "supported beam (exact and mixed, 3 and 5 modes, rtol 1e-4) the integration part is 1.37-1.44x the run's "
+    "difference to a run at rtol 1e-10 (d is 0.94-0.99x it): the integration part is not where the first pick's "
+    "underestimate came from.",
     "- **model** (mixed, nnc, hdv, cl): the difference to `exact` at the same counts and tight tolerances. The total "
     "is the sum of the three (the triangle inequality; for a von Kármán method the modal part is the exact method's "
     "at the run's counts). Each share is of the best-resolved run's peak less that run's own error.", "",
@@ -124,7 +125,7 @@ def _covered(row: dict) -> str:
     return "all" if row["ok"] else f"to {row['t_last']:g} s (the run stopped)"
 
 
-OUTRO = ("Above 10x: hdv's u1, which hdv builds from u2's foreshortening and which is 30-150 times closer to the "
+OUTRO = ("Above 10x: hdv's u1, which hdv builds from u2's foreshortening and which is 5-60 times closer to the "
          "reference than the exact method's u1 at 5 modes (the rod modes cannot carry the exact end condition, "
          "docs/physics.md §10); its model part, measured against the exact method, then holds the exact method's "
          "u1 error. The estimate there is a bound, not a sharp one. Not measured: phi (no reference holds the "

@@ -96,8 +96,9 @@ def test_the_estimate_bounds_the_true_error_within_ten_times(scene_name, method,
 def test_estimate_error_and_accuracy_conflicts_in_the_api():
     import generator as bg
 
-    with pytest.raises(InputError, match="accuracy"):
-        bg.simulate("cantilever", accuracy=1e-3, modes=(5, 5, 5, 5))
+    for option in ({"modes": (5, 5, 5, 5)}, {"energy": True}, {"form": "unrolled"}, {"specialize": False}):
+        with pytest.raises(InputError, match=f"accuracy.*{next(iter(option))}"):
+            bg.simulate("cantilever", accuracy=1e-3, **option)
 
 
 def test_the_docs_page_holds_the_sections_of_the_committed_records():

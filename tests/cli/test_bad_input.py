@@ -71,6 +71,20 @@ SCENE_CASES = [
 ]
 
 OPTION_CASES = [
+    ("accuracy-zero", ["--accuracy", "0"], "--accuracy"),
+    ("accuracy-negative", ["--accuracy", "-1e-3"], "--accuracy"),
+    ("accuracy-above-one", ["--accuracy", "2"], "--accuracy"),
+    ("accuracy-word", ["--accuracy", "tight"], "--accuracy"),
+    ("accuracy-nan", ["--accuracy", "nan"], "--accuracy"),
+    ("accuracy-with-modes", ["--accuracy", "1e-3", "--modes", "5,5,5,5"], "--accuracy"),
+    # the search picks the tolerances: an explicit one is refused, even where it equals the default
+    ("accuracy-with-rtol", ["--accuracy", "1e-3", "--rtol", "1e-6"], "--rtol"),
+    ("accuracy-with-atol", ["--accuracy", "1e-3", "--atol", "1e-10"], "--atol"),
+    ("accuracy-with-energy", ["--accuracy", "1e-3", "--energy"], "--energy"),
+    ("accuracy-with-form", ["--accuracy", "1e-3", "--form", "unrolled"], "--form"),
+    ("accuracy-with-kernel", ["--accuracy", "1e-3", "--kernel", "general"], "--kernel"),
+    ("summary-stdout-beside-csv", ["--summary", "-"], "--summary"),
+    ("summary-missing-dir", ["--summary", "/nonexistent-beamgen-dir/s.json"], "--summary"),
     ("rtol-zero", ["--rtol", "0"], "--rtol"),
     ("rtol-nan", ["--rtol", "nan"], "--rtol"),
     ("rtol-one", ["--rtol", "1"], "--rtol"),

@@ -119,7 +119,9 @@ def run_checks(methods=METHODS, counts=None, quick: bool = False, progress=None,
     jobs = []
     for method in methods:
         # the driven hub's row (generator/symbolic/hub.py), every method: its kinetic energy with theta a coordinate
-        jobs += [(compare_hub_lagranges, (method, cnt)) for cnt in HUB_COUNTS[: 1 if quick else None]]
+        # (at its own counts: a check at given counts compares those alone)
+        if counts is None:
+            jobs += [(compare_hub_lagranges, (method, cnt)) for cnt in HUB_COUNTS[: 1 if quick else None]]
         if method == "exact":
             jobs += [(compare_partials, ("exact",)), (compare_von_karman, ()),
                      (compare_quadrature_lagranges, ("exact",)), (compare_partials_3d, ("exact",)),

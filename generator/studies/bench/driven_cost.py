@@ -4,7 +4,8 @@ driven spin-up costs at most 1.5x the prescribed one at the same counts; the rou
 
 The prescribed run is the paper's cantilever spin-up (Eq. 42) with a hub of inertia J_h moved as it prescribes
 (``[hub]`` alone); ``--loads`` gives the torque that motion takes. The driven run drives the same hub with that
-torque as a table (``[drive] profile = "table"``): the same motion, found by the hub row instead of imposed. Both
+torque as a table (``[drive] profile = "table"``): the same motion, found by the hub row instead of imposed (the
+cost study's table every 0.1 s, :data:`COST_TABLE_STEP`; the round trip's every 2 ms). Both
 run interleaved through ``pipeline.simulate`` with their kernels loaded first (the general kernels of the counts:
 a table drive is not folded into a kernel), and the study reports median CPU times, their ratio, the steps, and
 how far the driven run's hub angle and tip are from the prescribed ones.
@@ -56,13 +57,23 @@ def round_trip(rtol: float = 1e-8, dt_table: float = 0.002, counts=(5, 5, 5, 5))
             "omega_rad_s": float(np.max(np.abs(back["omega"] - omega))), "ok": bool(back.ok)}
 
 
-def study(repeats: int = 7, rtol: float = 1e-6) -> list[dict]:
-    """Rows {counts, prescribed_cpu_s, driven_cpu_s, ratio, steps}: median CPU seconds of whole 30 s runs."""
+#: the torque table's step in the cost study: 0.1 s follows the spin-up's torque (the driven tip within 2e-5 m of the
+#: prescribed one) and is smooth on the integrator's scale; the round trip's 2 ms table starts a new cubic piece
+#: every 2 ms, whose third derivative jumps, which costs the driven run 3-4 % more steps and the loop a 15 000-piece
+#: program to check (its ratio is reported beside)
+COST_TABLE_STEP = 0.1
+
+
+def study(repeats: int = 7, rtol: float = 1e-6, dt_table: float = COST_TABLE_STEP) -> list[dict]:
+    """Rows {counts, prescribed_cpu_s, driven_cpu_s, ratio, steps, tip_m}: median CPU seconds of whole 30 s runs, and
+    how far the driven run's tip is from the prescribed one."""
+    import numpy as np
+
     from ...pipeline import kernel_for_run, simulate
 
     rows = []
     for counts in COUNTS:
-        prescribed, driven, _ = scenes(counts=counts)
+        prescribed, driven, _ = scenes(counts=counts, dt_table=dt_table)
         kernels = {"prescribed": kernel_for_run(prescribed, specialize=False),
                    "driven": kernel_for_run(driven, specialize=False)}
         med, last = median_runs({k: partial(simulate, scene, kernel=kernels[k], rtol=rtol, atol=rtol * 1e-3)
@@ -70,7 +81,8 @@ def study(repeats: int = 7, rtol: float = 1e-6) -> list[dict]:
         rows.append({"counts": ",".join(map(str, counts)), "prescribed_cpu_s": med["prescribed"],
                      "driven_cpu_s": med["driven"], "ratio": med["driven"] / med["prescribed"],
                      "prescribed_steps": int(last["prescribed"].stats["n_accepted"]),
-                     "driven_steps": int(last["driven"].stats["n_accepted"]), "repeats": repeats})
+                     "driven_steps": int(last["driven"].stats["n_accepted"]), "repeats": repeats,
+                     "tip_m": float(np.max(np.abs(last["driven"].u2 - last["prescribed"].u2))), "dt_table": dt_table})
     return rows
 
 
@@ -96,13 +108,15 @@ def table(rows: list[dict]) -> str:
     from ..common import markdown_table
 
     return "\n".join(markdown_table(
-        ["counts", "prescribed (ms CPU)", "driven (ms CPU)", "driven / prescribed", "steps prescribed, driven"],
-        [(r["counts"], fmt(1e3 * r["prescribed_cpu_s"]), fmt(1e3 * r["driven_cpu_s"]), f"{r['ratio']:.2f}",
-          f"{r['prescribed_steps']}, {r['driven_steps']}") for r in rows]))
+        ["counts", "torque table step (s)", "prescribed (ms CPU)", "driven (ms CPU)", "driven / prescribed",
+         "steps prescribed, driven", "tip apart (m)"],
+        [(r["counts"], f"{r['dt_table']:g}", fmt(1e3 * r["prescribed_cpu_s"]), fmt(1e3 * r["driven_cpu_s"]),
+          f"{r['ratio']:.2f}", f"{r['prescribed_steps']}, {r['driven_steps']}", f"{r['tip_m']:.1e}") for r in rows]))
 
 
 if __name__ == "__main__":
-    print(table(study(int(sys.argv[1]) if len(sys.argv) > 1 else 7)))
+    repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 7
+    print(table(study(repeats) + study(repeats, dt_table=0.002)))
     trip = round_trip()
     print(f"round trip at rtol 1e-8 (torque table every 2 ms): tip {trip['tip_m']:.2e} m, u1 {trip['u1_m']:.2e} m, "
           f"theta {trip['theta_rad']:.2e} rad, omega {trip['omega_rad_s']:.2e} rad/s")

@@ -112,7 +112,25 @@ def kernel_sources(method: str = "mixed", modes=None, *, counts=None, scene=None
     except OSError as exc:
         warnings.warn(f"cannot write the kernel source cache {cache.source_cache_dir()}: {exc.strerror}",
                       BeamgenWarning, stacklevel=2)
-    return json.loads(files[f"{name}.json"]), {"c": files[f"{name}.c"], "py": files[f"{name}.py"]}, "fresh"
+    return (*_from_files(name, files), "fresh")
+
+
+def _from_files(name: str, files: dict[str, str]) -> tuple[dict, dict[str, str]]:
+    """(meta, {"c": text, "py": text}) of a kernel's generated files."""
+    return json.loads(files[f"{name}.json"]), {"c": files[f"{name}.c"], "py": files[f"{name}.py"]}
+
+
+def ready_sources(name: str, needed_by: str) -> tuple[dict, dict[str, str]]:
+    """(meta, sources) of the kernel ``name`` that already exists: in generated/, the source cache, or made in this
+    process; else InputError naming what needs it."""
+    from .runtime import cache
+
+    found = cache.find_sources(name)
+    if found is not None:
+        return found[0], found[1]
+    if name in _FRESH:
+        return _from_files(name, _FRESH[name])
+    raise InputError(f"kernel {name}: its sources are not in generated/ or the source cache, which {needed_by} needs")
 
 
 def driven_sources(base_meta: dict, base_sources: dict[str, str]) -> tuple[dict, dict[str, str], str]:
@@ -135,7 +153,7 @@ def driven_sources(base_meta: dict, base_sources: dict[str, str]) -> tuple[dict,
     except OSError as exc:
         warnings.warn(f"cannot write the kernel source cache {cache.source_cache_dir()}: {exc.strerror}",
                       BeamgenWarning, stacklevel=2)
-    return json.loads(files[f"{name}.json"]), {"c": files[f"{name}.c"], "py": files[f"{name}.py"]}, "fresh"
+    return (*_from_files(name, files), "fresh")
 
 
 def driven_kernel(method: str = "mixed", modes=None, *, counts=None, scene=None, specialize: bool = False,
@@ -153,20 +171,11 @@ def driven_kernel(method: str = "mixed", modes=None, *, counts=None, scene=None,
 def hub_kernel_for(run_kernel):
     """The driven kernel whose hub terms give the root loads of a run of ``run_kernel``: itself when driven, else
     the driven kernel over it (derived and compiled on first use, then cached)."""
-    from .runtime import cache
     from .runtime.kernel import load as _load
 
     if "driven" in run_kernel.meta:
         return run_kernel
-    found = cache.find_sources(run_kernel.name)
-    if found is None:
-        files = _FRESH.get(run_kernel.name)
-        if files is None:
-            raise InputError(f"kernel {run_kernel.name}: its sources are not in generated/ or the source cache, which "
-                             "the root loads need")
-        found = (json.loads(files[f"{run_kernel.name}.json"]),
-                 {"c": files[f"{run_kernel.name}.c"], "py": files[f"{run_kernel.name}.py"]}, "fresh")
-    meta, sources, _ = driven_sources(found[0], found[1])
+    meta, sources, _ = driven_sources(*ready_sources(run_kernel.name, "the root loads"))
     return _load(meta, sources, run_kernel.backend)
 
 
@@ -179,17 +188,10 @@ def _prescribed_only(scene, what: str) -> None:
 def base_kernel_of(hub_kernel):
     """The prescribed-motion kernel a driven kernel holds (its sources found as any kernel's are), loaded on the
     same backend."""
-    from .runtime import cache
     from .runtime.kernel import load as _load
 
-    name = hub_kernel.meta["driven"]["base"]["kernel"]
-    found = cache.find_sources(name)
-    if found is None:
-        files = _FRESH.get(name)
-        if files is None:
-            raise InputError(f"kernel {hub_kernel.name}: its base kernel {name} is not in generated/ or the cache")
-        found = (json.loads(files[f"{name}.json"]), {"c": files[f"{name}.c"], "py": files[f"{name}.py"]}, "fresh")
-    return _load(found[0], found[1], hub_kernel.backend)
+    meta, sources = ready_sources(hub_kernel.meta["driven"]["base"]["kernel"], f"the driven kernel {hub_kernel.name}")
+    return _load(meta, sources, hub_kernel.backend)
 
 
 def linearize(scene, *, about: str = "rest", omega: float | None = None, inputs=None, outputs=None,

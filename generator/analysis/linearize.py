@@ -154,7 +154,7 @@ def linear_model(hub_kernel, scene, par_hub, *, base=None, par_base=None, about:
     (analysis/frequencies.py), None at rest."""
     import numpy as np
 
-    from ..runtime.loads import _flap_moment, hub_functions
+    from ..runtime.loads import flap_moment, hub_functions
 
     if about not in ABOUT:
         raise InputError(f"--about: {about!r} is not one of {', '.join(ABOUT)}")
@@ -253,7 +253,7 @@ def linear_model(hub_kernel, scene, par_hub, *, base=None, par_base=None, about:
     rows_u["torque"] = Lu[3] + Jh * Uu[1] + c * Uu[0]
     if spatial:
         rows_x["V3_root"], rows_u["V3_root"] = -(cb * Lx[2] - sb * Lx[0]), -(cb * Lu[2] - sb * Lu[0])
-        flap = np.stack([_flap_moment(meta, scene, np.eye(n)[[j]], n) for j in range(n)])[:, 0]
+        flap = np.stack([flap_moment(meta, scene, np.eye(n)[[j]], n) for j in range(n)])[:, 0]
         rows_x["M3_root"], rows_u["M3_root"] = np.concatenate([flap, np.zeros(n + 2)]), np.zeros(len(names_in))
     C = np.stack([rows_x[name] for name in names_out])
     Dm = np.stack([rows_u[name] for name in names_out])

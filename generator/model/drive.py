@@ -17,14 +17,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
-
 import numpy as np
 
 from ..checks import finite, non_negative, positive, show, type_name
 from ..errors import InputError
-from .motion import (Motion, Segment, _check_finite, _check_table, compile_program, constant_theta, harmonic_theta,
-                     spin_up_theta, table_theta)
+from .motion import (Motion, Segment, _check_finite, _check_table, constant_theta, harmonic_theta, spin_up_theta,
+                     table_theta)
 
 #: The torque profiles of ``[drive] profile``, and the keys each reads (``torque``: the constant, final or mean
 #: value in N m)
@@ -126,44 +124,21 @@ class Drive:
                 self.frequency, self.steps, self.table)
 
     def program(self, motion: Motion) -> np.ndarray:
-        """The motion program of a driven scene with this drive and ``motion`` (:class:`DrivenMotion`), compiled
-        once per motion: a scene with other counts (``with_counts``) shares both, and a long torque table takes
-        a while to compile."""
+        """The motion program of a driven scene with this drive and ``motion``: the drive channel (the torque's
+        integral, or the PD controller's reference angle, ``motion``'s own) with ``motion``'s base and field.
+        Compiled once per motion: a scene with other counts (``with_counts``) shares both, and a long torque table
+        takes a while to compile."""
         kept = self.__dict__.setdefault("_programs", {})
         key = id(motion)
         if key not in kept or kept[key][0] is not motion:
-            kept[key] = (motion, DrivenMotion(self, motion).program())
+            channel = motion.theta() if self.controller == "pd" else self.torque_channel()
+            kept[key] = (motion, motion.program_with(channel))
         return kept[key][1]
 
     def scalars(self, hub_radius: float) -> np.ndarray:
         """The drive's scalars of a driven kernel's parameters (contract.DRIVE_SCALARS)."""
         return np.array([self.hub_inertia, self.damping, hub_radius, self.kp, self.kd, self.max_torque,
                          1.0 if self.controller == "pd" else 0.0])
-
-
-@dataclass(frozen=True)
-class DrivenMotion:
-    """The motion program of a driven scene: the drive channel (the torque's integral, or the PD controller's
-    reference angle from ``motion``), and the base's channels and field as ``motion`` has them."""
-
-    drive: Drive
-    motion: Motion
-
-    @cached_property
-    def _program(self) -> np.ndarray:
-        m = self.motion
-        channel = m.theta() if self.drive.controller == "pd" else self.drive.torque_channel()
-        if m.base is None:
-            program = compile_program(channel, hub_radius=m.hub_radius)
-        else:
-            X, Y = m.base.channels()
-            program = compile_program(channel, X, Y, field=m.base.acceleration, hub_radius=m.hub_radius,
-                                      Z=m.base.channel_z())
-        program.flags.writeable = False
-        return program
-
-    def program(self) -> np.ndarray:
-        return self._program
 
 
 def drive_from(hub_t: dict, drive_t: dict, table_reader) -> Drive | None:

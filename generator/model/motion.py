@@ -520,11 +520,16 @@ class Motion:
 
     @cached_property
     def _program(self) -> np.ndarray:
+        return self.program_with(self.theta())
+
+    def program_with(self, theta: tuple[Segment, ...]) -> np.ndarray:
+        """A motion program (read-only) with this motion's base, field and hub radius and the angle channel
+        ``theta``: its own spin's, or a driven hub's drive channel (generator/model/drive.py)."""
         if self.base is None:
-            program = compile_program(self.theta(), hub_radius=self.hub_radius)
+            program = compile_program(theta, hub_radius=self.hub_radius)
         else:
             X, Y = self.base.channels()
-            program = compile_program(self.theta(), X, Y, field=self.base.acceleration, hub_radius=self.hub_radius,
+            program = compile_program(theta, X, Y, field=self.base.acceleration, hub_radius=self.hub_radius,
                                       Z=self.base.channel_z())
         program.flags.writeable = False
         return program

@@ -272,6 +272,18 @@ class Scene:
             used |= {"omega3", "omega3_dot"} | ({"v2", "v2_dot"} if self.motion.hub_radius else set())
         return used
 
+    def run_inputs(self):
+        """u(t) of a run of this scene as the compiled loops read it (beamgen_motion.h): the prescribed motion's
+        inputs, or a driven hub's program channels as they stand (BEAMGEN_DRIVEN), as a float64 array."""
+        if not self.driven:
+            return self.motion.inputs
+        import numpy as np
+
+        from .motion import ProgramEvaluator
+
+        evaluator = ProgramEvaluator(self.program())
+        return lambda t: np.array(evaluator.driven_inputs(float(t)))
+
     def program(self):
         """The motion program a run of this scene reads: the prescribed motion's, or a driven hub's (its drive
         channel and the base's channels as they stand: generator/model/drive.py)."""

@@ -78,14 +78,7 @@ class RuntimeKernel:
         check_fits(self.meta, scene)
         par = kernel_parameters(self.meta, scene)
         par.flags.writeable = False
-        inputs, n = scene.motion.inputs, self.states
-        if "driven" in self.meta:  # the program's channels as they stand (beamgen_motion.h, BEAMGEN_DRIVEN)
-            from ..model.motion import ProgramEvaluator
-
-            evaluator = ProgramEvaluator(scene.program())
-
-            def inputs(t: float) -> np.ndarray:
-                return np.array(evaluator.driven_inputs(float(t)))
+        inputs, n = scene.run_inputs(), self.states
         rhs, jac, out, energy = self.rhs, self.jac, self.out, self.energy
 
         def bound_rhs(t: float, y: np.ndarray) -> np.ndarray:

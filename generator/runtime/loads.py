@@ -80,8 +80,6 @@ def root_loads(run_kernel, hub_kernel, scene, t: np.ndarray, rows: np.ndarray, p
     """The root loads (:data:`LOAD_COLUMNS`) at each row of a run of ``run_kernel`` (a prescribed-motion kernel, or
     a driven one, which is then also ``hub_kernel``). ``hub_kernel`` is the driven kernel over the prescribed one
     (its hub terms and root force), ``par_*`` their parameter arrays for ``scene``."""
-    from ..model.motion import ProgramEvaluator
-
     functions = hub_functions(hub_kernel)
     hub_terms, root_force = functions["hub_terms"], functions["root_force"]
     driven = "driven" in run_kernel.meta
@@ -93,12 +91,12 @@ def root_loads(run_kernel, hub_kernel, scene, t: np.ndarray, rows: np.ndarray, p
     cb, sb = math.cos(beta), math.sin(beta)
     names = LOAD_COLUMNS_3D if spatial else LOAD_COLUMNS
     out = {name: np.empty(len(rows)) for name in names}
-    evaluator = ProgramEvaluator(scene.program())
+    inputs = scene.run_inputs()
     n_u = run_kernel.sizes.inputs
     ydot = np.empty(run_kernel.states)
     for k, (tk, y) in enumerate(zip(t, rows, strict=True)):
         if driven:
-            ud = np.array(evaluator.driven_inputs(float(tk)))
+            ud = inputs(tk)
             run_kernel.rhs(y, ud, par_run, ydot)
             qdd, wd = ydot[n + 1:2 * n + 1], ydot[2 * n + 1]
             yb = np.concatenate([y[:n], y[n + 1:2 * n + 1]])
@@ -108,7 +106,7 @@ def root_loads(run_kernel, hub_kernel, scene, t: np.ndarray, rows: np.ndarray, p
             a1, a2 = c * ud[4] + s * ud[5], c * ud[5] - s * ud[4]
             u = np.array([w, wd, w1, w2 + r * w, a1 + w * w2, a2 - w * w1 + r * wd, ud[6], ud[7]])
         else:
-            u = np.asarray(scene.motion.inputs(float(tk)), dtype=np.float64)
+            u = np.asarray(inputs(tk), dtype=np.float64)
             run_kernel.rhs(y, u[:n_u], par_run, ydot)
             yb, qdd, wd = y, ydot[n:], u[1]
         H = hub_terms(yb, _hub_inputs(u, r), par_hub)
@@ -122,11 +120,11 @@ def root_loads(run_kernel, hub_kernel, scene, t: np.ndarray, rows: np.ndarray, p
         if spatial:
             out["V3_root"][k] = -(cb * F[2] - sb * F[0])
     if spatial:
-        out["M3_root"] = _flap_moment(run_kernel.meta, scene, rows, n)
+        out["M3_root"] = flap_moment(run_kernel.meta, scene, rows, n)
     return out
 
 
-def _flap_moment(meta: dict, scene, rows: np.ndarray, n: int) -> np.ndarray:
+def flap_moment(meta: dict, scene, rows: np.ndarray, n: int) -> np.ndarray:
     """The flap bending moment at the root, EI33 u3,xx + EI23 u2,xx at x = 0 (the conjugate of the flap curvature
     in the 3-D strain energy, generator/symbolic/blade.py): the elastic route, since the hub does not turn about an
     axis normal to the spin axis, which the reaction would need."""

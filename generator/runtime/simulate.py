@@ -181,7 +181,6 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
     n = kernel.states
     y0 = np.zeros(n) if y0 is None else np.array(y0, dtype=float)
     address(y0, "y0", (n,), f"{kernel.name} integrate")  # for scipy's path too, whose first call would name y
-    motion = scene.motion
     if integrator in COMPILED_INTEGRATORS:
         if kernel.backend != "c" or kernel.library is None:
             raise InputError(f"integrator: {integrator} is compiled into C kernels; this kernel is "
@@ -197,14 +196,7 @@ def integrate(kernel: RuntimeKernel, scene, par: np.ndarray, t_out: np.ndarray, 
     from scipy.integrate import solve_ivp
 
     rhs, jac = kernel.rhs, kernel.jac
-    inputs = motion.inputs
-    if "driven" in kernel.meta:  # a driven hub reads the program's channels as they stand
-        from ..model.motion import ProgramEvaluator
-
-        evaluator = ProgramEvaluator(scene.program())
-
-        def inputs(t: float) -> np.ndarray:
-            return np.array(evaluator.driven_inputs(float(t)))
+    inputs = scene.run_inputs()
     ydot = np.empty(n)
     J = np.empty(n * n)
     counts = {"nfev": 0, "njev": 0}
@@ -269,11 +261,7 @@ def sample(kernel: RuntimeKernel, scene, par: np.ndarray, t: np.ndarray, rows: n
             table[:, 1 + nc:4 + nc] = en
         return columns, table
     out2, e3 = np.empty(k_out), np.empty(3)
-    inputs, n_u = scene.motion.inputs, kernel.sizes.inputs
-    if "driven" in kernel.meta:
-        from ..model.motion import ProgramEvaluator
-
-        inputs = ProgramEvaluator(scene.program()).driven_inputs
+    inputs, n_u = scene.run_inputs(), kernel.sizes.inputs
     for k, (tk, yk) in enumerate(zip(t, y, strict=True)):  # rows of a C-contiguous array: each one contiguous
         u = np.asarray(inputs(tk), dtype=np.float64)[:n_u]
         table[k, 0] = tk
